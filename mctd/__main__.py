@@ -1,0 +1,70 @@
+"""Command line: `python -m mctd {generate,train,quality} ...` (see `python -m mctd -h`)."""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from mctd.errors import ConfigError
+
+
+def _overrides(pairs):
+    out = {}
+    for pair in pairs or []:
+        key, sep, value = pair.partition("=")
+        if not sep:
+            raise ConfigError(f"--set expects section.key=value, got {pair!r}")
+        out[key] = value
+    return out
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m mctd", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+    g = sub.add_parser("generate", help="generate offline OGBench point-maze datasets")
+    g.add_argument("mazes", nargs="+")
+    g.add_argument("--dataset", default="navigate")
+    g.add_argument("--root", default=None, help="dataset cache root (default: $MCTD_CACHE or ~/.cache/mctd)")
+    t = sub.add_parser("train", help="train (or resume) a denoiser from a preset")
+    t.add_argument("--preset", required=True)
+    t.add_argument("--task", required=True)
+    t.add_argument("--out", required=True)
+    t.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE", help="override a preset value")
+    t.add_argument("--minutes", type=float, default=None, help="stop (resumably) after this many minutes")
+    t.add_argument("--root", default=None)
+    q = sub.add_parser("quality", help="sample-quality gate of a checkpoint")
+    q.add_argument("checkpoint")
+    q.add_argument("--samples", type=int, default=100)
+    q.add_argument("--guidance-scale", type=float, default=1.0)
+    q.add_argument("--figure", default=None, help="write a figure of a few samples here")
+    q.add_argument("--json", default=None, help="write the report as JSON here")
+    args = parser.parse_args(argv)
+    try:
+        if args.command == "generate":
+            from mctd.tasks import pointmaze_data as data
+
+            for maze in args.mazes:
+                for split in ("train", "val"):
+                    print(data.generate(data.recipe(maze, args.dataset, split=split), args.root), flush=True)
+        elif args.command == "train":
+            from mctd.config import load_preset
+            from mctd.diffusion.training import train
+
+            preset = load_preset(args.preset, _overrides(args.set))
+            seconds = args.minutes * 60 if args.minutes else None
+            cfg = train(preset, args.task, Path(args.out), args.root, time_limit=seconds)
+            print(f"step {cfg['step']} of {preset.train.steps}, {cfg['train_seconds']} s trained, in {args.out}")
+        elif args.command == "quality":
+            from mctd.eval.quality_report import run_quality
+
+            report = run_quality(Path(args.checkpoint), args.samples, args.guidance_scale, args.figure, args.json)
+            print(json.dumps(report, indent=2))
+    except ConfigError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

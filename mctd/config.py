@@ -1,0 +1,147 @@
+"""Presets (params/presets/*.yaml) and typed parameter parsing.
+
+A preset has four sections whose keys are the fields of the dataclasses below (and
+`DenoiserConfig`); every key is documented where its dataclass defines it. Values given as strings
+(papermill passes strings) are parsed to the field's type; unknown keys, sections or presets raise
+ConfigError naming the valid choices.
+"""
+from __future__ import annotations
+
+import dataclasses
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+
+from mctd.errors import ConfigError, choice
+from mctd.diffusion.transformer import DenoiserConfig
+
+PARAMS_DIR = Path(__file__).resolve().parent.parent / "params"
+PRESETS = ("small", "cpu", "paper")
+
+
+@dataclass
+class DataConfig:
+    frame_stride: int = 1          # env steps between planned frames (release 1; Fast-MCTD sparse: 5)
+    frame_stack: int = 10          # planned frames per token (release: 10)
+    episodes: int | None = None    # dataset episodes (None: OGBench's size); small preset shrinks it
+    dataset_seed: int = 0          # seed of the offline dataset generator
+
+
+@dataclass
+class ScheduleConfig:
+    beta_schedule: str = "linear"  # release: linear 1e-4..0.02
+    timesteps: int = 1000          # diffusion steps T
+    sampling_steps: int = 50       # DDIM steps K (release: 50)
+    stabilization_step: int = 10   # label of clean context tokens (paper: "stabilization level 10")
+
+
+@dataclass
+class TrainConfig:
+    steps: int = 200_000           # optimiser steps (paper: 200k)
+    batch_size: int = 1024         # paper: 1024
+    lr: float = 5e-4               # AdamW learning rate (paper: 5e-4)
+    weight_decay: float = 1e-4     # paper: 1e-4
+    warmup_steps: int = 10_000     # linear warm-up (paper: 10k)
+    lr_decay: str = "constant"     # after warm-up: "constant" (release) or "cosine" (to 10% of lr)
+    ema_decay: float = 0.0         # EMA of weights for inference (0 = off; release: off)
+    context_noise_prob: float = 0.5    # prob. the context token draws a low noise level (release)
+    context_max_step: int = 250        # ... uniform in [0, context_max_step) (release: 250)
+    padding_weight: float = 0.05       # loss weight of tokens past the random cut point (release)
+    snr_clip: float = 5.0              # min-SNR loss weight clip gamma (release: 5)
+    seed: int = 0                      # seeds model init, window sampling and noise
+    threads: int = 2                   # torch CPU threads
+    checkpoint_every: int = 1000       # steps between checkpoints (training resumes from the last)
+    log_every: int = 100               # steps between loss log lines
+
+
+@dataclass
+class Preset:
+    name: str
+    denoiser: dict = field(default_factory=dict)   # DenoiserConfig fields except token_dim
+    data: DataConfig = field(default_factory=DataConfig)
+    schedule: ScheduleConfig = field(default_factory=ScheduleConfig)
+    train: TrainConfig = field(default_factory=TrainConfig)
+
+
+SECTIONS = {"denoiser": DenoiserConfig, "data": DataConfig, "schedule": ScheduleConfig, "train": TrainConfig}
+TRUE, FALSE = ("true", "yes", "1", "on"), ("false", "no", "0", "off", "")
+
+
+def parse_bool(name: str, value) -> bool:
+    """Parse a flag given as bool or string ("true"/"false"/...; papermill passes strings)."""
+    if isinstance(value, bool):
+        return value
+    if isinstance(value, (int,)) and value in (0, 1):
+        return bool(value)
+    if isinstance(value, str) and value.strip().lower() in TRUE + FALSE:
+        return value.strip().lower() in TRUE
+    raise ConfigError(f"{name} = {value!r} is not a boolean; use true or false")
+
+
+def parse_value(name: str, value, kind):
+    """Coerce `value` to the annotated type `kind` (bool, int, float, str, X | None, list)."""
+    origin = typing.get_origin(kind)
+    args = typing.get_args(kind)
+    if args and type(None) in args:
+        if value is None or (isinstance(value, str) and value.strip().lower() in ("none", "null")):
+            return None
+        kind = next(a for a in args if a is not type(None))
+    if kind is bool:
+        return parse_bool(name, value)
+    if kind in (int, float):
+        if isinstance(value, bool):
+            raise ConfigError(f"{name} = {value!r} is not a number")
+        try:
+            out = kind(value) if not (kind is int and isinstance(value, str)) else int(float(value))
+        except (TypeError, ValueError):
+            raise ConfigError(f"{name} = {value!r} is not a{'n integer' if kind is int else ' number'}") from None
+        if kind is int and float(value) != out:
+            raise ConfigError(f"{name} = {value!r} is not an integer")
+        return out
+    if kind is str:
+        if not isinstance(value, str):
+            raise ConfigError(f"{name} = {value!r} is not a string")
+        return value
+    if origin in (list, tuple):
+        if isinstance(value, str):
+            value = yaml.safe_load(value)
+        if not isinstance(value, (list, tuple)):
+            raise ConfigError(f"{name} = {value!r} is not a list")
+        return [parse_value(f"{name}[{i}]", v, args[0]) for i, v in enumerate(value)] if args else list(value)
+    return value
+
+
+def build(cls, name: str, values: dict):
+    """Instantiate dataclass `cls` from `values`, rejecting unknown keys and parsing types."""
+    hints = typing.get_type_hints(cls)
+    fields = [f.name for f in dataclasses.fields(cls)]
+    out = {}
+    for key, value in (values or {}).items():
+        if key not in fields:
+            raise choice(f"{name} parameter", key, fields)
+        out[key] = parse_value(f"{name}.{key}", value, hints[key])
+    return out
+
+
+def load_preset(name: str, overrides: dict | None = None) -> Preset:
+    """Read params/presets/<name>.yaml; `overrides` = {"train.steps": 10, ...} replace values."""
+    if name not in PRESETS:
+        raise choice("preset", name, PRESETS)
+    raw = yaml.safe_load((PARAMS_DIR / "presets" / f"{name}.yaml").read_text()) or {}
+    for dotted, value in (overrides or {}).items():
+        section, _, key = dotted.partition(".")
+        if section not in SECTIONS:
+            raise choice("preset section", section, SECTIONS)
+        raw.setdefault(section, {})[key] = value
+    unknown = set(raw) - set(SECTIONS)
+    if unknown:
+        raise choice("preset section", sorted(unknown)[0], SECTIONS)
+    denoiser = build(DenoiserConfig, "denoiser", raw.get("denoiser"))
+    if "token_dim" in denoiser:
+        raise ConfigError("denoiser.token_dim is derived from data.frame_stack and the task; do not set it")
+    return Preset(name=name, denoiser=denoiser,
+                  data=DataConfig(**build(DataConfig, "data", raw.get("data"))),
+                  schedule=ScheduleConfig(**build(ScheduleConfig, "schedule", raw.get("schedule"))),
+                  train=TrainConfig(**build(TrainConfig, "train", raw.get("train"))))

@@ -1,0 +1,1 @@
+"""Diffusion core: noise schedules and DDIM math, the Diffusion-Forcing transformer, training."""

@@ -1,0 +1,58 @@
+"""Checkpoints: `model.safetensors` (inference weights, EMA if used) + `config.json`.
+
+The JSON holds everything planning needs without the dataset: model sizes, noise schedule, token
+layout, normalisation statistics and the dataset recipe. Training state for resuming
+(`train_state.pt`: raw weights, optimiser, RNG states) sits beside them.
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import torch
+from safetensors import SafetensorError
+from safetensors.torch import load_file, save_file
+
+from mctd.errors import ConfigError
+from mctd.io import atomic_path, commit, write_json
+
+CONFIG_KEYS = ("denoiser", "schedule", "data", "normalisation", "train", "step")
+
+
+def save(directory: Path, model: torch.nn.Module, config: dict) -> None:
+    directory = Path(directory)
+    tmp = atomic_path(directory / "model.safetensors")
+    try:
+        save_file({k: v.detach().contiguous() for k, v in model.state_dict().items()}, str(tmp))
+        commit(tmp, directory / "model.safetensors")
+    finally:
+        tmp.unlink(missing_ok=True)
+    write_json(directory / "config.json", config)
+
+
+def read_config(directory: Path) -> dict:
+    path = Path(directory) / "config.json"
+    if not path.exists():
+        raise ConfigError(f"no checkpoint at {directory}: {path.name} is missing")
+    try:
+        config = json.loads(path.read_text())
+    except json.JSONDecodeError as e:
+        raise ConfigError(f"checkpoint config {path} is truncated or corrupt ({e})") from None
+    missing = [k for k in CONFIG_KEYS if k not in config]
+    if missing:
+        raise ConfigError(f"checkpoint config {path} lacks keys {missing}")
+    return config
+
+
+def load_weights(directory: Path, model: torch.nn.Module) -> None:
+    path = Path(directory) / "model.safetensors"
+    if not path.exists():
+        raise ConfigError(f"checkpoint {directory} has no model.safetensors")
+    try:
+        state = load_file(str(path))
+    except (SafetensorError, OSError, ValueError) as e:
+        raise ConfigError(f"checkpoint weights {path} are truncated or corrupt ({e})") from None
+    try:
+        model.load_state_dict(state)
+    except RuntimeError as e:
+        raise ConfigError(f"checkpoint weights {path} do not fit the model in config.json: {e}") from None

@@ -1,0 +1,84 @@
+"""A trained plan denoiser: network + noise schedule + token layout + normalisation, in one object.
+
+Planners talk to this (never to the raw network): it converts between real-unit plans and
+normalised tokens, and predicts x0 for tokens at per-token sampling indices.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from mctd.diffusion import checkpoint
+from mctd.diffusion.schedule import NoiseSchedule
+from mctd.diffusion.tokens import check_divisible, context_token, to_frames, to_tokens
+from mctd.diffusion.transformer import DenoiserConfig, DFTransformer
+
+
+@dataclass
+class PlanDenoiser:
+    net: DFTransformer
+    schedule: NoiseSchedule
+    frame_stack: int            # planned frames per token (release: 10)
+    frame_stride: int           # env steps between planned frames (1 dense, 5 sparse)
+    horizon: int                # env steps of a full plan
+    mean: torch.Tensor          # (state_dim,) normalisation
+    std: torch.Tensor
+    stabilization_step: int = 10  # clean (context) tokens are labelled with this diffusion step (release)
+    config: dict | None = None
+    nfe: int = 0                # network evaluations so far (each batched call counts once per sample)
+
+    @property
+    def state_dim(self) -> int:
+        return int(self.mean.numel())
+
+    @property
+    def plan_frames(self) -> int:
+        return self.horizon // self.frame_stride
+
+    @property
+    def plan_tokens(self) -> int:
+        return check_divisible(self.plan_frames, self.frame_stack)
+
+    def normalise(self, x):
+        return (x - self.mean) / self.std
+
+    def unnormalise(self, x):
+        return x * self.std + self.mean
+
+    def start_token(self, start: torch.Tensor) -> torch.Tensor:
+        """Real-unit start states (B, D) -> normalised context tokens (B, 1, K)."""
+        return context_token(self.normalise(start.float()), self.frame_stack)
+
+    def tokens_to_plan(self, tokens: torch.Tensor) -> torch.Tensor:
+        """Normalised plan tokens (B, T, K) (no context) -> real-unit frames (B, T * stack, D)."""
+        return self.unnormalise(to_frames(tokens, self.state_dim))
+
+    def to_frames(self, tokens: torch.Tensor) -> torch.Tensor:
+        """Normalised tokens (B, T, K) -> normalised frames (B, T * stack, D)."""
+        return to_frames(tokens, self.state_dim)
+
+    def plan_to_tokens(self, plan: torch.Tensor) -> torch.Tensor:
+        return to_tokens(self.normalise(plan.float()), self.frame_stack)
+
+    def predict_x0(self, tokens: torch.Tensor, index: torch.Tensor) -> torch.Tensor:
+        """x0 estimate for tokens (B, T, K) at sampling indices (B, T) (0 = clean, K = noise)."""
+        step = self.schedule.step_of(index)
+        label = torch.where(step < 0, torch.full_like(step, self.stabilization_step), step)
+        self.nfe += tokens.shape[0]
+        return self.net(tokens, label)
+
+    @classmethod
+    def load(cls, directory: Path) -> "PlanDenoiser":
+        cfg = checkpoint.read_config(directory)
+        net = DFTransformer(DenoiserConfig(**cfg["denoiser"]))
+        checkpoint.load_weights(directory, net)
+        net.eval().requires_grad_(False)
+        data, sched = cfg["data"], cfg["schedule"]
+        return cls(net=net, schedule=NoiseSchedule(sched["beta_schedule"], sched["timesteps"], sched["sampling_steps"]),
+                   frame_stack=data["frame_stack"], frame_stride=data["frame_stride"], horizon=data["horizon"],
+                   mean=torch.tensor(np.array(cfg["normalisation"]["mean"]), dtype=torch.float32),
+                   std=torch.tensor(np.array(cfg["normalisation"]["std"]), dtype=torch.float32),
+                   stabilization_step=sched["stabilization_step"], config=cfg)

@@ -1,0 +1,91 @@
+"""Scheduling matrices and guided DDIM denoising between their rows (paper Sec. 3.1-3.3).
+
+A scheduling matrix has one row per denoising stage and one column per plan token; entries are
+sampling indices (K = pure noise .. 0 = clean). Denoising moves a plan from one row to a later row;
+`row_stride` > 1 skips rows (jumpy denoising, Sec. 3.3: DDIM can jump between any two levels).
+"""
+from __future__ import annotations
+
+from typing import Callable
+
+import torch
+
+from mctd.errors import choice
+from mctd.diffusion.model import PlanDenoiser
+
+SCHEDULES = ("pyramid", "full_sequence")
+
+
+def scheduling_matrix(kind: str, tokens: int, sampling_steps: int) -> torch.Tensor:
+    """(rows, tokens) sampling indices.
+
+    pyramid (causal; release): level[m, t] = clip(K + t - m, 0, K), K + T rows; earlier tokens
+        become clean first (semi-autoregressive, Diffusion Forcing).
+    full_sequence: every token shares level K - m, K + 1 rows (Diffuser-style; "no causal denoising").
+    """
+    k = sampling_steps
+    if kind == "pyramid":
+        m = torch.arange(k + tokens)[:, None]
+        t = torch.arange(tokens)[None, :]
+        return (k + t - m).clamp(0, k)
+    if kind == "full_sequence":
+        return (k - torch.arange(k + 1))[:, None].repeat(1, tokens)
+    raise choice("schedule", kind, SCHEDULES)
+
+
+Guidance = Callable[[torch.Tensor], torch.Tensor]  # normalised plan frames (B, F, D) -> J per plan (B,)
+
+
+def denoise(model: PlanDenoiser, tokens: torch.Tensor, context: torch.Tensor, matrix: torch.Tensor,
+            row_from: int, row_to: int, guidance: Guidance | None = None,
+            guidance_scale: torch.Tensor | float = 0.0, row_stride: int = 1, eta: float = 0.0,
+            generator: torch.Generator | None = None) -> torch.Tensor:
+    """Move normalised plan tokens (B, T, K) from `matrix[row_from]` to `matrix[row_to]`.
+
+    Classifier guidance (Sec. 3.2; release): eps' = eps + sqrt(1 - abar_next) * scale * dJ/dx_t,
+    with J evaluated on the x0 prediction, so each sample's scale is its meta-action.
+    `context` (B, 1, K) is the clean start token, prepended to every network call.
+    """
+    if row_stride < 1:
+        raise ValueError(f"row_stride must be >= 1, got {row_stride}")
+    b = tokens.shape[0]
+    scale = torch.as_tensor(guidance_scale, dtype=torch.float32).expand(b).reshape(b, 1, 1)
+    guided = guidance is not None and bool((scale != 0).any())
+    sched = model.schedule
+    zero = torch.zeros(b, 1, dtype=torch.long)
+    x = tokens
+    m = row_from
+    while m < row_to:
+        nxt = min(m + row_stride, row_to)
+        lv_from, lv_to = matrix[m].expand(b, -1), matrix[nxt].expand(b, -1)
+        step_from, step_to = sched.step_of(lv_from), sched.step_of(lv_to)
+        index = torch.cat([zero, lv_from], dim=1)
+        with torch.set_grad_enabled(guided):
+            x_in = x.detach().requires_grad_(guided)
+            x0 = model.predict_x0(torch.cat([context, x_in], dim=1), index)[:, 1:]
+            eps = sched.eps_from_x0(x_in, x0, step_from)
+            if guided:
+                j = guidance(model.to_frames(x0))
+                (grad,) = torch.autograd.grad((j * scale.view(b)).sum(), x_in)
+                a_next = sched.alpha_bar(step_to)[..., None]
+                eps = eps + (1 - a_next).sqrt() * grad
+                x0 = sched.x0_from_eps(x_in, eps, step_from)
+        x = sched.ddim_step(x.detach(), x0.detach(), eps.detach(), step_from, step_to, eta, generator)
+        m = nxt
+    return x
+
+
+def initial_noise(model: PlanDenoiser, batch: int, generator: torch.Generator | None = None) -> torch.Tensor:
+    """Pure-noise plan tokens (B, T, K)."""
+    return torch.randn(batch, model.plan_tokens, model.frame_stack * model.state_dim, generator=generator)
+
+
+def sample_plans(model: PlanDenoiser, start: torch.Tensor, guidance: Guidance | None = None,
+                 guidance_scale: torch.Tensor | float = 0.0, schedule: str = "pyramid", row_stride: int = 1,
+                 eta: float = 0.0, generator: torch.Generator | None = None) -> torch.Tensor:
+    """Denoise fresh noise all the way: real-unit plans (B, plan_frames, D) from starts (B, D)."""
+    matrix = scheduling_matrix(schedule, model.plan_tokens, model.schedule.sampling_steps)
+    x = initial_noise(model, start.shape[0], generator)
+    x = denoise(model, x, model.start_token(start), matrix, 0, matrix.shape[0] - 1, guidance,
+                guidance_scale, row_stride, eta, generator)
+    return model.tokens_to_plan(x)

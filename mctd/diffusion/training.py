@@ -1,0 +1,166 @@
+"""Diffusion-Forcing training (paper Appendix "Diffusion Forcing"; release details in the docstrings).
+
+Per sample: every token draws its own noise level uniformly in [0, T); with prob.
+`context_noise_prob` the context token draws from [0, context_max_step) instead; a random cut point
+turns all later tokens into pure-noise "padding" weighted `padding_weight`. Loss: x0 MSE weighted by
+min(SNR, snr_clip). AdamW with linear warm-up, optional cosine decay and EMA.
+
+Training is resumable: `train_state.pt` (weights, optimiser, EMA, RNG states, step) is written
+atomically every `checkpoint_every` steps; rerunning `train` with the same directory continues, and
+the next loss equals that of an uninterrupted run.
+"""
+from __future__ import annotations
+
+import copy
+import dataclasses
+import json
+import math
+import resource
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+from tqdm.auto import tqdm
+
+from mctd.config import Preset
+from mctd.diffusion import checkpoint
+from mctd.diffusion.schedule import NoiseSchedule
+from mctd.diffusion.tokens import to_tokens
+from mctd.diffusion.transformer import DenoiserConfig, DFTransformer
+from mctd.diffusion.windows import PlanWindows
+from mctd.io import atomic_path, commit
+from mctd.tasks import get_task
+from mctd.tasks import pointmaze_data
+
+
+def diffusion_forcing_loss(net, schedule: NoiseSchedule, x0: torch.Tensor, cfg, generator) -> torch.Tensor:
+    """The weighted x0 loss on a batch of clean token sequences x0 (B, 1 + T, K); token 0 = context."""
+    b, n, _ = x0.shape
+    T = schedule.timesteps
+    step = torch.randint(0, T, (b, n), generator=generator)
+    low = torch.rand(b, generator=generator) < cfg.context_noise_prob
+    step[:, 0] = torch.where(low, torch.randint(0, cfg.context_max_step, (b,), generator=generator), step[:, 0])
+    cut = torch.randint(1, n + 1, (b, 1), generator=generator)
+    padding = torch.arange(n)[None, :] >= cut
+    step = torch.where(padding, torch.full_like(step, T - 1), step)
+    weight = torch.where(padding, cfg.padding_weight, 1.0) * schedule.snr(step).clamp(max=cfg.snr_clip)
+    noise = torch.randn(x0.shape, generator=generator)
+    pred = net(schedule.q_sample(x0, step, noise), step)
+    return (weight * ((pred - x0) ** 2).mean(-1)).mean()
+
+
+def learning_rate(cfg, step: int) -> float:
+    if step < cfg.warmup_steps:
+        return cfg.lr * (step + 1) / cfg.warmup_steps
+    if cfg.lr_decay == "cosine":
+        done = (step - cfg.warmup_steps) / max(1, cfg.steps - cfg.warmup_steps)
+        return cfg.lr * (0.1 + 0.9 * 0.5 * (1 + math.cos(math.pi * min(1.0, done))))
+    return cfg.lr
+
+
+def prepare(preset: Preset, task_name: str, dataset_root: Path | None = None, progress: bool = True):
+    """Load (generating if needed) the task's dataset and build windows, network and config dict."""
+    task = get_task(task_name, frame_stride=preset.data.frame_stride)
+    rec = pointmaze_data.recipe(task.maze, task.dataset, episodes=preset.data.episodes, seed=preset.data.dataset_seed)
+    data = pointmaze_data.load_or_generate(rec, dataset_root, progress=progress)
+    windows = PlanWindows(data["observations"], task.horizon, preset.data.frame_stride)
+    stack = preset.data.frame_stack
+    if windows.frames % stack:
+        raise ValueError(f"{windows.frames} planned frames are not a multiple of frame_stack={stack}")
+    den = DenoiserConfig(token_dim=stack * task.state_dim, **preset.denoiser)
+    config = dict(
+        task=task_name, preset=preset.name, step=0,
+        denoiser=den.to_dict(), schedule=dataclasses.asdict(preset.schedule),
+        data=dict(dataclasses.asdict(preset.data), horizon=task.horizon, recipe=rec),
+        normalisation=dict(mean=windows.mean.tolist(), std=windows.std.tolist()),
+        train=dataclasses.asdict(preset.train),
+    )
+    return windows, den, config
+
+
+def train(preset: Preset, task_name: str, out_dir: Path, dataset_root: Path | None = None,
+          progress: bool = True, max_steps: int | None = None, time_limit: float | None = None) -> dict:
+    """Train (or resume) the preset's denoiser for `task_name` into `out_dir`; return the config.
+
+    `max_steps` stops early at that step (a kill at a known point, for tests) and `time_limit`
+    after that many seconds of this call (training spread over sessions); both save a checkpoint
+    and leave the run resumable.
+    """
+    cfg = preset.train
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    torch.set_num_threads(cfg.threads)
+    windows, den_cfg, config = prepare(preset, task_name, dataset_root, progress)
+    schedule = NoiseSchedule(preset.schedule.beta_schedule, preset.schedule.timesteps, preset.schedule.sampling_steps)
+    torch.manual_seed(cfg.seed)
+    net = DFTransformer(den_cfg)
+    ema = copy.deepcopy(net).requires_grad_(False) if cfg.ema_decay > 0 else None
+    opt = torch.optim.AdamW(net.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
+    gen = torch.Generator().manual_seed(cfg.seed)
+    rng = np.random.default_rng(cfg.seed)
+    step, elapsed = 0, 0.0
+    state_path = out_dir / "train_state.pt"
+    if state_path.exists():
+        state = torch.load(state_path, weights_only=False)
+        if state["config"]["denoiser"] != config["denoiser"] or state["config"]["data"] != config["data"]:
+            raise ValueError(f"{state_path} was trained with another model or data config; use a new directory")
+        net.load_state_dict(state["net"])
+        opt.load_state_dict(state["opt"])
+        if ema is not None:
+            ema.load_state_dict(state["ema"])
+        gen.set_state(state["torch_rng"])
+        rng.bit_generator.state = state["numpy_rng"]
+        step, elapsed = state["step"], state["elapsed"]
+    stop = min(cfg.steps, max_steps) if max_steps is not None else cfg.steps
+    log_path = out_dir / "train_log.jsonl"
+
+    def save():
+        config.update(step=step, train_seconds=round(elapsed, 1))
+        checkpoint.save(out_dir, ema if ema is not None else net, config)
+        tmp = atomic_path(state_path)
+        torch.save(dict(net=net.state_dict(), opt=opt.state_dict(), ema=ema.state_dict() if ema else None,
+                        torch_rng=gen.get_state(), numpy_rng=rng.bit_generator.state, step=step,
+                        elapsed=elapsed, config=config), tmp)
+        commit(tmp, state_path)
+
+    began = time.perf_counter()
+    bar = tqdm(total=stop, initial=step, desc=f"train {task_name}", disable=not progress)
+    losses = []
+    net.train()
+    while step < stop:
+        t0 = time.perf_counter()
+        batch = torch.from_numpy(windows.sample(rng, cfg.batch_size))
+        x0 = to_tokens(batch[:, 1:], preset.data.frame_stack)
+        context = batch[:, :1].repeat(1, 1, preset.data.frame_stack)
+        for group in opt.param_groups:
+            group["lr"] = learning_rate(cfg, step)
+        loss = diffusion_forcing_loss(net, schedule, torch.cat([context, x0], dim=1), cfg, gen)
+        opt.zero_grad(set_to_none=True)
+        loss.backward()
+        opt.step()
+        if ema is not None:
+            with torch.no_grad():
+                for pe, p in zip(ema.parameters(), net.parameters()):
+                    pe.lerp_(p, 1 - cfg.ema_decay)
+        step += 1
+        elapsed += time.perf_counter() - t0
+        losses.append(loss.item())
+        bar.update(1)
+        if step % cfg.log_every == 0 or step == stop:
+            line = dict(step=step, loss=float(np.mean(losses)), lr=learning_rate(cfg, step - 1),
+                        seconds=round(elapsed, 1),
+                        peak_rss_mb=round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1))
+            with open(log_path, "a") as f:
+                f.write(json.dumps(line) + "\n")
+            bar.set_postfix(loss=f"{line['loss']:.4f}")
+            losses = []
+        out_of_time = time_limit is not None and time.perf_counter() - began > time_limit
+        if step % cfg.checkpoint_every == 0 or step == stop or out_of_time:
+            save()
+        if out_of_time:
+            break
+    bar.close()
+    if not (out_dir / "model.safetensors").exists():
+        save()
+    return config

@@ -1,0 +1,1 @@
+"""Evaluation: sample-quality gates, episode runners, result stores, tables and figures."""

@@ -1,0 +1,72 @@
+"""Sample quality of a trained denoiser: how often one denoising pass yields a usable plan.
+
+Unguided: the fraction of plans from the evaluation tasks' starts that are *valid* (every step
+between planned frames <= the task's warp threshold, start included, and no wall touched).
+Guided: the fraction that are valid *and* reach the goal (a frame within the evaluator's goal
+radius). Samples are spread evenly over the task ids; everything is seeded.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+from mctd.diffusion.model import PlanDenoiser
+from mctd.diffusion.sampling import sample_plans
+from mctd.tasks.base import Task
+
+
+@dataclass
+class QualityReport:
+    task: str
+    samples: int
+    guidance_scale: float
+    valid: float                 # unguided: fraction valid
+    wall_free: float             # unguided: fraction never touching a wall
+    guided_valid: float          # guided: fraction valid
+    guided_reach: float          # guided: fraction valid and reaching the goal
+    mean_step: float             # unguided: mean step between planned frames
+    max_start_jump: float        # unguided: median distance from the start to the first frame
+
+
+def goal_guidance(task: Task, model: PlanDenoiser, start: torch.Tensor, goal: torch.Tensor):
+    """The task's J on normalised plans, bound to real-unit starts and goals (B, D)."""
+    s, g = model.normalise(start.float()), model.normalise(goal.float())
+    return lambda frames: task.guidance_objective(frames, s, g)
+
+
+def starts_goals(task: Task, samples: int):
+    ids = np.array(task.task_ids)[np.arange(samples) % len(task.task_ids)]
+    pairs = [task.task_start_goal(int(i)) for i in ids]
+    return (torch.tensor(np.array([p[0] for p in pairs]), dtype=torch.float32),
+            torch.tensor(np.array([p[1] for p in pairs]), dtype=torch.float32))
+
+
+def measure(task: Task, model: PlanDenoiser, samples: int = 100, guidance_scale: float = 1.0,
+            seed: int = 0, batch: int = 50) -> tuple[QualityReport, dict]:
+    """Draw `samples` unguided and `samples` guided plans; return the report and the plans."""
+    start, goal = starts_goals(task, samples)
+    plans = {"start": start.numpy(), "goal": goal.numpy()}
+    for name, scale in (("unguided", 0.0), ("guided", guidance_scale)):
+        gen = torch.Generator().manual_seed(seed)
+        out = []
+        for i in range(0, samples, batch):
+            s, g = start[i:i + batch], goal[i:i + batch]
+            guide = goal_guidance(task, model, s, g) if scale else None
+            out.append(sample_plans(model, s, guide, scale, generator=gen))
+        plans[name] = torch.cat(out).numpy()
+    st = plans["start"]
+    u, gd = plans["unguided"], plans["guided"]
+    valid = [task.plan_is_valid(p, s) for p, s in zip(u, st)]
+    wall_free = [not task.geometry.path_crosses_wall(np.concatenate([s[None], p])) for p, s in zip(u, st)]
+    g_valid = [task.plan_is_valid(p, s) for p, s in zip(gd, st)]
+    g_reach = [v and task.goal_step(p, s, g) is not None for v, p, s, g in zip(g_valid, gd, st, plans["goal"])]
+    steps = np.linalg.norm(np.diff(u, axis=1), axis=-1)
+    report = QualityReport(task=task.name, samples=samples, guidance_scale=guidance_scale,
+                           valid=float(np.mean(valid)), wall_free=float(np.mean(wall_free)),
+                           guided_valid=float(np.mean(g_valid)), guided_reach=float(np.mean(g_reach)),
+                           mean_step=float(steps.mean()),
+                           max_start_jump=float(np.median(np.linalg.norm(u[:, 0] - st, axis=-1))))
+    plans["valid"], plans["guided_valid"], plans["guided_reach"] = map(np.array, (valid, g_valid, g_reach))
+    return report, plans

@@ -1,0 +1,53 @@
+"""The interface between tasks and planners (paper Sec. 3; Appendix "Additional performer").
+
+A planner plans in a task's *planned state* space (point maze: the (x, y) position) and never
+touches the simulator; the task turns observations into planned states, scores plans, supplies
+the guidance objective whose scales are the meta-actions (Sec. 3.2), and executes plans with its
+own performer (heuristic controller, learned policy or inverse dynamics). Later tasks (cubes,
+visual maze, ant maze) implement the same methods.
+"""
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+
+import numpy as np
+import torch
+
+
+class Task(ABC):
+    """One planning problem family: an environment, its datasets and how plans are judged."""
+
+    name: str
+    state_dim: int          # size of one planned state (point maze: 2)
+    horizon: int            # env steps one full plan covers (paper: 500 medium/large, 1000 giant)
+    episode_steps: int      # env steps an evaluation episode may take
+    task_ids: tuple         # the evaluation tasks (OGBench: 1..5)
+
+    @abstractmethod
+    def make_env(self):
+        """A fresh evaluation environment with the paper's modifications applied."""
+
+    @abstractmethod
+    def reset(self, env, task_id: int, seed: int):
+        """Reset `env` to evaluation task `task_id` (seeded); return (observation, goal state)."""
+
+    @abstractmethod
+    def planned_state(self, observation) -> np.ndarray:
+        """Map an environment observation to the planned state."""
+
+    @abstractmethod
+    def guidance_objective(self, x0: torch.Tensor, start: torch.Tensor, goal: torch.Tensor) -> torch.Tensor:
+        """J(x0) per plan (lower is better) on *normalised* plans (batch, frames, state_dim).
+
+        `start` and `goal` (batch, state_dim) are normalised the same way.
+
+        Its gradient, scaled by a guidance level, steers denoising (Sec. 3.2 meta-actions).
+        """
+
+    @abstractmethod
+    def evaluate_plan(self, plan: np.ndarray, start: np.ndarray, goal: np.ndarray) -> float:
+        """The plan evaluator r(x) in [0, 1] used by the tree search (Sec. 3.5)."""
+
+    @abstractmethod
+    def act(self, observation, plan: np.ndarray, t: int) -> np.ndarray:
+        """The performer: the action that follows plan frame `t` from `observation`."""

@@ -1,0 +1,80 @@
+"""Maze geometry shared by point-maze planning, evaluation and plotting (OGBench layouts).
+
+OGBench's maze: a grid `maze_map` (1 = wall) of square cells of side `unit` = 4; cell (i, j) has its
+centre at (x, y) = (unit * j - 4, unit * i - 4). Kept free of the simulator so plans can be checked
+and drawn without building an environment.
+"""
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class MazeGeometry:
+    maze_map: np.ndarray    # (rows, cols) int, 1 = wall
+    unit: float = 4.0       # cell side in world units
+    offset: float = 4.0     # world coordinate of cell (0, 0)'s centre is (-offset, -offset)
+
+    def ij_to_xy(self, ij) -> np.ndarray:
+        i, j = ij
+        return np.array([j * self.unit - self.offset, i * self.unit - self.offset], dtype=np.float64)
+
+    def xy_to_ij(self, xy: np.ndarray) -> np.ndarray:
+        """Cell indices of world points (..., 2) -> (..., 2) int (row i, column j)."""
+        xy = np.asarray(xy, dtype=np.float64)
+        j = np.floor((xy[..., 0] + self.offset + 0.5 * self.unit) / self.unit).astype(int)
+        i = np.floor((xy[..., 1] + self.offset + 0.5 * self.unit) / self.unit).astype(int)
+        return np.stack([i, j], axis=-1)
+
+    def in_wall(self, xy: np.ndarray) -> np.ndarray:
+        """True where a world point lies inside a wall block or outside the map."""
+        ij = self.xy_to_ij(xy)
+        rows, cols = self.maze_map.shape
+        inside = (ij[..., 0] >= 0) & (ij[..., 0] < rows) & (ij[..., 1] >= 0) & (ij[..., 1] < cols)
+        wall = np.ones(ij.shape[:-1], dtype=bool)
+        wall[inside] = self.maze_map[ij[..., 0][inside], ij[..., 1][inside]] == 1
+        return wall
+
+    def path_crosses_wall(self, points: np.ndarray, resolution: float = 0.25) -> bool:
+        """True if the polyline through `points` (T, 2) touches a wall, checked every `resolution` units."""
+        points = np.asarray(points, dtype=np.float64)
+        if self.in_wall(points).any():
+            return True
+        seg = np.diff(points, axis=0)
+        n = int(np.ceil(np.linalg.norm(seg, axis=-1).max(initial=0.0) / resolution))
+        if n <= 1:
+            return False
+        fractions = np.arange(1, n) / n
+        between = points[:-1, None, :] + fractions[None, :, None] * seg[:, None, :]
+        return bool(self.in_wall(between).any())
+
+    def free_cells(self) -> list[tuple[int, int]]:
+        return [tuple(map(int, ij)) for ij in np.argwhere(self.maze_map == 0)]
+
+    def vertex_cells(self) -> list[tuple[int, int]]:
+        """Free cells that are not straight corridor pieces (OGBench's goal cells for `navigate`)."""
+        m = self.maze_map
+        out = []
+        for i, j in self.free_cells():
+            vertical = m[i - 1, j] == 0 and m[i + 1, j] == 0 and m[i, j - 1] == 1 and m[i, j + 1] == 1
+            horizontal = m[i, j - 1] == 0 and m[i, j + 1] == 0 and m[i - 1, j] == 1 and m[i + 1, j] == 1
+            if not (vertical or horizontal):
+                out.append((i, j))
+        return out
+
+    def cell_distances(self, source) -> np.ndarray:
+        """BFS distance in cells from `source` (i, j) to every cell (-1 for walls / unreachable)."""
+        dist = -np.ones(self.maze_map.shape, dtype=int)
+        dist[source] = 0
+        queue = deque([tuple(source)])
+        while queue:
+            i, j = queue.popleft()
+            for di, dj in ((-1, 0), (1, 0), (0, -1), (0, 1)):
+                ni, nj = i + di, j + dj
+                if self.maze_map[ni, nj] == 0 and dist[ni, nj] < 0:
+                    dist[ni, nj] = dist[i, j] + 1
+                    queue.append((ni, nj))
+        return dist

@@ -1,0 +1,198 @@
+"""OGBench point maze (paper Sec. 5.2, Appendix "Maze Navigation"): env, guidance, evaluator, controller.
+
+Paper modifications of OGBench: start and goal noise removed, velocity added to the observation
+(the point env zeroes qvel every step, so velocity is the position difference of the last step).
+Success is the env's own `info['success']` (within 1.0 of the goal).
+"""
+from __future__ import annotations
+
+from functools import cached_property
+
+import numpy as np
+import torch
+
+from mctd.errors import choice
+from mctd.tasks.base import Task
+from mctd.tasks.maze_geometry import MazeGeometry
+
+# Per maze: plan horizon in env steps (release: 500 medium/large, 1000 giant) and the OGBench
+# `navigate` dataset size (episodes x steps); stitch datasets are 5000 x 201 for every maze.
+MAZES = {
+    "medium": dict(horizon=500, episodes=1000, episode_length=1001),
+    "large": dict(horizon=500, episodes=1000, episode_length=1001),
+    "giant": dict(horizon=1000, episodes=500, episode_length=2001),
+}
+DATASETS = ("navigate", "stitch")
+STITCH = dict(episodes=5000, episode_length=201)
+EPISODE_STEPS = 1000        # OGBench evaluation episode cap, every maze size
+ENV_STEP_SCALE = 0.2        # the point env moves qpos += 0.2 * action
+
+
+def make_ogbench_env(maze: str, *, noise: bool, max_episode_steps: int, terminate_at_goal: bool):
+    """Build OGBench's `pointmaze-<maze>-v0`; `noise=False` removes start/goal noise (paper)."""
+    import gymnasium
+    import ogbench  # noqa: F401  (registers the OGBench environments)
+
+    if maze not in MAZES:
+        raise choice("maze", maze, MAZES)
+    env = gymnasium.make(f"pointmaze-{maze}-v0", terminate_at_goal=terminate_at_goal,
+                         max_episode_steps=max_episode_steps, add_noise_to_goal=noise)
+    if not noise:
+        env.unwrapped._noise = 0.0
+    return env
+
+
+class VelocityObservation:
+    """Wraps the OGBench point env so observations are (x, y, vx, vy), v = last position change."""
+
+    def __init__(self, env):
+        self.env = env
+        self._prev = None
+
+    def __getattr__(self, name):
+        return getattr(self.env, name)
+
+    def _obs(self, xy):
+        xy = np.asarray(xy, dtype=np.float64)
+        vel = xy - self._prev
+        self._prev = xy
+        return np.concatenate([xy, vel])
+
+    def reset(self, **kwargs):
+        ob, info = self.env.reset(**kwargs)
+        self._prev = np.asarray(ob, dtype=np.float64)
+        return self._obs(ob), info
+
+    def step(self, action):
+        ob, reward, terminated, truncated, info = self.env.step(action)
+        return self._obs(ob), reward, terminated, truncated, info
+
+
+class PointMaze(Task):
+    """Point-mass navigation in an OGBench maze.
+
+    Args:
+        maze: "medium", "large" or "giant".
+        dataset: "navigate" (long episodes) or "stitch" (short 4-cell hops).
+        frame_stride: env steps between consecutive planned frames (1 dense; Fast-MCTD sparse: 5).
+        warp_threshold: largest step between planned frames before the evaluator calls the plan a
+            "warp" (release: 1.0 dense, 2.0 sparse; None picks that).
+        goal_radius: a planned frame within this distance reaches the goal (release: 2.0).
+        guidance_start_weight: weight of the "stay at the start" term on the first token (release: 20).
+        guidance_tanh_scale: J uses tanh(distance / scale) in normalised units (release: 2).
+        start_frames: planned frames pulled to the start by guidance (one token: release 10).
+        controller_kp, controller_kd: the heuristic PD controller's gains (Diffuser: 12.5, 1.2).
+    """
+
+    state_dim = 2
+    task_ids = (1, 2, 3, 4, 5)
+    episode_steps = EPISODE_STEPS
+
+    def __init__(self, maze: str = "medium", dataset: str = "navigate", frame_stride: int = 1,
+                 warp_threshold: float | None = None, goal_radius: float = 2.0,
+                 guidance_start_weight: float = 20.0, guidance_tanh_scale: float = 2.0,
+                 start_frames: int = 10, controller_kp: float = 12.5, controller_kd: float = 1.2):
+        if maze not in MAZES:
+            raise choice("maze", maze, MAZES)
+        if dataset not in DATASETS:
+            raise choice("dataset", dataset, DATASETS)
+        if int(frame_stride) < 1:
+            raise ValueError(f"frame_stride must be >= 1, got {frame_stride!r}")
+        self.maze, self.dataset, self.frame_stride = maze, dataset, int(frame_stride)
+        self.name = f"pointmaze-{maze}" + ("" if dataset == "navigate" else "-stitch")
+        self.horizon = MAZES[maze]["horizon"]
+        self.warp_threshold = warp_threshold if warp_threshold is not None else (1.0 if frame_stride == 1 else 2.0)
+        self.goal_radius = goal_radius
+        self.guidance_start_weight = guidance_start_weight
+        self.guidance_tanh_scale = guidance_tanh_scale
+        self.start_frames = start_frames
+        self.kp, self.kd = controller_kp, controller_kd
+
+    # ----- environment -------------------------------------------------------------------------
+    def make_env(self):
+        env = make_ogbench_env(self.maze, noise=False, max_episode_steps=self.episode_steps,
+                               terminate_at_goal=True)
+        return VelocityObservation(env)
+
+    @cached_property
+    def geometry(self) -> MazeGeometry:
+        env = make_ogbench_env(self.maze, noise=False, max_episode_steps=10, terminate_at_goal=False)
+        geometry = MazeGeometry(np.array(env.unwrapped.maze_map, dtype=int),
+                                unit=float(env.unwrapped._maze_unit), offset=float(env.unwrapped._offset_x))
+        self._task_infos = [dict(init_ij=t["init_ij"], goal_ij=t["goal_ij"]) for t in env.unwrapped.task_infos]
+        env.close()
+        return geometry
+
+    def task_start_goal(self, task_id: int) -> tuple[np.ndarray, np.ndarray]:
+        """Noise-free start and goal positions of OGBench evaluation task `task_id` (1..5)."""
+        if task_id not in self.task_ids:
+            raise choice("task id", task_id, self.task_ids)
+        g = self.geometry
+        info = self._task_infos[task_id - 1]
+        return g.ij_to_xy(info["init_ij"]), g.ij_to_xy(info["goal_ij"])
+
+    def reset(self, env, task_id: int, seed: int):
+        if task_id not in self.task_ids:
+            raise choice("task id", task_id, self.task_ids)
+        np.random.seed(seed)  # OGBench's reset draws its stabilising steps from the global RNG
+        env.action_space.seed(seed)
+        obs, info = env.reset(seed=seed, options=dict(task_id=task_id))
+        return obs, np.asarray(env.unwrapped.cur_goal_xy, dtype=np.float64)
+
+    def planned_state(self, observation) -> np.ndarray:
+        return np.asarray(observation[:2], dtype=np.float64)
+
+    # ----- planning ----------------------------------------------------------------------------
+    def guidance_objective(self, x0, start, goal):
+        """Release's J (Appendix "Guidance Function"; paper: sum_i ||x_i - g||) on normalised plans.
+
+        mean_t w_t tanh(||x0_t - target_t|| / scale) * 1000/16: the first `start_frames` frames are
+        pulled to the start (w = guidance_start_weight), every later frame to the goal (w = 1),
+        so the plan reaches the goal as early as possible. x0: (B, T, 2); start, goal: (B, 2).
+        """
+        frames = x0.shape[1]
+        n_start = min(self.start_frames, frames)
+        target = goal[:, None, :].expand(-1, frames, -1).clone()
+        target[:, :n_start] = start[:, None, :]
+        weight = torch.ones(frames, dtype=x0.dtype, device=x0.device)
+        weight[:n_start] = self.guidance_start_weight
+        dist = torch.linalg.vector_norm(x0 - target, dim=-1)
+        return (weight * torch.tanh(dist / self.guidance_tanh_scale)).mean(dim=-1) * (1000.0 / 16.0)
+
+    def goal_step(self, plan: np.ndarray, start: np.ndarray, goal: np.ndarray) -> int | None:
+        """First frame index reaching the goal before any warp, or None (plan evaluator, Sec. 3.5)."""
+        points = np.concatenate([np.asarray(start)[None, :2], np.asarray(plan)[:, :2]], axis=0)
+        steps = np.linalg.norm(np.diff(points, axis=0), axis=-1)
+        warped = np.nonzero(steps > self.warp_threshold)[0]
+        limit = warped[0] if len(warped) else len(plan)
+        near = np.nonzero(np.linalg.norm(plan[:limit, :2] - goal[:2], axis=-1) < self.goal_radius)[0]
+        return int(near[0]) if len(near) else None
+
+    def evaluate_plan(self, plan, start, goal) -> float:
+        """r(x) = (H - t) / H for the first goal-reaching frame t before any warp, else 0."""
+        t = self.goal_step(plan, start, goal)
+        return 0.0 if t is None else (len(plan) - t) / len(plan)
+
+    def plan_is_valid(self, plan: np.ndarray, start: np.ndarray) -> bool:
+        """Every step between planned frames (start included) <= warp_threshold and no wall touched."""
+        points = np.concatenate([np.asarray(start)[None, :2], np.asarray(plan)[:, :2]], axis=0)
+        if (np.linalg.norm(np.diff(points, axis=0), axis=-1) > self.warp_threshold).any():
+            return False
+        return not self.geometry.path_crosses_wall(points)
+
+    # ----- execution ---------------------------------------------------------------------------
+    def act(self, observation, plan, t):
+        """Heuristic PD controller (Diffuser; Appendix B): track planned frame t // frame_stride.
+
+        a = clip(kp (p - x) + kd (v_hat - v), -1, 1) with v_hat the planned velocity per env step;
+        past the plan's end it holds the last point with v_hat = 0.
+        """
+        x, v = np.asarray(observation[:2]), np.asarray(observation[2:4])
+        i = t // self.frame_stride
+        if i >= len(plan):
+            p, v_hat = plan[-1], np.zeros(2)
+        else:
+            p = plan[i]
+            prev = plan[i - 1] if i > 0 else x
+            v_hat = (p - prev) / self.frame_stride if i > 0 else np.zeros(2)
+        return np.clip(self.kp * (p - x) + self.kd * (v_hat - v), -1.0, 1.0)

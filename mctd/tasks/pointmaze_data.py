@@ -1,0 +1,165 @@
+"""Offline regeneration of OGBench's point-maze datasets (`navigate` and `stitch` recipes).
+
+OGBench's datasets cannot be downloaded here, so we rerun its recipe: every episode starts in a
+uniformly random free cell; the goal is a random vertex cell (`navigate`) or a random cell at most
+4 cells away (`stitch`); each step's action is the unit vector towards the env's BFS-oracle subgoal
+plus N(0, action_noise^2) noise, clipped to [-1, 1]; on success a new goal is drawn. The env keeps
+its own start/goal noise here (the dataset has it; only evaluation removes it).
+
+Generation is deterministic given the seed, written in chunks of episodes (a killed run resumes
+from its last finished chunk) and published atomically as one `.npz`.
+"""
+from __future__ import annotations
+
+import shutil
+import zipfile
+from pathlib import Path
+
+import numpy as np
+from tqdm.auto import tqdm
+
+from mctd.errors import ConfigError, choice
+from mctd.io import atomic_path, cache_dir, commit
+from mctd.tasks.maze_geometry import MazeGeometry
+from mctd.tasks.pointmaze import DATASETS, MAZES, STITCH, make_ogbench_env
+
+KEYS = {"observations": np.float32, "actions": np.float32, "terminals": np.float32,
+        "qpos": np.float32, "qvel": np.float32}
+STITCH_HOP_CELLS = 4        # stitch goals lie at most this many cells (BFS) from the start
+
+
+def recipe(maze: str, dataset: str = "navigate", episodes: int | None = None,
+           episode_length: int | None = None, action_noise: float = 0.5, seed: int = 0,
+           split: str = "train") -> dict:
+    """The full description of one dataset; also its cache key and the checkpoint's provenance.
+
+    Defaults are OGBench's sizes; the validation split has 10% as many episodes and another seed.
+    """
+    if maze not in MAZES:
+        raise choice("maze", maze, MAZES)
+    if dataset not in DATASETS:
+        raise choice("dataset", dataset, DATASETS)
+    if split not in ("train", "val"):
+        raise choice("split", split, ("train", "val"))
+    size = MAZES[maze] if dataset == "navigate" else STITCH
+    episodes = int(episodes if episodes is not None else size["episodes"])
+    if split == "val":
+        episodes = max(1, episodes // 10)
+    return dict(maze=maze, dataset=dataset, episodes=episodes,
+                episode_length=int(episode_length or size["episode_length"]),
+                action_noise=float(action_noise), seed=int(seed) + (10_000 if split == "val" else 0),
+                split=split)
+
+
+def dataset_path(rec: dict, root: Path | None = None) -> Path:
+    root = Path(root) if root is not None else cache_dir()
+    name = (f"pointmaze-{rec['maze']}-{rec['dataset']}-{rec['split']}-e{rec['episodes']}"
+            f"-l{rec['episode_length']}-n{rec['action_noise']:g}-s{rec['seed']}.npz")
+    return root / "datasets" / name
+
+
+def _episode(env, geometry: MazeGeometry, rec: dict, rng: np.random.Generator) -> dict:
+    """Roll out one data-collection episode with the noisy BFS-oracle policy."""
+    free = geometry.free_cells()
+    vertices = geometry.vertex_cells()
+
+    def pick_goal(from_ij):
+        if rec["dataset"] == "navigate":
+            return vertices[rng.integers(len(vertices))]
+        dist = geometry.cell_distances(tuple(from_ij))
+        near = [c for c in free if 0 < dist[c] <= STITCH_HOP_CELLS]
+        return near[rng.integers(len(near))]
+
+    init_ij = free[rng.integers(len(free))]
+    goal_ij = pick_goal(init_ij)
+    np.random.seed(int(rng.integers(2**31)))  # OGBench's noise uses the global numpy RNG
+    env.action_space.seed(int(rng.integers(2**31)))
+    ob, _ = env.reset(seed=int(rng.integers(2**31)), options=dict(task_info=dict(init_ij=init_ij, goal_ij=goal_ij)))
+    u = env.unwrapped
+    n = rec["episode_length"]
+    out = {k: np.zeros((n, 2), np.float32) for k in ("observations", "actions", "qpos", "qvel")}
+    out["terminals"] = np.zeros(n, np.float32)
+    for t in range(n):
+        xy = u.get_xy()
+        subgoal, _ = u.get_oracle_subgoal(xy, u.cur_goal_xy)
+        direction = subgoal - xy
+        direction = direction / (np.linalg.norm(direction) + 1e-6)
+        action = np.clip(direction + rng.normal(0.0, rec["action_noise"], 2), -1.0, 1.0)
+        out["observations"][t] = ob
+        out["qpos"][t] = u.data.qpos
+        out["qvel"][t] = u.data.qvel
+        out["actions"][t] = action
+        ob, _, _, _, info = env.step(action)
+        if info["success"]:
+            u.set_goal(goal_ij=pick_goal(geometry.xy_to_ij(u.get_xy())))
+    out["terminals"][-1] = 1.0
+    return out
+
+
+def generate(rec: dict, root: Path | None = None, chunk_episodes: int = 50, progress: bool = True) -> Path:
+    """Generate the dataset `rec` (see `recipe`) unless it exists; return its path. Resumable."""
+    final = dataset_path(rec, root)
+    if final.exists():
+        return final
+    parts = final.with_suffix(".parts")
+    parts.mkdir(parents=True, exist_ok=True)
+    env = make_ogbench_env(rec["maze"], noise=True, max_episode_steps=rec["episode_length"] + 1,
+                           terminate_at_goal=False)
+    geometry = MazeGeometry(np.array(env.unwrapped.maze_map, dtype=int))
+    n_chunks = -(-rec["episodes"] // chunk_episodes)
+    bar = tqdm(total=rec["episodes"], desc=final.name, disable=not progress, unit="ep")
+    for c in range(n_chunks):
+        part = parts / f"{c:05d}.npz"
+        count = min(chunk_episodes, rec["episodes"] - c * chunk_episodes)
+        if not part.exists():
+            # Each chunk has its own seed stream, so a resumed run equals an uninterrupted one.
+            rng = np.random.default_rng([rec["seed"], c])
+            eps = [_episode(env, geometry, rec, rng) for _ in range(count)]
+            tmp = atomic_path(part)
+            with open(tmp, "wb") as f:
+                np.savez(f, **{k: np.stack([e[k] for e in eps]) for k in KEYS})
+            commit(tmp, part)
+        bar.update(count)
+    bar.close()
+    env.close()
+    chunks = [np.load(parts / f"{c:05d}.npz") for c in range(n_chunks)]
+    tmp = atomic_path(final)
+    with open(tmp, "wb") as f:
+        np.savez_compressed(f, **{k: np.concatenate([ch[k] for ch in chunks]) for k in KEYS})
+    commit(tmp, final)
+    shutil.rmtree(parts)
+    return final
+
+
+def load(path: Path, rec: dict | None = None) -> dict[str, np.ndarray]:
+    """Load and check a dataset file: keys, dtypes and (episodes, length, 2) shapes.
+
+    Raises ConfigError naming the problem for a missing, truncated or malformed file.
+    """
+    path = Path(path)
+    if not path.exists():
+        raise ConfigError(f"dataset file {path} does not exist; generate it with mctd.tasks.pointmaze_data.generate")
+    try:
+        with np.load(path) as f:
+            data = {k: f[k] for k in f.files}
+    except (zipfile.BadZipFile, EOFError, ValueError, OSError) as e:
+        raise ConfigError(f"dataset file {path} is truncated or not an .npz ({e}); delete it and regenerate") from None
+    missing = sorted(set(KEYS) - set(data))
+    if missing:
+        raise ConfigError(f"dataset file {path} lacks keys {missing}; it has {sorted(data)}")
+    obs = data["observations"]
+    if obs.ndim != 3 or obs.shape[-1] != 2:
+        raise ConfigError(f"dataset {path}: observations have shape {obs.shape}, expected (episodes, length, 2)")
+    for k, dtype in KEYS.items():
+        if data[k].dtype != dtype:
+            raise ConfigError(f"dataset {path}: {k} has dtype {data[k].dtype}, expected {np.dtype(dtype)}")
+        if data[k].shape[:2] != obs.shape[:2]:
+            raise ConfigError(f"dataset {path}: {k} has shape {data[k].shape}, expected {obs.shape[:2]} leading")
+    if rec is not None and obs.shape[:2] != (rec["episodes"], rec["episode_length"]):
+        raise ConfigError(f"dataset {path}: shape {obs.shape[:2]} does not match its recipe "
+                          f"({rec['episodes']}, {rec['episode_length']})")
+    return data
+
+
+def load_or_generate(rec: dict, root: Path | None = None, progress: bool = True) -> dict[str, np.ndarray]:
+    return load(generate(rec, root, progress=progress), rec)

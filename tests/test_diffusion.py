@@ -1,0 +1,144 @@
+import json
+
+import numpy as np
+import pytest
+import torch
+
+from mctd.config import load_preset
+from mctd.diffusion import checkpoint
+from mctd.diffusion.model import PlanDenoiser
+from mctd.diffusion.sampling import denoise, initial_noise, sample_plans, scheduling_matrix
+from mctd.diffusion.tokens import context_token, to_frames, to_tokens
+from mctd.diffusion.training import train
+from mctd.diffusion.transformer import DenoiserConfig, DFTransformer
+from mctd.errors import ConfigError
+
+
+def test_paper_sized_transformer_has_about_2_4m_parameters():
+    net = DFTransformer(DenoiserConfig(token_dim=20))
+    assert 2.3e6 < sum(p.numel() for p in net.parameters()) < 2.5e6
+    out = net(torch.randn(3, 51, 20), torch.randint(0, 1000, (3, 51)))
+    assert out.shape == (3, 51, 20)
+
+
+def test_tokens_round_trip_and_context_repeats_start():
+    frames = torch.randn(2, 30, 2)
+    tok = to_tokens(frames, 10)
+    assert tok.shape == (2, 3, 20)
+    assert torch.equal(to_frames(tok, 2), frames)
+    assert torch.equal(tok[0, 1, :2], frames[0, 10])
+    ctx = context_token(torch.tensor([[1.0, 2.0]]), 10)
+    assert ctx.shape == (1, 1, 20) and torch.equal(to_frames(ctx, 2)[0], torch.tensor([[1.0, 2.0]] * 10))
+    with pytest.raises(ConfigError, match="not a multiple of frame_stack = 10"):
+        to_tokens(torch.randn(1, 25, 2), 10)
+
+
+def test_pyramid_matrix_is_causal_and_ends_clean():
+    m = scheduling_matrix("pyramid", tokens=5, sampling_steps=50)
+    assert m.shape == (55, 5)
+    assert (m[0] == 50).all() and (m[-1] == 0).all()
+    assert (m[:, :-1] <= m[:, 1:]).all()          # earlier tokens are never noisier
+    assert m[20].tolist() == [30, 31, 32, 33, 34]  # level = clip(50 + t - m, 0, 50)
+    f = scheduling_matrix("full_sequence", tokens=5, sampling_steps=50)
+    assert f.shape == (51, 5) and (f[:, 0:1] == f).all()
+    with pytest.raises(ConfigError, match="pyramid, full_sequence"):
+        scheduling_matrix("zigzag", 5, 50)
+
+
+@pytest.fixture(scope="module")
+def small_ckpt(tmp_path_factory, data_root):
+    out = tmp_path_factory.mktemp("ckpt")
+    train(load_preset("small"), "pointmaze-medium", out, data_root, progress=False)
+    return out
+
+
+def test_loss_falls_on_a_tiny_dataset(small_ckpt):
+    log = [json.loads(line) for line in (small_ckpt / "train_log.jsonl").read_text().splitlines()]
+    assert log[-1]["step"] == 60
+    assert log[-1]["loss"] < 0.5 * log[0]["loss"]
+
+
+def test_checkpoint_round_trip_plans_without_the_dataset(small_ckpt):
+    model = PlanDenoiser.load(small_ckpt)
+    cfg = model.config
+    assert cfg["data"]["recipe"]["maze"] == "medium" and cfg["data"]["frame_stride"] == 5
+    assert model.plan_tokens == 10 and model.state_dim == 2
+    state = torch.load(small_ckpt / "train_state.pt", weights_only=False)
+    # model.safetensors holds exactly the trained weights.
+    for k, v in model.net.state_dict().items():
+        assert torch.equal(v, state["net"][k]), k
+    np.testing.assert_allclose(model.mean.numpy(), cfg["normalisation"]["mean"], rtol=1e-6)
+
+
+def test_eta0_sampling_is_deterministic_and_seed_dependent(small_ckpt):
+    model = PlanDenoiser.load(small_ckpt)
+    start = torch.zeros(2, 2)
+    a = sample_plans(model, start, generator=torch.Generator().manual_seed(0))
+    b = sample_plans(model, start, generator=torch.Generator().manual_seed(0))
+    c = sample_plans(model, start, generator=torch.Generator().manual_seed(1))
+    assert torch.equal(a, b) and not torch.allclose(a, c)
+    assert a.shape == (2, 100, 2)
+
+
+def test_denoise_row_skipping_reaches_the_same_row_with_fewer_calls(small_ckpt):
+    model = PlanDenoiser.load(small_ckpt)
+    matrix = scheduling_matrix("pyramid", model.plan_tokens, model.schedule.sampling_steps)
+    x = initial_noise(model, 1, torch.Generator().manual_seed(0))
+    ctx = model.start_token(torch.zeros(1, 2))
+    model.nfe = 0
+    full = denoise(model, x, ctx, matrix, 0, matrix.shape[0] - 1)
+    n_full, model.nfe = model.nfe, 0
+    jumpy = denoise(model, x, ctx, matrix, 0, matrix.shape[0] - 1, row_stride=5)
+    assert n_full == matrix.shape[0] - 1 and model.nfe == -(-(matrix.shape[0] - 1) // 5)
+    assert full.shape == jumpy.shape
+    # Rows that keep a token at pure noise leave it untouched.
+    part = denoise(model, x, ctx, matrix, 0, 3)
+    untouched = matrix[3] == matrix[0]
+    assert untouched.any() and torch.equal(part[:, untouched], x[:, untouched])
+
+
+def test_guidance_pulls_plans_toward_the_goal(small_ckpt):
+    model = PlanDenoiser.load(small_ckpt)
+    from mctd.eval.sample_quality import goal_guidance
+    from mctd.tasks import get_task
+
+    task = get_task("pointmaze-medium", frame_stride=5)
+    start, goal = torch.zeros(4, 2), torch.full((4, 2), 20.0)
+    guide = goal_guidance(task, model, start, goal)
+    plain = sample_plans(model, start, generator=torch.Generator().manual_seed(0))
+    pulled = sample_plans(model, start, guide, 5.0, generator=torch.Generator().manual_seed(0))
+    dist = lambda p: torch.linalg.vector_norm(p - goal[:, None], dim=-1).mean()  # noqa: E731
+    assert dist(pulled) < dist(plain)
+
+
+def test_resume_gives_the_same_next_loss_as_an_uninterrupted_run(tmp_path, data_root):
+    preset = load_preset("small", {"train.steps": 40, "train.checkpoint_every": 20, "train.log_every": 1})
+    train(preset, "pointmaze-medium", tmp_path / "a", data_root, progress=False)
+    train(preset, "pointmaze-medium", tmp_path / "b", data_root, progress=False, max_steps=20)
+    train(preset, "pointmaze-medium", tmp_path / "b", data_root, progress=False)
+    la = [json.loads(x)["loss"] for x in (tmp_path / "a" / "train_log.jsonl").read_text().splitlines()]
+    lb = [json.loads(x)["loss"] for x in (tmp_path / "b" / "train_log.jsonl").read_text().splitlines()]
+    assert len(la) == len(lb) == 40
+    assert la[20] == pytest.approx(lb[20], rel=1e-5) and la[-1] == pytest.approx(lb[-1], rel=1e-4)
+
+
+def test_resume_refuses_another_model_config(tmp_path, data_root):
+    train(load_preset("small", {"train.steps": 2}), "pointmaze-medium", tmp_path, data_root, progress=False)
+    with pytest.raises(ValueError, match="another model or data config"):
+        train(load_preset("small", {"denoiser.layers": 1}), "pointmaze-medium", tmp_path, data_root, progress=False)
+
+
+def test_truncated_checkpoint_gives_a_clear_error(small_ckpt, tmp_path):
+    import shutil
+
+    bad = tmp_path / "bad"
+    shutil.copytree(small_ckpt, bad)
+    raw = (bad / "model.safetensors").read_bytes()
+    (bad / "model.safetensors").write_bytes(raw[: len(raw) // 3])
+    with pytest.raises(ConfigError, match="truncated or corrupt"):
+        PlanDenoiser.load(bad)
+    (bad / "config.json").write_text("{\"denoiser\": ")
+    with pytest.raises(ConfigError, match="config.*truncated or corrupt"):
+        PlanDenoiser.load(bad)
+    with pytest.raises(ConfigError, match="no checkpoint"):
+        checkpoint.read_config(tmp_path / "nothing")

@@ -1,0 +1,88 @@
+import numpy as np
+import pytest
+import torch
+
+from mctd.tasks import get_task
+
+
+@pytest.fixture(scope="module")
+def medium():
+    return get_task("pointmaze-medium")
+
+
+def test_geometry_matches_ogbench_layout(medium):
+    g = medium.geometry
+    assert g.maze_map.shape == (8, 8)
+    start, goal = medium.task_start_goal(1)
+    np.testing.assert_allclose(start, [0.0, 0.0])    # cell (1, 1)
+    np.testing.assert_allclose(goal, [20.0, 20.0])   # cell (6, 6)
+    assert not g.in_wall(start) and g.in_wall(np.array([8.0, 0.0]))  # cell (1, 3) is a wall
+    assert g.path_crosses_wall(np.array([[0.0, 0.0], [12.0, 0.0]]))  # straight through (1, 3)
+    assert not g.path_crosses_wall(np.array([[0.0, 0.0], [4.0, 0.0], [4.0, 4.0]]))
+
+
+def test_vertex_cells_exclude_straight_corridors(medium):
+    g = medium.geometry
+    vertices = set(g.vertex_cells())
+    # (3, 4) in medium has free cells left/right and walls above/below? check by definition
+    for i, j in g.free_cells():
+        m = g.maze_map
+        straight = (m[i - 1, j] == 0 and m[i + 1, j] == 0 and m[i, j - 1] == 1 and m[i, j + 1] == 1) or \
+                   (m[i, j - 1] == 0 and m[i, j + 1] == 0 and m[i - 1, j] == 1 and m[i + 1, j] == 1)
+        assert ((i, j) in vertices) != straight
+    assert 0 < len(vertices) < len(g.free_cells())
+
+
+def test_evaluator_on_hand_made_plans(medium):
+    start, goal = np.zeros(2), np.array([3.0, 0.0])
+    line = np.stack([np.linspace(0.5, 5.0, 10), np.zeros(10)], axis=1)  # steps of 0.5
+    t = medium.goal_step(line, start, goal)
+    assert t == int(np.nonzero(np.abs(line[:, 0] - 3.0) < 2.0)[0][0])
+    assert medium.evaluate_plan(line, start, goal) == pytest.approx((10 - t) / 10)
+    warp = line.copy()
+    warp[1:] += 5.0  # a jump of > 1.0 before the goal: no credit after it
+    assert medium.evaluate_plan(warp, start, goal) == 0.0
+    never = np.zeros((10, 2))
+    assert medium.goal_step(never, start, np.array([20.0, 20.0])) is None
+    assert medium.evaluate_plan(never, start, np.array([20.0, 20.0])) == 0.0
+
+
+def test_plan_validity_checks_steps_start_jump_and_walls(medium):
+    start = np.zeros(2)
+    ok = np.stack([np.zeros(8), np.linspace(0.5, 4.0, 8)], axis=1)  # up into free cell (2, 1)
+    assert medium.plan_is_valid(ok, start)
+    assert not medium.plan_is_valid(ok + [0.0, 1.5], start)          # first step 2.0 from the start
+    into_wall = np.stack([np.linspace(0.5, 8.0, 16), np.zeros(16)], axis=1)
+    assert not medium.plan_is_valid(into_wall, start)
+
+
+def test_sparse_task_uses_release_warp_threshold():
+    assert get_task("pointmaze-medium").warp_threshold == 1.0
+    assert get_task("pointmaze-medium", frame_stride=5).warp_threshold == 2.0
+
+
+def test_guidance_objective_prefers_goal_reaching_plans(medium):
+    start, goal = torch.zeros(1, 2), torch.ones(1, 2)
+    at_goal = torch.cat([torch.zeros(1, 10, 2), torch.ones(1, 40, 2)], dim=1)
+    at_start = torch.zeros(1, 50, 2)
+    assert medium.guidance_objective(at_goal, start, goal) < medium.guidance_objective(at_start, start, goal)
+    # Leaving the start with the first token is penalised 20x more than lagging later.
+    late = at_goal.clone(); late[:, 10] = 0.0  # noqa: E702
+    early = at_goal.clone(); early[:, 0] = 1.0  # noqa: E702
+    assert medium.guidance_objective(early, start, goal) > medium.guidance_objective(late, start, goal)
+
+
+def test_env_reset_is_noise_free_and_controller_reaches_a_near_point(medium):
+    env = medium.make_env()
+    obs, goal = medium.reset(env, 1, seed=3)
+    np.testing.assert_allclose(obs[:2], [0.0, 0.0], atol=1e-9)
+    np.testing.assert_allclose(goal, [20.0, 20.0])
+    assert obs.shape == (4,)
+    plan = np.stack([np.zeros(10), np.linspace(0.2, 2.0, 10)], axis=1)
+    for t in range(20):
+        obs, _, _, _, info = env.step(medium.act(obs, plan, t))
+    # The release's gains (kp 12.5 with the env's 0.2 step scale) overshoot: the point settles
+    # into a small limit cycle around the held point, well inside the 1.0 success radius.
+    np.testing.assert_allclose(obs[:2], plan[-1], atol=0.25)
+    assert np.linalg.norm(obs[2:]) <= 0.2 * np.sqrt(2) + 1e-9  # velocity = last position change
+    env.close()
