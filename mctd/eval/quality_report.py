@@ -1,4 +1,4 @@
-"""Run the sample-quality gate on a checkpoint, with a figure of samples drawn on the maze."""
+"""Run the sample-quality gate on a checkpoint: summary, tidy rows and a figure of samples."""
 from __future__ import annotations
 
 import dataclasses
@@ -7,23 +7,35 @@ from pathlib import Path
 
 from mctd.diffusion.model import PlanDenoiser
 from mctd.eval.sample_quality import measure
+from mctd.eval.tables import row
 from mctd.io import write_json
 from mctd.tasks import get_task
 
+QUALITY_METRICS = ("valid", "wall_free", "guided_valid", "guided_reach")
+
 
 def run_quality(checkpoint: Path, samples: int = 100, guidance_scale: float = 1.0,
-                figure: str | None = None, json_path: str | None = None, seed: int = 0) -> dict:
+                figure: str | None = None, json_path: str | None = None, seed: int = 0,
+                with_plans: bool = False):
+    """Measure a checkpoint; return its summary dict (and the per-sample plans if asked)."""
     model = PlanDenoiser.load(checkpoint)
     task = get_task(model.config["task"], frame_stride=model.frame_stride)
     t0 = time.perf_counter()
     report, plans = measure(task, model, samples, guidance_scale, seed)
-    out = dict(dataclasses.asdict(report), checkpoint=str(checkpoint), step=model.config["step"],
-               train_seconds=model.config.get("train_seconds"), seconds=round(time.perf_counter() - t0, 1),
-               warp_threshold=task.warp_threshold, goal_radius=task.goal_radius, seed=seed)
+    out = dict(dataclasses.asdict(report), checkpoint=str(checkpoint), preset=model.config["preset"],
+               step=model.config["step"], train_seconds=model.config.get("train_seconds"),
+               seconds=round(time.perf_counter() - t0, 1), warp_threshold=task.warp_threshold,
+               goal_radius=task.goal_radius, seed=seed)
     if figure:
         from mctd.eval.plots import plot_samples
 
-        plot_samples(task, plans, figure, title=f"{task.name}, step {model.config['step']}")
+        plot_samples(task, plans, figure, title=f"{task.name}, {out['preset']} preset, step {out['step']}")
     if json_path:
         write_json(Path(json_path), out)
-    return out
+    return (out, plans) if with_plans else out
+
+
+def quality_rows(summary: dict, plans: dict) -> list[dict]:
+    """Tidy rows: mean and population std over samples of each 0/1 outcome."""
+    setting = f"{summary['preset']} step {summary['step']}, guidance {summary['guidance_scale']:g}"
+    return [row(summary["task"], "Diffusion Forcing sample", setting, m, plans[m]) for m in QUALITY_METRICS]

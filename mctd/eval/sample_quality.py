@@ -68,5 +68,6 @@ def measure(task: Task, model: PlanDenoiser, samples: int = 100, guidance_scale:
                            guided_valid=float(np.mean(g_valid)), guided_reach=float(np.mean(g_reach)),
                            mean_step=float(steps.mean()),
                            max_start_jump=float(np.median(np.linalg.norm(u[:, 0] - st, axis=-1))))
-    plans["valid"], plans["guided_valid"], plans["guided_reach"] = map(np.array, (valid, g_valid, g_reach))
+    for key, outcome in (("valid", valid), ("wall_free", wall_free), ("guided_valid", g_valid), ("guided_reach", g_reach)):
+        plans[key] = np.array(outcome, dtype=float)
     return report, plans

@@ -1,0 +1,41 @@
+# Two commands do all set-up on a fresh machine (README "Quick start"):
+#   make figures   regenerate every table and figure (SMALL=true: the seconds-long small mode)
+#   make test      run the unit tests and every notebook in small mode (what CI runs)
+VENV ?= .venv
+PY := $(VENV)/bin/python
+SMALL ?= false
+NOTEBOOKS := $(sort $(wildcard notebooks/[0-9]*.ipynb))
+export MUJOCO_GL ?= egl
+
+.PHONY: setup figures test bench quality lock clean
+
+$(VENV)/.installed: environment.lock pyproject.toml
+	python3 -m venv $(VENV)
+	$(VENV)/bin/pip install -q --disable-pip-version-check -r environment.lock
+	$(VENV)/bin/pip install -q --disable-pip-version-check --no-deps -e .
+	touch $@
+
+setup: $(VENV)/.installed
+
+figures: setup
+	@mkdir -p runs/executed
+	@for nb in $(NOTEBOOKS); do \
+	  echo "== $$nb (small=$(SMALL))"; \
+	  $(VENV)/bin/papermill --cwd notebooks $$nb runs/executed/$$(basename $$nb) -p small $(SMALL) || exit 1; \
+	done
+
+test: setup
+	$(PY) -m pytest --nbmake tests notebooks
+
+bench: setup
+	$(PY) scripts/bench.py
+
+quality: setup
+	@for t in medium large giant; do d=checkpoints/cpu/pointmaze-$$t; \
+	  [ -f $$d/config.json ] && $(PY) -m mctd quality $$d --json $$d/quality.json || true; done
+
+lock:
+	PATH=$(CURDIR)/$(VENV)/bin:$$PATH bash scripts/lock.sh
+
+clean:
+	rm -rf runs .pytest_cache

@@ -1,0 +1,31 @@
+"""Where trained denoisers live and how a notebook gets one.
+
+Committed checkpoints: `checkpoints/<preset>/<task>/` (safetensors + config.json + train log).
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+from mctd.config import load_preset
+from mctd.errors import ConfigError
+
+CHECKPOINTS_DIR = Path(__file__).resolve().parent.parent / "checkpoints"
+
+
+def checkpoint_dir(preset: str, task: str, root: Path | None = None) -> Path:
+    return Path(root or CHECKPOINTS_DIR) / preset / task
+
+
+def get_checkpoint(preset: str, task: str, root: Path | None = None, train_if_missing: bool = False,
+                   dataset_root: Path | None = None, progress: bool = False) -> Path:
+    """The checkpoint directory for (preset, task); trains it first if missing and allowed."""
+    directory = checkpoint_dir(preset, task, root)
+    if (directory / "config.json").exists():
+        return directory
+    if not train_if_missing:
+        raise ConfigError(f"no {preset!r} checkpoint for {task!r} at {directory}; train it with "
+                          f"`python -m mctd train --preset {preset} --task {task} --out {directory}`")
+    from mctd.diffusion.training import train
+
+    train(load_preset(preset), task, directory, dataset_root, progress=progress)
+    return directory

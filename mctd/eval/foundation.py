@@ -1,0 +1,55 @@
+"""The foundation section: offline datasets and how good one denoising pass of each checkpoint is."""
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+from mctd.checkpoints import checkpoint_dir, get_checkpoint
+from mctd.config import load_preset
+from mctd.eval.provenance import write_provenance
+from mctd.eval.quality_report import quality_rows, run_quality
+from mctd.eval.tables import write_table
+from mctd.tasks import get_task
+from mctd.tasks import pointmaze_data
+
+
+def dataset_summary(preset: str, mazes: list[str], dataset_root: Path | None = None) -> list[dict]:
+    """Generate (if needed) each maze's dataset for `preset` and summarise it."""
+    p = load_preset(preset)
+    out = []
+    for maze in mazes:
+        rec = pointmaze_data.recipe(maze, episodes=p.data.episodes, seed=p.data.dataset_seed)
+        d = pointmaze_data.load_or_generate(rec, dataset_root, progress=False)
+        steps = np.linalg.norm(np.diff(d["observations"], axis=1), axis=-1)
+        out.append(dict(maze=maze, episodes=rec["episodes"], episode_length=rec["episode_length"],
+                        transitions=int(steps.size), mean_step=float(steps.mean()), max_step=float(steps.max())))
+    return out
+
+
+def sample_quality_section(preset: str, mazes: list[str], samples: int, guidance_scale: float,
+                           out_dir: Path, train_if_missing: bool = False, checkpoints_root: Path | None = None,
+                           dataset_root: Path | None = None) -> tuple[list[dict], list[str]]:
+    """Measure every maze's checkpoint; write table, figures and provenance into `out_dir`.
+
+    Returns the tidy rows and the tasks whose checkpoint is missing (reported, not hidden).
+    """
+    t0 = time.perf_counter()
+    out_dir = Path(out_dir)
+    rows, summaries, missing = [], [], []
+    for maze in mazes:
+        task = get_task(f"pointmaze-{maze}").name
+        if not train_if_missing and not (checkpoint_dir(preset, task, checkpoints_root) / "config.json").exists():
+            missing.append(task)
+            continue
+        ckpt = get_checkpoint(preset, task, checkpoints_root, train_if_missing, dataset_root)
+        summary, plans = run_quality(ckpt, samples, guidance_scale, figure=str(out_dir / f"samples_{maze}.png"),
+                                     with_plans=True)
+        summaries.append(summary)
+        rows += quality_rows(summary, plans)
+    write_table(rows, out_dir, "sample_quality", percent=("valid", "wall_free", "guided_valid", "guided_reach"))
+    write_provenance(out_dir / "provenance.json",
+                     dict(preset=preset, mazes=mazes, samples=samples, guidance_scale=guidance_scale),
+                     time.perf_counter() - t0, summaries=summaries, missing_checkpoints=missing)
+    return rows, missing

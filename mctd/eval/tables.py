@@ -1,0 +1,56 @@
+"""Tidy result tables: `<name>.csv` (task,method,setting,metric,mean,std,n,source) + `<name>.md`.
+
+`source` is "ours" for numbers our runs produced and "paper" for numbers quoted from the paper;
+the paper's numbers never appear under "ours". `std` is the population standard deviation over
+the `n` values aggregated (documented per table by whoever builds the rows).
+"""
+from __future__ import annotations
+
+import csv
+import io
+from pathlib import Path
+
+import numpy as np
+
+from mctd.io import atomic_path, commit
+
+COLUMNS = ("task", "method", "setting", "metric", "mean", "std", "n", "source")
+
+
+def row(task: str, method: str, setting: str, metric: str, values, source: str = "ours") -> dict:
+    """Aggregate `values` (a list of per-episode or per-sample numbers) into one tidy row."""
+    v = np.asarray(values, dtype=float)
+    return dict(task=task, method=method, setting=setting, metric=metric, mean=float(v.mean()),
+                std=float(v.std()), n=int(v.size), source=source)
+
+
+def _write_text(path: Path, text: str) -> None:
+    tmp = atomic_path(path)
+    try:
+        tmp.write_text(text)
+        commit(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def markdown(rows: list[dict], percent: tuple[str, ...] = ()) -> str:
+    """One line per row as a Markdown table; metrics named in `percent` print as 'mean +- std' in %."""
+    lines = ["| task | method | setting | metric | value | n | source |", "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        scale, unit = (100.0, "%") if r["metric"] in percent else (1.0, "")
+        value = f"{r['mean'] * scale:.1f} ± {r['std'] * scale:.1f}{unit}" if r["n"] > 1 else f"{r['mean'] * scale:.3g}{unit}"
+        lines.append(f"| {r['task']} | {r['method']} | {r['setting']} | {r['metric']} | {value} | {r['n']} | {r['source']} |")
+    return "\n".join(lines) + "\n"
+
+
+def write_table(rows: list[dict], directory: Path, name: str, percent: tuple[str, ...] = ()) -> Path:
+    """Write `<directory>/<name>.csv` and `.md` atomically; return the CSV path."""
+    directory = Path(directory)
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, fieldnames=COLUMNS, lineterminator="\n")
+    writer.writeheader()
+    for r in rows:
+        writer.writerow({k: r[k] for k in COLUMNS})
+    _write_text(directory / f"{name}.csv", buf.getvalue())
+    _write_text(directory / f"{name}.md", markdown(rows, percent))
+    return directory / f"{name}.csv"
