@@ -9,3 +9,14 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 def data_root(tmp_path_factory):
     """A session-wide dataset cache so tiny datasets are generated once."""
     return tmp_path_factory.mktemp("mctd-cache")
+
+
+@pytest.fixture(scope="session")
+def small_ckpt(tmp_path_factory, data_root):
+    """The small preset trained once on a tiny medium-maze dataset (seconds)."""
+    from mctd.config import load_preset
+    from mctd.diffusion.training import train
+
+    out = tmp_path_factory.mktemp("ckpt") / "small" / "pointmaze-medium"
+    train(load_preset("small"), "pointmaze-medium", out, data_root, progress=False)
+    return out

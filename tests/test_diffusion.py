@@ -45,16 +45,9 @@ def test_pyramid_matrix_is_causal_and_ends_clean():
         scheduling_matrix("zigzag", 5, 50)
 
 
-@pytest.fixture(scope="module")
-def small_ckpt(tmp_path_factory, data_root):
-    out = tmp_path_factory.mktemp("ckpt")
-    train(load_preset("small"), "pointmaze-medium", out, data_root, progress=False)
-    return out
-
-
 def test_loss_falls_on_a_tiny_dataset(small_ckpt):
     log = [json.loads(line) for line in (small_ckpt / "train_log.jsonl").read_text().splitlines()]
-    assert log[-1]["step"] == 60
+    assert log[-1]["step"] == load_preset("small").train.steps
     assert log[-1]["loss"] < 0.5 * log[0]["loss"]
 
 
@@ -99,7 +92,7 @@ def test_denoise_row_skipping_reaches_the_same_row_with_fewer_calls(small_ckpt):
 
 def test_guidance_pulls_plans_toward_the_goal(small_ckpt):
     model = PlanDenoiser.load(small_ckpt)
-    from mctd.eval.sample_quality import goal_guidance
+    from mctd.planners.guidance import goal_guidance
     from mctd.tasks import get_task
 
     task = get_task("pointmaze-medium", frame_stride=5)

@@ -14,6 +14,7 @@ import torch
 
 from mctd.diffusion.model import PlanDenoiser
 from mctd.diffusion.sampling import sample_plans
+from mctd.planners.guidance import goal_guidance
 from mctd.tasks.base import Task
 
 
@@ -28,12 +29,6 @@ class QualityReport:
     guided_reach: float          # guided: fraction valid and reaching the goal
     mean_step: float             # unguided: mean step between planned frames
     max_start_jump: float        # unguided: median distance from the start to the first frame
-
-
-def goal_guidance(task: Task, model: PlanDenoiser, start: torch.Tensor, goal: torch.Tensor):
-    """The task's J on normalised plans, bound to real-unit starts and goals (B, D)."""
-    s, g = model.normalise(start.float()), model.normalise(goal.float())
-    return lambda frames: task.guidance_objective(frames, s, g)
 
 
 def starts_goals(task: Task, samples: int):

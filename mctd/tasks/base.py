@@ -48,6 +48,10 @@ class Task(ABC):
     def evaluate_plan(self, plan: np.ndarray, start: np.ndarray, goal: np.ndarray) -> float:
         """The plan evaluator r(x) in [0, 1] used by the tree search (Sec. 3.5)."""
 
+    def warps(self, plan: np.ndarray, start: np.ndarray) -> bool:
+        """True if the plan jumps impossibly somewhere (the evaluator's "warp"); default never."""
+        return False
+
     @abstractmethod
     def act(self, observation, plan: np.ndarray, t: int) -> np.ndarray:
         """The performer: the action that follows plan frame `t` from `observation`."""

@@ -173,11 +173,16 @@ class PointMaze(Task):
         t = self.goal_step(plan, start, goal)
         return 0.0 if t is None else (len(plan) - t) / len(plan)
 
-    def plan_is_valid(self, plan: np.ndarray, start: np.ndarray) -> bool:
-        """Every step between planned frames (start included) <= warp_threshold and no wall touched."""
+    def warps(self, plan, start) -> bool:
+        """Some step between planned frames (start included) exceeds warp_threshold."""
         points = np.concatenate([np.asarray(start)[None, :2], np.asarray(plan)[:, :2]], axis=0)
-        if (np.linalg.norm(np.diff(points, axis=0), axis=-1) > self.warp_threshold).any():
+        return bool((np.linalg.norm(np.diff(points, axis=0), axis=-1) > self.warp_threshold).any())
+
+    def plan_is_valid(self, plan: np.ndarray, start: np.ndarray) -> bool:
+        """No warp and no wall touched (walls are known to this check, never to the planner)."""
+        if self.warps(plan, start):
             return False
+        points = np.concatenate([np.asarray(start)[None, :2], np.asarray(plan)[:, :2]], axis=0)
         return not self.geometry.path_crosses_wall(points)
 
     # ----- execution ---------------------------------------------------------------------------

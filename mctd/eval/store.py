@@ -1,0 +1,56 @@
+"""A persistent, append-only store of episode records (JSON lines) that survives a kill.
+
+Each record has a `key` (task, method, parameter hash, task id, seed). Appends are flushed and
+fsynced line by line; a line cut off by a kill is ignored on load, so a rerun resumes where the
+sweep stopped and never duplicates a finished episode.
+"""
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+
+def record_key(task: str, method: str, param_hash: str, task_id: int, seed: int) -> str:
+    return f"{task}|{method}|{param_hash}|{task_id}|{seed}"
+
+
+class EpisodeStore:
+    def __init__(self, path: Path):
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.records: dict[str, dict] = {}
+        if self.path.exists():
+            raw = self.path.read_bytes()
+            lines = raw.split(b"\n")
+            complete = lines[:-1] if not raw.endswith(b"\n") else lines
+            for line in complete:
+                if not line.strip():
+                    continue
+                try:
+                    rec = json.loads(line)
+                except json.JSONDecodeError:
+                    continue  # a line torn by a kill mid-write
+                self.records[rec["key"]] = rec
+            if not raw.endswith(b"\n") and raw:
+                # Drop the torn tail so the next append starts on a fresh line.
+                with open(self.path, "r+b") as f:
+                    f.truncate(raw.rfind(b"\n") + 1)
+
+    def __contains__(self, key: str) -> bool:
+        return key in self.records
+
+    def __len__(self) -> int:
+        return len(self.records)
+
+    def append(self, record: dict) -> None:
+        if record["key"] in self.records:
+            return
+        with open(self.path, "a") as f:
+            f.write(json.dumps(record, sort_keys=True) + "\n")
+            f.flush()
+            os.fsync(f.fileno())
+        self.records[record["key"]] = record
+
+    def select(self, **match) -> list[dict]:
+        return [r for r in self.records.values() if all(r.get(k) == v for k, v in match.items())]

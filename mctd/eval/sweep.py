@@ -1,0 +1,73 @@
+"""Tasks x methods x task ids x seeds, resumable through the episode store; aggregation to tables."""
+from __future__ import annotations
+
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+from tqdm.auto import tqdm
+
+from mctd.checkpoints import get_checkpoint
+from mctd.diffusion.model import PlanDenoiser
+from mctd.errors import ConfigError
+from mctd.eval.episodes import parameter_hash, run_episode
+from mctd.eval.store import EpisodeStore, record_key
+from mctd.eval.tables import row
+from mctd.planners.registry import LABELS, build_planner
+from mctd.tasks import get_task
+
+
+def load_model_and_task(preset: str, task_name: str, checkpoints_root=None, train_if_missing=False):
+    model = PlanDenoiser.load(get_checkpoint(preset, task_name, checkpoints_root, train_if_missing))
+    if model.config["task"] != task_name:
+        raise ConfigError(f"checkpoint for {model.config['task']!r} cannot plan {task_name!r}")
+    return model, get_task(task_name, frame_stride=model.frame_stride)
+
+
+def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[str], task_ids: list[int],
+              seeds: list[int], overrides: dict | None = None, checkpoints_root: Path | None = None,
+              train_if_missing: bool = False, progress: bool = True) -> list[dict]:
+    """Run every missing episode; return all records of this sweep (old and new)."""
+    out = []
+    for task_name in tasks:
+        model, task = load_model_and_task(preset, task_name, checkpoints_root, train_if_missing)
+        env = task.make_env()
+        for method in methods:
+            planner, horizon, params = build_planner(method, model, task, (overrides or {}).get(method))
+            setting = dict(params, preset=preset, checkpoint_step=model.config["step"])
+            h = parameter_hash(setting)
+            jobs = [(i, s) for i in task_ids for s in seeds]
+            for task_id, seed in tqdm(jobs, desc=f"{task_name} {method}", disable=not progress):
+                key = record_key(task_name, method, h, task_id, seed)
+                if key not in store:
+                    rec = run_episode(task, planner, task_id, seed, horizon, env=env)
+                    store.append(dict(rec, key=key, task=task_name, method=method, param_hash=h,
+                                      task_id=task_id, seed=seed, params=setting))
+                out.append(store.records[key])
+        env.close()
+    return out
+
+
+def success_rows(records: list[dict], setting: str) -> list[dict]:
+    """Table-1 style: per (task, method), success averaged over task ids for each seed, then the mean
+    and *population* std over seeds (the paper's "98 +- 6" = 9 seeds at 100%, one at 80%)."""
+    groups = defaultdict(lambda: defaultdict(list))
+    for r in records:
+        groups[(r["task"], r["method"])][r["seed"]].append(r["success"])
+    rows = []
+    for (task, method), by_seed in groups.items():
+        per_seed = [float(np.mean(v)) for _, v in sorted(by_seed.items())]
+        rows.append(row(task, LABELS.get(method, method), setting, "success", per_seed))
+    return rows
+
+
+def cost_rows(records: list[dict], setting: str) -> list[dict]:
+    """Per (task, method): planning seconds, NFE and searches per episode (mean, std over episodes)."""
+    groups = defaultdict(list)
+    for r in records:
+        groups[(r["task"], r["method"])].append(r)
+    rows = []
+    for (task, method), recs in groups.items():
+        for metric in ("planning_seconds", "nfe", "searches"):
+            rows.append(row(task, LABELS.get(method, method), setting, metric, [r[metric] for r in recs]))
+    return rows

@@ -1,0 +1,1 @@
+"""Planners behind one interface (`Planner.plan`): MCTD and the baselines."""

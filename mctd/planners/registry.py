@@ -1,0 +1,41 @@
+"""Methods by name: the planner, its parameters and its open-loop horizon (paper Sec. 5.1).
+
+Defaults are the paper's: Diffusion Forcing replans every 50 steps at guidance 3 (medium) or 2;
+MCTD plans once (open loop = the whole episode); MCTD-Replanning replans every 50 steps.
+"""
+from __future__ import annotations
+
+from mctd.errors import ConfigError, choice
+from mctd.planners.diffusion_forcing import DiffusionForcing
+from mctd.planners.mctd import GIANT_GUIDANCE, MCTD, POINTMAZE_GUIDANCE
+
+METHODS = ("diffusion_forcing", "mctd", "mctd_replanning")
+LABELS = {"diffusion_forcing": "Diffusion Forcing", "mctd": "MCTD", "mctd_replanning": "MCTD-Replanning"}
+REPLAN_HORIZON = 50
+
+
+def default_params(method: str, task) -> dict:
+    if method not in METHODS:
+        raise choice("method", method, METHODS)
+    if method == "diffusion_forcing":
+        return dict(guidance_scale=3.0 if task.maze == "medium" else 2.0, schedule="pyramid",
+                    open_loop_horizon=REPLAN_HORIZON)
+    scales = GIANT_GUIDANCE if task.maze == "giant" else POINTMAZE_GUIDANCE
+    return dict(guidance_scales=list(scales), partial_denoising_steps=20, jumpy_interval=10, max_search=500,
+                uct_weight=2 ** 0.5, backup="max", schedule="pyramid", early_stop=True,
+                open_loop_horizon=task.episode_steps if method == "mctd" else REPLAN_HORIZON)
+
+
+def build_planner(method: str, model, task, overrides: dict | None = None):
+    """Return (planner, open_loop_horizon, full parameter dict) for `method` on `task`."""
+    params = default_params(method, task)
+    for key in overrides or {}:
+        if key not in params:
+            raise choice(f"{method} parameter", key, params)
+    params.update(overrides or {})
+    horizon = int(params["open_loop_horizon"])
+    if horizon < 1:
+        raise ConfigError(f"open_loop_horizon must be >= 1, got {horizon}")
+    kwargs = {k: v for k, v in params.items() if k != "open_loop_horizon"}
+    cls = DiffusionForcing if method == "diffusion_forcing" else MCTD
+    return cls(model, **kwargs), horizon, params

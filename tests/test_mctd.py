@@ -1,0 +1,100 @@
+import numpy as np
+import pytest
+import torch
+
+from mctd.diffusion.model import PlanDenoiser
+from mctd.errors import ConfigError
+from mctd.planners.diffusion_forcing import DiffusionForcing
+from mctd.planners.mctd import MCTD
+from mctd.planners.registry import build_planner
+from mctd.tasks import get_task
+
+
+@pytest.fixture(scope="module")
+def setup(small_ckpt):
+    model = PlanDenoiser.load(small_ckpt)
+    task = get_task("pointmaze-medium", frame_stride=model.frame_stride)
+    return model, task
+
+
+def obs_goal(task, task_id=1):
+    start, goal = task.task_start_goal(task_id)
+    return np.concatenate([start, np.zeros(2)]), goal
+
+
+def test_rows_each_depth_covers(setup):
+    model, _ = setup
+    planner = MCTD(model, partial_denoising_steps=20)
+    last = planner.matrix.shape[0] - 1  # pyramid: K + T rows
+    assert last == model.schedule.sampling_steps + model.plan_tokens - 1
+    assert planner.rows_of_depth(1) == (0, 20)
+    assert planner.rows_of_depth(2) == (20, min(40, last))
+    assert planner.max_depth == -(-last // 20)
+    # Release sizes: 50 plan tokens, 50 sampling steps -> 99 rows after the first -> depth 5.
+    assert -(-(50 + 50 - 1) // 20) == 5
+
+
+def test_seeded_plan_is_reproducible(setup):
+    model, task = setup
+    obs, goal = obs_goal(task)
+    planner = MCTD(model, max_search=12)
+    a = planner.plan(task, obs, goal, torch.Generator().manual_seed(3))
+    b = planner.plan(task, obs, goal, torch.Generator().manual_seed(3))
+    np.testing.assert_array_equal(a.plan, b.plan)
+    assert a.nfe == b.nfe and a.searches == b.searches
+
+
+def test_tree_shape_and_nfe_accounting(setup):
+    model, task = setup
+    obs, goal = obs_goal(task)
+    planner = MCTD(model, guidance_scales=[0.0, 1.0], max_search=6, early_stop=False)
+    res = planner.plan(task, obs, goal, torch.Generator().manual_seed(0))
+    nodes = res.tree.nodes()
+    assert len(res.tree.children) == 2  # one child per meta-action
+    assert all(n.depth == n.parent.depth + 1 for n in nodes[1:])
+    # NFE: each expansion denoises its rows one by one; each simulation jumps every 10 rows.
+    expected = 0
+    for n in nodes[1:]:
+        lo, hi = planner.rows_of_depth(n.depth)
+        expected += (hi - lo) + (0 if n.terminal else -(-(planner.last_row - hi) // 10))
+    assert res.nfe == expected
+    assert res.tree.visits == res.searches
+
+
+def test_early_stop_fires_on_a_goal_reaching_terminal_plan(setup):
+    model, task = setup
+    obs, goal = obs_goal(task)
+
+    class Always:  # a task wrapper whose evaluator calls every plan a success
+        def __getattr__(self, name):
+            return getattr(task, name)
+
+        def evaluate_plan(self, plan, start, goal):
+            return 0.5
+
+    planner = MCTD(model, max_search=50)
+    res = planner.plan(Always(), obs, goal, torch.Generator().manual_seed(0))
+    assert res.info["solved"]
+    # Unvisited children go first, so every level is filled before the next; the first terminal
+    # plan (all are "successes" here) ends the search.
+    assert res.searches == len(planner.guidance_scales) * (planner.max_depth - 1) + 1
+    never = MCTD(model, max_search=50).plan(task, obs, np.array([1e3, 1e3]), torch.Generator().manual_seed(0))
+    assert not never.info["solved"] and never.searches > planner.max_depth
+
+
+def test_bad_planner_input_names_the_problem(setup):
+    model, task = setup
+    with pytest.raises(ConfigError, match="guidance_scales is empty"):
+        MCTD(model, guidance_scales=[])
+    with pytest.raises(ConfigError, match="unknown method 'beam'.*mctd"):
+        build_planner("beam", model, task)
+    with pytest.raises(ConfigError, match="unknown mctd parameter 'depth'.*max_search"):
+        build_planner("mctd", model, task, {"depth": 3})
+
+
+def test_diffusion_forcing_spends_one_pass(setup):
+    model, task = setup
+    obs, goal = obs_goal(task)
+    res = DiffusionForcing(model, guidance_scale=2.0).plan(task, obs, goal, torch.Generator().manual_seed(0))
+    assert res.nfe == model.schedule.sampling_steps + model.plan_tokens - 1
+    assert res.plan.shape[1] == 2

@@ -1,0 +1,50 @@
+import json
+
+import pytest
+
+from mctd.eval.store import EpisodeStore, record_key
+from mctd.eval.sweep import run_sweep, success_rows
+
+
+def test_store_ignores_a_torn_line_and_never_duplicates(tmp_path):
+    path = tmp_path / "episodes.jsonl"
+    s = EpisodeStore(path)
+    s.append(dict(key="a", success=1.0))
+    s.append(dict(key="a", success=0.0))  # same key again: ignored
+    with open(path, "a") as f:
+        f.write('{"key": "b", "succ')      # a kill mid-write
+    s2 = EpisodeStore(path)
+    assert len(s2) == 1 and "a" in s2 and "b" not in s2
+    s2.append(dict(key="b", success=0.0))
+    assert [json.loads(x)["key"] for x in path.read_text().splitlines()] == ["a", "b"]
+
+
+@pytest.fixture(scope="module")
+def sweep_args(small_ckpt):
+    return dict(preset="small", tasks=["pointmaze-medium"], methods=["mctd"], task_ids=[1, 2], seeds=[0],
+                overrides={"mctd": {"max_search": 3}}, checkpoints_root=small_ckpt.parent.parent, progress=False)
+
+
+def test_sweep_resumes_after_interruption_without_duplicates(tmp_path, sweep_args):
+    path = tmp_path / "episodes.jsonl"
+    full = run_sweep(EpisodeStore(path), **sweep_args)
+    assert len(full) == 2
+    lines = path.read_text().splitlines()
+    path.write_text(lines[0] + "\n" + lines[1][: len(lines[1]) // 2])  # killed while writing episode 2
+    store = EpisodeStore(path)
+    assert len(store) == 1
+    resumed = run_sweep(store, **sweep_args)
+    assert len(path.read_text().splitlines()) == 2
+    # The rerun episode is identical (seeded), apart from wall-clock fields.
+    clock = ("planning_seconds", "episode_seconds")
+    strip = lambda r: {k: v for k, v in r.items() if k not in clock}  # noqa: E731
+    assert [strip(r) for r in resumed] == [strip(r) for r in full]
+    again = run_sweep(store, **sweep_args)  # nothing left to run
+    assert len(path.read_text().splitlines()) == 2 and len(again) == 2
+
+
+def test_success_rows_use_population_std_over_seeds():
+    recs = [dict(task="t", method="mctd", seed=s, success=v) for s in range(10) for v in ([1.0] * 5 if s else [1.0] * 4 + [0.0])]
+    (r,) = success_rows(recs, "x")
+    assert r["mean"] == pytest.approx(0.98) and r["std"] == pytest.approx(0.06) and r["n"] == 10
+    assert record_key("t", "m", "h", 1, 2) == "t|m|h|1|2"
