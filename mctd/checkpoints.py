@@ -21,7 +21,11 @@ def get_checkpoint(preset: str, task: str, root: Path | None = None, train_if_mi
     """The checkpoint directory for (preset, task); trains it first if missing and allowed."""
     directory = checkpoint_dir(preset, task, root)
     if (directory / "config.json").exists():
-        return directory
+        if not train_if_missing or _matches_preset(directory, preset):
+            return directory
+        import shutil
+
+        shutil.rmtree(directory)  # a locally trained checkpoint of an older preset: retrain it
     if not train_if_missing:
         raise ConfigError(f"no {preset!r} checkpoint for {task!r} at {directory}; train it with "
                           f"`python -m mctd train --preset {preset} --task {task} --out {directory}`")
@@ -29,3 +33,16 @@ def get_checkpoint(preset: str, task: str, root: Path | None = None, train_if_mi
 
     train(load_preset(preset), task, directory, dataset_root, progress=progress)
     return directory
+
+
+def _matches_preset(directory: Path, preset: str) -> bool:
+    """Whether a checkpoint was trained with the preset as it is now (model, schedule, data, steps)."""
+    import dataclasses
+    import json
+
+    cfg = json.loads((directory / "config.json").read_text())
+    p = load_preset(preset)
+    data = {k: cfg["data"].get(k) for k in dataclasses.asdict(p.data)}
+    return (data == dataclasses.asdict(p.data) and cfg["schedule"] == dataclasses.asdict(p.schedule)
+            and all(cfg["denoiser"].get(k) == v for k, v in p.denoiser.items())
+            and cfg["train"] == dataclasses.asdict(p.train) and cfg["step"] >= p.train.steps)

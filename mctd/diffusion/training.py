@@ -140,9 +140,12 @@ def train(preset: Preset, task_name: str, out_dir: Path, dataset_root: Path | No
         loss.backward()
         opt.step()
         if ema is not None:
+            # EMA warm-up (the usual min(decay, (1 + n) / (10 + n))) keeps early checkpoints from
+            # averaging in the random initialisation.
+            decay = min(cfg.ema_decay, (1 + step) / (10 + step))
             with torch.no_grad():
                 for pe, p in zip(ema.parameters(), net.parameters()):
-                    pe.lerp_(p, 1 - cfg.ema_decay)
+                    pe.lerp_(p, 1 - decay)
         step += 1
         elapsed += time.perf_counter() - t0
         losses.append(loss.item())

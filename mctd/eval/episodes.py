@@ -38,7 +38,8 @@ def run_episode(task: Task, planner: Planner, task_id: int, seed: int, open_loop
         seconds += result.seconds
         nfe += result.nfe
         searches += result.searches
-        plans.append(dict(start=task.planned_state(obs), plan=result.plan, value=result.value, tree=result.tree))
+        plans.append(dict(start=task.planned_state(obs), plan=result.plan, value=result.value, tree=result.tree,
+                          chosen=result.info.get("chosen")))
         for k in range(open_loop_horizon):
             obs, _, terminated, truncated, info = env.step(task.act(obs, result.plan, k))
             steps += 1

@@ -5,6 +5,7 @@ from collections import defaultdict
 from pathlib import Path
 
 import numpy as np
+import torch
 from tqdm.auto import tqdm
 
 from mctd.checkpoints import get_checkpoint
@@ -26,8 +27,13 @@ def load_model_and_task(preset: str, task_name: str, checkpoints_root=None, trai
 
 def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[str], task_ids: list[int],
               seeds: list[int], overrides: dict | None = None, checkpoints_root: Path | None = None,
-              train_if_missing: bool = False, progress: bool = True) -> list[dict]:
-    """Run every missing episode; return all records of this sweep (old and new)."""
+              train_if_missing: bool = False, progress: bool = True, threads: int = 1) -> list[dict]:
+    """Run every missing episode; return all records of this sweep (old and new).
+
+    `threads`: torch CPU threads while planning; batch-1 denoiser calls gain nothing from more on
+    our 2-core machines and lose a lot when other jobs share the cores (measured, README).
+    """
+    torch.set_num_threads(threads)
     out = []
     for task_name in tasks:
         model, task = load_model_and_task(preset, task_name, checkpoints_root, train_if_missing)

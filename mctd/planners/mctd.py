@@ -115,6 +115,7 @@ class MCTD(Planner):
             clean = child_tokens if child.terminal else self._denoise(
                 child_tokens, row_to, self.last_row, scale, self.jumpy_interval, ctx, guide, generator)
             child.simulated = self.model.tokens_to_plan(clean)[0].numpy()
+            child.noisy = self.model.tokens_to_plan(child_tokens)[0].numpy()
             reward = task.evaluate_plan(child.simulated, start_np, goal_np)
             backpropagate(child, reward, self.backup)
             if child.terminal and reward > 0 and (solved is None or reward > solved.reward):

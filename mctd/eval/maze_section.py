@@ -1,0 +1,53 @@
+"""Section 5.2, point maze: Table 1 rows for our methods, beside the paper's, and the two figures."""
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import torch
+
+from mctd.eval.episodes import run_episode
+from mctd.eval.maze_figures import plot_plans_vs_rollouts, plot_tree
+from mctd.eval.paper_numbers import table1_rows
+from mctd.eval.provenance import write_provenance
+from mctd.eval.store import EpisodeStore
+from mctd.eval.sweep import cost_rows, load_model_and_task, run_sweep, success_rows
+from mctd.eval.tables import write_table
+from mctd.planners.registry import LABELS, build_planner
+
+
+def table1_section(preset: str, mazes: list[str], methods: list[str], task_ids: list[int], seeds: list[int],
+                   out_dir: Path, overrides: dict | None = None, checkpoints_root: Path | None = None,
+                   train_if_missing: bool = False, progress: bool = True) -> list[dict]:
+    """Run (resuming) the sweep, write `table1_pointmaze` and `planning_cost` tables + provenance."""
+    t0 = time.perf_counter()
+    out_dir = Path(out_dir)
+    store = EpisodeStore(out_dir / "episodes.jsonl")
+    tasks = [f"pointmaze-{m}" for m in mazes]
+    records = run_sweep(store, preset, tasks, methods, task_ids, seeds, overrides, checkpoints_root,
+                        train_if_missing, progress)
+    setting = f"{preset} preset, {len(task_ids)} tasks x {len(seeds)} seeds"
+    rows = success_rows(records, setting) + table1_rows(tasks, [LABELS[m] for m in methods])
+    write_table(rows, out_dir, "table1_pointmaze", percent=("success",))
+    write_table(cost_rows(records, setting), out_dir, "planning_cost")
+    write_provenance(out_dir / "provenance.json",
+                     dict(preset=preset, mazes=mazes, methods=methods, task_ids=task_ids, seeds=seeds,
+                          overrides=overrides or {}), time.perf_counter() - t0, episodes=len(records))
+    return rows
+
+
+def figures_section(preset: str, maze: str, out_dir: Path, task_id: int = 1, seed: int = 0,
+                    overrides: dict | None = None, checkpoints_root: Path | None = None, threads: int = 1) -> dict:
+    """Re-run one seeded episode per method with trajectories kept; draw both figures."""
+    torch.set_num_threads(threads)
+    out_dir = Path(out_dir)
+    model, task = load_model_and_task(preset, f"pointmaze-{maze}", checkpoints_root)
+    episodes = {}
+    for method in ("diffusion_forcing", "mctd"):
+        planner, horizon, params = build_planner(method, model, task, (overrides or {}).get(method))
+        episodes[LABELS[method]] = run_episode(task, planner, task_id, seed, horizon, keep_trajectory=True)
+        if method == "mctd":
+            first = episodes[LABELS[method]]["plans"][0]
+            plot_tree(task, first["tree"], first["chosen"], params["guidance_scales"], out_dir / f"tree_{maze}.png")
+    plot_plans_vs_rollouts(task, episodes, out_dir / f"plans_vs_rollouts_{maze}.png")
+    return {k: v["success"] for k, v in episodes.items()}
