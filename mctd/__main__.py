@@ -39,6 +39,14 @@ def main(argv=None) -> int:
     q.add_argument("--guidance-scale", type=float, default=1.0)
     q.add_argument("--figure", default=None, help="write a figure of a few samples here")
     q.add_argument("--json", default=None, help="write the report as JSON here")
+    w = sub.add_parser("sweep", help="run (resuming) evaluation episodes into an episode store")
+    w.add_argument("--preset", required=True)
+    w.add_argument("--tasks", nargs="+", required=True, help="e.g. pointmaze-medium")
+    w.add_argument("--methods", nargs="+", required=True)
+    w.add_argument("--task-ids", nargs="+", type=int, default=[1, 2, 3, 4, 5])
+    w.add_argument("--seeds", nargs="+", type=int, default=list(range(10)))
+    w.add_argument("--store", required=True, help="episode store (JSON lines), e.g. figures/01_maze/episodes.jsonl")
+    w.add_argument("--set", action="append", metavar="METHOD.KEY=VALUE", help="override a planner parameter")
     args = parser.parse_args(argv)
     try:
         if args.command == "generate":
@@ -55,6 +63,20 @@ def main(argv=None) -> int:
             seconds = args.minutes * 60 if args.minutes else None
             cfg = train(preset, args.task, Path(args.out), args.root, time_limit=seconds)
             print(f"step {cfg['step']} of {preset.train.steps}, {cfg['train_seconds']} s trained, in {args.out}")
+        elif args.command == "sweep":
+            import yaml
+
+            from mctd.eval.store import EpisodeStore
+            from mctd.eval.sweep import run_sweep
+
+            overrides = {}
+            for key, value in _overrides(args.set).items():
+                method, _, param = key.partition(".")
+                overrides.setdefault(method, {})[param] = yaml.safe_load(value)
+            records = run_sweep(EpisodeStore(Path(args.store)), args.preset, args.tasks, args.methods,
+                                args.task_ids, args.seeds, overrides)
+            done = sum(r["success"] for r in records)
+            print(f"{len(records)} episodes, {done:.0f} successes, in {args.store}")
         elif args.command == "quality":
             from mctd.eval.quality_report import run_quality
 

@@ -98,3 +98,22 @@ def test_diffusion_forcing_spends_one_pass(setup):
     res = DiffusionForcing(model, guidance_scale=2.0).plan(task, obs, goal, torch.Generator().manual_seed(0))
     assert res.nfe == model.schedule.sampling_steps + model.plan_tokens - 1
     assert res.plan.shape[1] == 2
+
+
+def test_horizon_not_a_multiple_of_the_frame_stack_is_refused(data_root):
+    from mctd.config import load_preset
+    from mctd.diffusion.training import prepare
+
+    with pytest.raises(ConfigError, match=r"planned frames \(horizon 500 / frame_stride 5\) = 100 is not a multiple of frame_stack = 7"):
+        prepare(load_preset("small", {"data.frame_stack": 7}), "pointmaze-medium", data_root, progress=False)
+
+
+def test_checkpoint_for_another_maze_is_refused(small_ckpt, tmp_path):
+    import shutil
+
+    from mctd.eval.sweep import load_model_and_task
+
+    other = tmp_path / "small" / "pointmaze-large"
+    shutil.copytree(small_ckpt, other)
+    with pytest.raises(ConfigError, match="checkpoint for 'pointmaze-medium' cannot plan 'pointmaze-large'"):
+        load_model_and_task("small", "pointmaze-large", tmp_path)

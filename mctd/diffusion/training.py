@@ -26,7 +26,7 @@ from tqdm.auto import tqdm
 from mctd.config import Preset
 from mctd.diffusion import checkpoint
 from mctd.diffusion.schedule import NoiseSchedule
-from mctd.diffusion.tokens import to_tokens
+from mctd.diffusion.tokens import check_divisible, to_tokens
 from mctd.diffusion.transformer import DenoiserConfig, DFTransformer
 from mctd.diffusion.windows import PlanWindows
 from mctd.io import atomic_path, commit
@@ -66,8 +66,7 @@ def prepare(preset: Preset, task_name: str, dataset_root: Path | None = None, pr
     data = pointmaze_data.load_or_generate(rec, dataset_root, progress=progress)
     windows = PlanWindows(data["observations"], task.horizon, preset.data.frame_stride)
     stack = preset.data.frame_stack
-    if windows.frames % stack:
-        raise ValueError(f"{windows.frames} planned frames are not a multiple of frame_stack={stack}")
+    check_divisible(windows.frames, stack, f"planned frames (horizon {task.horizon} / frame_stride {preset.data.frame_stride})")
     den = DenoiserConfig(token_dim=stack * task.state_dim, **preset.denoiser)
     config = dict(
         task=task_name, preset=preset.name, step=0,
