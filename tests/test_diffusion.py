@@ -135,3 +135,13 @@ def test_truncated_checkpoint_gives_a_clear_error(small_ckpt, tmp_path):
         PlanDenoiser.load(bad)
     with pytest.raises(ConfigError, match="no checkpoint"):
         checkpoint.read_config(tmp_path / "nothing")
+
+
+def test_resume_drops_log_lines_written_after_the_last_checkpoint(tmp_path, data_root):
+    preset = load_preset("small", {"train.steps": 30, "train.checkpoint_every": 20, "train.log_every": 5})
+    train(preset, "pointmaze-medium", tmp_path, data_root, progress=False, max_steps=20)
+    with open(tmp_path / "train_log.jsonl", "a") as f:  # a killed run logged steps 25 past its checkpoint
+        f.write(json.dumps(dict(step=25, loss=9.9)) + "\n")
+    train(preset, "pointmaze-medium", tmp_path, data_root, progress=False)
+    steps = [json.loads(x)["step"] for x in (tmp_path / "train_log.jsonl").read_text().splitlines()]
+    assert steps == [5, 10, 15, 20, 25, 30]

@@ -113,6 +113,11 @@ def train(preset: Preset, task_name: str, out_dir: Path, dataset_root: Path | No
         step, elapsed = state["step"], state["elapsed"]
     stop = min(cfg.steps, max_steps) if max_steps is not None else cfg.steps
     log_path = out_dir / "train_log.jsonl"
+    if log_path.exists():  # drop log lines written after the checkpoint we resume from
+        kept = [x for x in log_path.read_text().splitlines() if x.strip() and json.loads(x)["step"] <= step]
+        tmp = atomic_path(log_path)
+        tmp.write_text("".join(x + "\n" for x in kept))
+        commit(tmp, log_path)
 
     def save():
         config.update(step=step, train_seconds=round(elapsed, 1))

@@ -7,5 +7,5 @@
 denoiser: {d_model: 128, layers: 4, heads: 4, feedforward: 512, level_embed_dim: 64}
 data: {frame_stride: 5, frame_stack: 10}
 schedule: {beta_schedule: linear, timesteps: 1000, sampling_steps: 50, stabilization_step: 10}
-train: {steps: 20000, batch_size: 256, lr: 5.0e-4, weight_decay: 1.0e-4, warmup_steps: 1000,
+train: {steps: 15000, batch_size: 256, lr: 5.0e-4, weight_decay: 1.0e-4, warmup_steps: 1000,
         lr_decay: cosine, ema_decay: 0.999, checkpoint_every: 500, log_every: 100, threads: 1}
