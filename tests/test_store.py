@@ -36,7 +36,7 @@ def test_sweep_resumes_after_interruption_without_duplicates(tmp_path, sweep_arg
     resumed = run_sweep(store, **sweep_args)
     assert len(path.read_text().splitlines()) == 2
     # The rerun episode is identical (seeded), apart from wall-clock fields.
-    clock = ("planning_seconds", "episode_seconds")
+    clock = ("planning_seconds", "episode_seconds", "label")
     strip = lambda r: {k: v for k, v in r.items() if k not in clock}  # noqa: E731
     assert [strip(r) for r in resumed] == [strip(r) for r in full]
     again = run_sweep(store, **sweep_args)  # nothing left to run
@@ -44,7 +44,7 @@ def test_sweep_resumes_after_interruption_without_duplicates(tmp_path, sweep_arg
 
 
 def test_success_rows_use_population_std_over_seeds():
-    recs = [dict(task="t", method="mctd", seed=s, success=v) for s in range(10) for v in ([1.0] * 5 if s else [1.0] * 4 + [0.0])]
+    recs = [dict(task="t", label="MCTD", seed=s, success=v) for s in range(10) for v in ([1.0] * 5 if s else [1.0] * 4 + [0.0])]
     (r,) = success_rows(recs, "x")
     assert r["mean"] == pytest.approx(0.98) and r["std"] == pytest.approx(0.06) and r["n"] == 10
     assert record_key("t", "m", "h", 1, 2) == "t|m|h|1|2"

@@ -33,7 +33,8 @@ def plot_tree(task, tree, chosen, guidance_scales, path, max_nodes: int = 24) ->
     depths = sorted({n.depth for n in nodes})
     per_depth = {d: [n for n in nodes if n.depth == d] for d in depths}
     cols = max(len(v) for v in per_depth.values())
-    fig = plt.figure(figsize=(1.9 * cols, 2.1 * len(depths) + 0.4))
+    number = {id(n): k for k, n in enumerate(nodes, start=1)}  # node numbers shown in the titles
+    fig = plt.figure(figsize=(1.9 * cols, 2.3 * len(depths) + 0.4))
     for r, d in enumerate(depths):
         for c, n in enumerate(per_depth[d]):
             ax = fig.add_subplot(len(depths), cols, r * cols + c + 1)
@@ -43,10 +44,13 @@ def plot_tree(task, tree, chosen, guidance_scales, path, max_nodes: int = 24) ->
             if n.simulated is not None:
                 ax.plot(n.simulated[:, 0], n.simulated[:, 1], "-", color="tab:blue", lw=1)
             scale = guidance_scales[n.action]
-            ax.set_title(f"d{d} g={scale:g} r={n.reward:.2f}", fontsize=7, color="red" if id(n) in on_path else "black")
+            parent = f"#{number[id(n.parent)]}" if id(n.parent) in number else "root"
+            ax.set_title(f"#{number[id(n)]} <- {parent} g={scale:g}\nr={n.reward:.2f} visits={n.visits}", fontsize=7,
+                         color="red" if id(n) in on_path else "black")
             if id(n) in on_path:
                 for s in ax.spines.values():
                     s.set_edgecolor("red")
                     s.set_linewidth(2)
-    fig.suptitle("MCTD search tree (rows: depth; red: chosen path)", fontsize=9)
+    fig.suptitle("MCTD search tree: rows are depths, '#k <- #p g=s' is node k expanded from p with guidance s; "
+                 "grey: partially denoised plan, blue: its jumpy simulation; red: chosen path", fontsize=8)
     save_figure(fig, path)

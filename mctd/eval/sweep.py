@@ -25,31 +25,40 @@ def load_model_and_task(preset: str, task_name: str, checkpoints_root=None, trai
     return model, get_task(task_name, frame_stride=model.frame_stride)
 
 
+def method_variants(methods: list[str], overrides: dict | None = None) -> list[tuple[str, str, dict]]:
+    """(label, method, overrides) for plain method names, labelled as in the paper's tables."""
+    return [(LABELS.get(m, m), m, (overrides or {}).get(m, {})) for m in methods]
+
+
 def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[str], task_ids: list[int],
               seeds: list[int], overrides: dict | None = None, checkpoints_root: Path | None = None,
-              train_if_missing: bool = False, progress: bool = True, threads: int = 1) -> list[dict]:
+              train_if_missing: bool = False, progress: bool = True, threads: int = 1,
+              variants: list[tuple[str, str, dict]] | None = None) -> list[dict]:
     """Run every missing episode; return all records of this sweep (old and new).
 
-    `threads`: torch CPU threads while planning; batch-1 denoiser calls gain nothing from more on
-    our 2-core machines and lose a lot when other jobs share the cores (measured, README).
+    `variants` [(label, method, overrides)] replaces `methods`/`overrides` when one method appears
+    with several settings (ablations). `threads`: torch CPU threads while planning; batch-1
+    denoiser calls gain nothing from more on our 2-core machines and lose a lot when other jobs
+    share the cores (measured, README).
     """
     torch.set_num_threads(threads)
+    variants = variants or method_variants(methods, overrides)
     out = []
     for task_name in tasks:
         model, task = load_model_and_task(preset, task_name, checkpoints_root, train_if_missing)
         env = task.make_env()
-        for method in methods:
-            planner, horizon, params = build_planner(method, model, task, (overrides or {}).get(method))
+        for label, method, params_override in variants:
+            planner, horizon, params = build_planner(method, model, task, params_override)
             setting = dict(params, preset=preset, checkpoint_step=model.config["step"])
-            h = parameter_hash(setting)
+            h = parameter_hash(dict(setting, method=method))
             jobs = [(i, s) for i in task_ids for s in seeds]
-            for task_id, seed in tqdm(jobs, desc=f"{task_name} {method}", disable=not progress):
+            for task_id, seed in tqdm(jobs, desc=f"{task_name} {label}", disable=not progress):
                 key = record_key(task_name, method, h, task_id, seed)
                 if key not in store:
                     rec = run_episode(task, planner, task_id, seed, horizon, env=env)
                     store.append(dict(rec, key=key, task=task_name, method=method, param_hash=h,
                                       task_id=task_id, seed=seed, params=setting))
-                out.append(store.records[key])
+                out.append(dict(store.records[key], label=label))
         env.close()
     return out
 
@@ -59,11 +68,11 @@ def success_rows(records: list[dict], setting: str) -> list[dict]:
     and *population* std over seeds (the paper's "98 +- 6" = 9 seeds at 100%, one at 80%)."""
     groups = defaultdict(lambda: defaultdict(list))
     for r in records:
-        groups[(r["task"], r["method"])][r["seed"]].append(r["success"])
+        groups[(r["task"], r["label"])][r["seed"]].append(r["success"])
     rows = []
-    for (task, method), by_seed in groups.items():
+    for (task, label), by_seed in groups.items():
         per_seed = [float(np.mean(v)) for _, v in sorted(by_seed.items())]
-        rows.append(row(task, LABELS.get(method, method), setting, "success", per_seed))
+        rows.append(row(task, label, setting, "success", per_seed))
     return rows
 
 
@@ -71,9 +80,9 @@ def cost_rows(records: list[dict], setting: str) -> list[dict]:
     """Per (task, method): planning seconds, NFE and searches per episode (mean, std over episodes)."""
     groups = defaultdict(list)
     for r in records:
-        groups[(r["task"], r["method"])].append(r)
+        groups[(r["task"], r["label"])].append(r)
     rows = []
-    for (task, method), recs in groups.items():
+    for (task, label), recs in groups.items():
         for metric in ("planning_seconds", "nfe", "searches"):
-            rows.append(row(task, LABELS.get(method, method), setting, metric, [r[metric] for r in recs]))
+            rows.append(row(task, label, setting, metric, [r[metric] for r in recs]))
     return rows

@@ -7,10 +7,12 @@ from __future__ import annotations
 
 from mctd.errors import ConfigError, choice
 from mctd.planners.diffusion_forcing import DiffusionForcing
+from mctd.planners.greedy import GreedySearch
 from mctd.planners.mctd import GIANT_GUIDANCE, MCTD, POINTMAZE_GUIDANCE
 
-METHODS = ("diffusion_forcing", "mctd", "mctd_replanning")
-LABELS = {"diffusion_forcing": "Diffusion Forcing", "mctd": "MCTD", "mctd_replanning": "MCTD-Replanning"}
+METHODS = ("diffusion_forcing", "mctd", "mctd_replanning", "greedy")
+LABELS = {"diffusion_forcing": "Diffusion Forcing", "mctd": "MCTD", "mctd_replanning": "MCTD-Replanning",
+          "greedy": "Greedy search"}
 REPLAN_HORIZON = 50
 
 
@@ -21,6 +23,9 @@ def default_params(method: str, task) -> dict:
         return dict(guidance_scale=3.0 if task.maze == "medium" else 2.0, schedule="pyramid",
                     open_loop_horizon=REPLAN_HORIZON)
     scales = GIANT_GUIDANCE if task.maze == "giant" else POINTMAZE_GUIDANCE
+    if method == "greedy":
+        return dict(children=5, guidance_scales=list(scales), partial_denoising_steps=20, jumpy_interval=10,
+                    eta=1.0, schedule="pyramid", open_loop_horizon=task.episode_steps)
     return dict(guidance_scales=list(scales), partial_denoising_steps=20, jumpy_interval=10, max_search=500,
                 uct_weight=2 ** 0.5, backup="max", schedule="pyramid", early_stop=True,
                 open_loop_horizon=task.episode_steps if method == "mctd" else REPLAN_HORIZON)
@@ -37,5 +42,5 @@ def build_planner(method: str, model, task, overrides: dict | None = None):
     if horizon < 1:
         raise ConfigError(f"open_loop_horizon must be >= 1, got {horizon}")
     kwargs = {k: v for k, v in params.items() if k != "open_loop_horizon"}
-    cls = DiffusionForcing if method == "diffusion_forcing" else MCTD
+    cls = {"diffusion_forcing": DiffusionForcing, "greedy": GreedySearch}.get(method, MCTD)
     return cls(model, **kwargs), horizon, params

@@ -1,0 +1,96 @@
+"""Sec. 5.6 ablations as data: each table is a list of (column label, method, planner overrides).
+
+`run_ablation(name, ...)` runs one table through the resumable sweep and writes it (tidy CSV +
+Markdown + provenance). Column labels follow the paper's tables.
+"""
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+
+from mctd.checkpoints import get_checkpoint
+from mctd.diffusion.checkpoint import read_config
+from mctd.errors import choice
+from mctd.eval.paper_numbers import ablation_rows
+from mctd.eval.provenance import write_provenance
+from mctd.eval.store import EpisodeStore
+from mctd.eval.sweep import cost_rows, run_sweep, success_rows
+from mctd.eval.tables import write_table
+
+META_ACTION_SETS = {  # paper Sec. 5.6.2: exploration-biased (1) .. exploitation-biased (4), extremes (5)
+    "Set 1": [0, 0.02, 0.05, 0.07, 0.1], "Set 2": [0, 0.1, 0.5, 1, 2], "Set 3": [0.5, 1, 2, 3, 4],
+    "Set 4": [4, 5, 6, 7, 8], "Set 5": [0.1, 0.1, 1, 10, 100],
+}
+ONE_SHOT = 10_000  # a jumpy interval past the last row: simulation jumps straight to a clean plan
+
+
+def subplan_steps(subplans: int, last_row: int) -> int:
+    """partial_denoising_steps giving `subplans` expansions from noise to clean (S, Sec. 5.6.3)."""
+    return max(1, math.ceil(last_row / subplans))
+
+
+def ablation_variants(name: str, last_row: int) -> list[tuple[str, str, dict]]:
+    """The columns of ablation table `name`; `last_row` is the pyramid matrix's last row."""
+    tables = {
+        "greedy_search": [(f"{k} children", "greedy", {"children": k}) for k in (5, 10, 15, 20)],
+        "meta_action_sets": [(label, "mctd", {"guidance_scales": s}) for label, s in META_ACTION_SETS.items()],
+        "subplan_count": [(f"S={s}", "mctd", {"partial_denoising_steps": subplan_steps(s, last_row)})
+                          for s in (1, 3, 5, 20)],
+        "causal_denoising": [("DFwoCD", "diffusion_forcing", {"schedule": "full_sequence"}),
+                             ("DF", "diffusion_forcing", {}),
+                             ("MCTDwoCD", "mctd", {"schedule": "full_sequence"}), ("MCTD", "mctd", {})],
+        "uct_weight": [(f"W={w:g}", "mctd", {"uct_weight": w}) for w in (0.0, math.sqrt(2), 3.0, 5.0, 10.0)],
+        "jumpiness": [(f"C={c}", "mctd", {"jumpy_interval": c}) for c in (1, 5, 10, 20, 50)]
+                     + [("one-shot", "mctd", {"jumpy_interval": ONE_SHOT})],
+    }
+    if name not in tables:
+        raise choice("ablation", name, tables)
+    return tables[name]
+
+
+ABLATIONS = ("greedy_search", "meta_action_sets", "subplan_count", "causal_denoising", "uct_weight", "jumpiness")
+def check_ablations(names: list[str]) -> None:
+    for name in names:
+        if name not in ABLATIONS:
+            raise choice("ablation", name, ABLATIONS)
+
+
+WITH_COST = ("subplan_count", "uct_weight", "jumpiness")  # the paper reports run time and search count
+
+
+def pyramid_last_row(preset: str, task: str, checkpoints_root=None, train_if_missing=False) -> int:
+    """Last row of the pyramid matrix of the checkpoint that plans `task`: K + T - 1."""
+    cfg = read_config(get_checkpoint(preset, task, checkpoints_root, train_if_missing))
+    frames = cfg["data"]["horizon"] // cfg["data"]["frame_stride"]
+    return cfg["schedule"]["sampling_steps"] + frames // cfg["data"]["frame_stack"] - 1
+
+
+def run_ablation(name: str, preset: str, mazes: list[str], task_ids: list[int], seeds: list[int], out_dir: Path,
+                 max_search: int = 500, checkpoints_root: Path | None = None,
+                 train_if_missing: bool = False, progress: bool = True) -> list[dict]:
+    """Run ablation table `name` on `mazes` (resuming) and write it; return the tidy rows.
+
+    The subplan count S is translated per maze (different mazes may have different plan lengths).
+    """
+    t0 = time.perf_counter()
+    out_dir = Path(out_dir)
+    tasks = [f"pointmaze-{m}" for m in mazes]
+    records = []
+    store = EpisodeStore(out_dir / "episodes.jsonl")
+    for task in tasks:
+        last_row = pyramid_last_row(preset, task, checkpoints_root, train_if_missing)
+        variants = [(label, m, dict(o, max_search=max_search) if m.startswith("mctd") else o)
+                    for label, m, o in ablation_variants(name, last_row)]
+        records += run_sweep(store, preset, [task], [], task_ids, seeds, checkpoints_root=checkpoints_root,
+                             train_if_missing=train_if_missing, progress=progress, variants=variants)
+    setting = f"{preset} preset, {len(task_ids)} tasks x {len(seeds)} seeds"
+    rows = success_rows(records, setting)
+    if name in WITH_COST:
+        rows += [r for r in cost_rows(records, setting) if r["metric"] in ("planning_seconds", "searches")]
+    rows += ablation_rows(name, tasks)
+    write_table(rows, out_dir, name, percent=("success",))
+    write_provenance(out_dir / f"{name}.provenance.json",
+                     dict(ablation=name, preset=preset, mazes=mazes, task_ids=task_ids, seeds=seeds,
+                          max_search=max_search), time.perf_counter() - t0, episodes=len(records))
+    return rows

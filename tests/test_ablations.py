@@ -1,0 +1,53 @@
+import numpy as np
+import pytest
+import torch
+
+from mctd.diffusion.model import PlanDenoiser
+from mctd.errors import ConfigError
+from mctd.eval.ablations import META_ACTION_SETS, ONE_SHOT, ablation_variants, check_ablations, subplan_steps
+from mctd.planners.greedy import GreedySearch
+from mctd.tasks import get_task
+
+
+def test_subplan_count_maps_to_rows_per_expansion():
+    last = 59  # cpu preset: 50 sampling steps + 10 plan tokens - 1
+    assert [subplan_steps(s, last) for s in (1, 3, 5, 20)] == [59, 20, 12, 3]
+    for s in (1, 3, 5, 20):  # S expansions reach the last row, S - 1 do not
+        p = subplan_steps(s, last)
+        assert -(-last // p) == s
+
+
+def test_ablation_tables_have_the_papers_columns():
+    assert [v[0] for v in ablation_variants("greedy_search", 59)] == ["5 children", "10 children", "15 children", "20 children"]
+    assert [v[2]["guidance_scales"] for v in ablation_variants("meta_action_sets", 59)] == list(META_ACTION_SETS.values())
+    causal = ablation_variants("causal_denoising", 59)
+    assert [(m, o.get("schedule", "pyramid")) for _, m, o in causal] == [
+        ("diffusion_forcing", "full_sequence"), ("diffusion_forcing", "pyramid"), ("mctd", "full_sequence"), ("mctd", "pyramid")]
+    assert ablation_variants("jumpiness", 59)[-1] == ("one-shot", "mctd", {"jumpy_interval": ONE_SHOT})
+    with pytest.raises(ConfigError, match="unknown ablation 'depth'"):
+        check_ablations(["depth"])
+
+
+def test_greedy_search_keeps_the_best_child_at_each_depth(small_ckpt):
+    model = PlanDenoiser.load(small_ckpt)
+    task = get_task("pointmaze-medium", frame_stride=model.frame_stride)
+    start, goal = task.task_start_goal(1)
+    # depth 1: child 1 best; depth 2: child 1 best; the last score is the planner's final rating.
+    scores = iter([0.1, 0.7, 0.3, 0.2, 0.9, 0.4, 0.55])
+
+    class Scripted:
+        def __getattr__(self, name):
+            return getattr(task, name)
+
+        def evaluate_plan(self, plan, s, g):
+            self.seen = getattr(self, "seen", []) + [plan]
+            return next(scores)
+
+    scripted = Scripted()
+    g = GreedySearch(model, children=3)
+    assert g.rows.max_depth == 2
+    res = g.plan(scripted, np.concatenate([start, np.zeros(2)]), goal, torch.Generator().manual_seed(0))
+    assert res.searches == 6
+    # The returned plan is the second child of the last depth (score 0.9), before cutting at the goal.
+    np.testing.assert_array_equal(scripted.seen[6], scripted.seen[4])
+    assert res.value == 0.55
