@@ -1,9 +1,12 @@
 # Two commands do all set-up on a fresh machine (README "Quick start"):
-#   make figures   regenerate every table and figure (SMALL=true: the seconds-long small mode)
+#   make figures   regenerate every table and figure: notebooks whose full run takes minutes run at
+#                  full scale into figures/; those whose full run takes hours run in small mode
+#                  (into runs/small/) unless FULL=true
 #   make test      run the unit tests and every notebook in small mode (what CI runs)
 VENV ?= .venv
 PY := $(VENV)/bin/python
-SMALL ?= false
+FULL ?= false
+QUICK_NOTEBOOKS := notebooks/00_denoiser.ipynb
 NOTEBOOKS := $(sort $(wildcard notebooks/[0-9]*.ipynb))
 export MUJOCO_GL ?= egl
 
@@ -20,8 +23,10 @@ setup: $(VENV)/.installed
 figures: setup
 	@mkdir -p runs/executed
 	@for nb in $(NOTEBOOKS); do \
-	  echo "== $$nb (small=$(SMALL))"; \
-	  $(VENV)/bin/papermill --cwd notebooks $$nb runs/executed/$$(basename $$nb) -p small $(SMALL) || exit 1; \
+	  small=true; case " $(QUICK_NOTEBOOKS) " in *" $$nb "*) small=false;; esac; \
+	  [ "$(FULL)" = true ] && small=false; \
+	  echo "== $$nb (small=$$small)"; \
+	  $(VENV)/bin/papermill --cwd notebooks $$nb runs/executed/$$(basename $$nb) -p small $$small || exit 1; \
 	done
 
 test: setup

@@ -1,0 +1,81 @@
+"""Sec. 5.5, inference-time scalability: success and planning time against the test-time budget.
+
+MCTD's budget is its maximum search count; each point also records the NFE actually spent, so
+curves of different planners are compared on the NFE axis. Diffusion Forcing (one pass per replan)
+is a fixed-budget reference. Diffuser (more denoising steps) and Diffuser-Random Search (more
+samples) join when the Diffuser baselines land.
+"""
+from __future__ import annotations
+
+import time
+from collections import defaultdict
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from mctd.eval.plots import save_figure
+from mctd.eval.provenance import write_provenance
+from mctd.eval.store import EpisodeStore
+from mctd.eval.sweep import run_sweep
+from mctd.eval.tables import row, write_table
+
+
+def budget_variants(max_searches: list[int]) -> list[tuple[str, str, dict]]:
+    return [(f"MCTD, max search {b}", "mctd", {"max_search": b}) for b in max_searches] + [
+        ("Diffusion Forcing", "diffusion_forcing", {})]
+
+
+def scaling_section(preset: str, mazes: list[str], max_searches: list[int], task_ids: list[int], seeds: list[int],
+                    out_dir: Path, checkpoints_root: Path | None = None, train_if_missing: bool = False,
+                    progress: bool = True) -> list[dict]:
+    """Run (resuming) every budget and write `scaling.csv/.md`, `scaling_<maze>.png` and provenance.
+
+    Rows per (task, planner, budget): success (mean/std over seeds of the task-averaged rate), NFE and
+    planning seconds (mean/std over episodes); the `setting` column holds the budget.
+    """
+    t0 = time.perf_counter()
+    out_dir = Path(out_dir)
+    store = EpisodeStore(out_dir / "episodes.jsonl")
+    rows = []
+    for maze in mazes:
+        task = f"pointmaze-{maze}"
+        records = run_sweep(store, preset, [task], [], task_ids, seeds, checkpoints_root=checkpoints_root,
+                            train_if_missing=train_if_missing, progress=progress, variants=budget_variants(max_searches))
+        by_label = defaultdict(list)
+        for r in records:
+            by_label[r["label"]].append(r)
+        for label, recs in by_label.items():
+            method, _, budget = label.partition(", max search ")
+            per_seed = defaultdict(list)
+            for r in recs:
+                per_seed[r["seed"]].append(r["success"])
+            setting = f"max_search={budget}" if budget else "one pass per replan"
+            rows.append(row(task, method, setting, "success", [np.mean(v) for _, v in sorted(per_seed.items())]))
+            for metric in ("nfe", "planning_seconds"):
+                rows.append(row(task, method, setting, metric, [r[metric] for r in recs]))
+        plot_scaling(rows, task, out_dir / f"scaling_{maze}.png")
+    write_table(rows, out_dir, "scaling", percent=("success",))
+    write_provenance(out_dir / "provenance.json", dict(preset=preset, mazes=mazes, max_searches=max_searches,
+                     task_ids=task_ids, seeds=seeds), time.perf_counter() - t0)
+    return rows
+
+
+def plot_scaling(rows: list[dict], task: str, path) -> None:
+    """Two panels: success vs mean NFE, planning seconds vs mean NFE (error bars: std over seeds / episodes)."""
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.6))
+    for method in sorted({r["method"] for r in rows if r["task"] == task}):
+        pick = lambda metric: [r for r in rows if r["task"] == task and r["method"] == method and r["metric"] == metric]  # noqa: E731
+        nfe, success, secs = pick("nfe"), pick("success"), pick("planning_seconds")
+        x = [r["mean"] for r in nfe]
+        style = dict(marker="o", capsize=3, label=method, ls="-" if len(x) > 1 else "none")
+        axes[0].errorbar(x, [100 * r["mean"] for r in success], [100 * r["std"] for r in success], **style)
+        axes[1].errorbar(x, [r["mean"] for r in secs], [r["std"] for r in secs], **style)
+    for ax, label in zip(axes, ("success rate (%)", "planning seconds per episode")):
+        ax.set_xscale("log")
+        ax.set_xlabel("denoiser evaluations per episode (NFE)")
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
+    fig.suptitle(task)
+    save_figure(fig, path)
