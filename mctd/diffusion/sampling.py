@@ -33,45 +33,51 @@ def scheduling_matrix(kind: str, tokens: int, sampling_steps: int) -> torch.Tens
     raise choice("schedule", kind, SCHEDULES)
 
 
-Guidance = Callable[[torch.Tensor], torch.Tensor]  # normalised plan frames (B, F, D) -> J per plan (B,)
+# J per plan (lower is better): (normalised plan frames (n, F, D), indices (n,) of those plans in the
+# denoised batch) -> (n,). The indices let one objective serve batches with per-sample starts/goals.
+Guidance = Callable[[torch.Tensor, torch.Tensor], torch.Tensor]
 
 
 def denoise(model: PlanDenoiser, tokens: torch.Tensor, context: torch.Tensor, matrix: torch.Tensor,
-            row_from: int, row_to: int, guidance: Guidance | None = None,
+            row_from, row_to, guidance: Guidance | None = None,
             guidance_scale: torch.Tensor | float = 0.0, row_stride: int = 1, eta: float = 0.0,
             generator: torch.Generator | None = None) -> torch.Tensor:
     """Move normalised plan tokens (B, T, K) from `matrix[row_from]` to `matrix[row_to]`.
 
-    Classifier guidance (Sec. 3.2; release): eps' = eps + sqrt(1 - abar_next) * scale * dJ/dx_t,
-    with J evaluated on the x0 prediction, so each sample's scale is its meta-action.
-    `context` (B, 1, K) is the clean start token, prepended to every network call.
+    `row_from` / `row_to` are ints or per-sample (B,) tensors (parallel MCTD batches nodes of
+    different depths); each DDIM step advances every unfinished sample by `row_stride` rows and
+    evaluates the network only on those. Classifier guidance (Sec. 3.2; release):
+    eps' = eps + sqrt(1 - abar_next) * scale * dJ/dx_t with J evaluated on the x0 prediction, so
+    each sample's scale is its meta-action. `context` (B, 1, K) is the clean start token.
     """
     if row_stride < 1:
         raise ValueError(f"row_stride must be >= 1, got {row_stride}")
     b = tokens.shape[0]
-    scale = torch.as_tensor(guidance_scale, dtype=torch.float32).expand(b).reshape(b, 1, 1)
-    guided = guidance is not None and bool((scale != 0).any())
+    scale = torch.as_tensor(guidance_scale, dtype=torch.float32).expand(b).reshape(b)
+    m = torch.as_tensor(row_from, dtype=torch.long).expand(b).clone()
+    to = torch.as_tensor(row_to, dtype=torch.long).expand(b)
     sched = model.schedule
-    zero = torch.zeros(b, 1, dtype=torch.long)
-    x = tokens
-    m = row_from
-    while m < row_to:
-        nxt = min(m + row_stride, row_to)
-        lv_from, lv_to = matrix[m].expand(b, -1), matrix[nxt].expand(b, -1)
+    x = tokens.clone()
+    while bool((m < to).any()):
+        idx = (m < to).nonzero().squeeze(1)
+        nxt = torch.minimum(m[idx] + row_stride, to[idx])
+        lv_from, lv_to = matrix[m[idx]], matrix[nxt]
         step_from, step_to = sched.step_of(lv_from), sched.step_of(lv_to)
-        index = torch.cat([zero, lv_from], dim=1)
+        index = torch.cat([torch.zeros(len(idx), 1, dtype=torch.long), lv_from], dim=1)
+        sc = scale[idx]
+        guided = guidance is not None and bool((sc != 0).any())
         with torch.set_grad_enabled(guided):
-            x_in = x.detach().requires_grad_(guided)
-            x0 = model.predict_x0(torch.cat([context, x_in], dim=1), index)[:, 1:]
+            x_in = x[idx].detach().requires_grad_(guided)
+            x0 = model.predict_x0(torch.cat([context[idx], x_in], dim=1), index)[:, 1:]
             eps = sched.eps_from_x0(x_in, x0, step_from)
             if guided:
-                j = guidance(model.to_frames(x0))
-                (grad,) = torch.autograd.grad((j * scale.view(b)).sum(), x_in)
+                j = guidance(model.to_frames(x0), idx)
+                (grad,) = torch.autograd.grad((j * sc).sum(), x_in)
                 a_next = sched.alpha_bar(step_to)[..., None]
                 eps = eps + (1 - a_next).sqrt() * grad
                 x0 = sched.x0_from_eps(x_in, eps, step_from)
-        x = sched.ddim_step(x.detach(), x0.detach(), eps.detach(), step_from, step_to, eta, generator)
-        m = nxt
+        x[idx] = sched.ddim_step(x_in.detach(), x0.detach(), eps.detach(), step_from, step_to, eta, generator)
+        m[idx] = nxt
     return x
 
 

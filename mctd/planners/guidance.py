@@ -8,6 +8,11 @@ from mctd.tasks.base import Task
 
 
 def goal_guidance(task: Task, model: PlanDenoiser, start: torch.Tensor, goal: torch.Tensor):
-    """J on normalised plan frames (B, F, D) for real-unit starts and goals (B, D)."""
+    """J (a `sampling.Guidance`) for real-unit starts and goals (B, D), or one (1, D) for every plan."""
     s, g = model.normalise(start.float()), model.normalise(goal.float())
-    return lambda frames: task.guidance_objective(frames, s.expand(frames.shape[0], -1), g.expand(frames.shape[0], -1))
+
+    def objective(frames: torch.Tensor, idx: torch.Tensor) -> torch.Tensor:
+        pick = (lambda v: v.expand(len(idx), -1)) if s.shape[0] == 1 else (lambda v: v[idx])
+        return task.guidance_objective(frames, pick(s), pick(g))
+
+    return objective
