@@ -117,3 +117,52 @@ def test_checkpoint_for_another_maze_is_refused(small_ckpt, tmp_path):
     shutil.copytree(small_ckpt, other)
     with pytest.raises(ConfigError, match="checkpoint for 'pointmaze-medium' cannot plan 'pointmaze-large'"):
         load_model_and_task("small", "pointmaze-large", tmp_path)
+
+
+def test_denoise_batches_samples_at_different_rows(setup):
+    from mctd.diffusion.sampling import denoise, initial_noise, scheduling_matrix
+
+    model, task = setup
+    matrix = scheduling_matrix("pyramid", model.plan_tokens, model.schedule.sampling_steps)
+    x = initial_noise(model, 2, torch.Generator().manual_seed(0))
+    ctx = model.start_token(torch.zeros(2, 2))
+    both = denoise(model, x, ctx, matrix, torch.tensor([0, 5]), torch.tensor([7, 20]), row_stride=3)
+    one = denoise(model, x[:1], ctx[:1], matrix, 0, 7, row_stride=3)
+    two = denoise(model, x[1:], ctx[1:], matrix, 5, 20, row_stride=3)
+    assert torch.allclose(both, torch.cat([one, two]), atol=1e-5)
+
+
+def test_parallel_round_expands_each_child_once_and_clears_virtual_visits(setup):
+    model, task = setup
+    obs, goal = obs_goal(task)
+    planner = MCTD(model, max_search=12, early_stop=False, parallel_selections=6)
+    taken = []
+    real_select = planner._select
+
+    def spy(root, budget, generator):
+        picks = real_select(root, budget, generator)
+        taken.append([(id(n), a) for n, a, _ in picks if a is not None])
+        return picks
+
+    planner._select = spy
+    res = planner.plan(task, obs, goal, torch.Generator().manual_seed(0))
+    assert all(len(r) == len(set(r)) for r in taken)  # no (node, meta-action) twice in a round
+    assert len(taken[0]) == 5  # round 1: every root child at once (only 5 exist), sixth pick stops
+    # Virtual visits never leak into the tree: visit counts are exactly the searches made.
+    assert res.tree.visits == res.searches
+    assert all(n.visits == sum(c.visits for c in n.children.values()) + (1 if n.depth else 0)
+               for n in res.tree.nodes() if not n.terminal)
+    assert res.info["rounds"] < res.searches
+
+
+def test_parallel_search_spends_the_same_work_per_search_in_fewer_rounds(setup):
+    model, task = setup
+    obs, goal = obs_goal(task)
+    seq = MCTD(model, max_search=10, early_stop=False).plan(task, obs, goal, torch.Generator().manual_seed(4))
+    par = MCTD(model, max_search=10, early_stop=False, parallel_selections=5).plan(
+        task, obs, goal, torch.Generator().manual_seed(4))
+    assert seq.info["rounds"] == seq.searches == 10  # sequential: one selection per round
+    assert par.searches == 10 and par.info["rounds"] == 2
+    # Both fill the root's five children first (unvisited-first rule), then make five depth-2
+    # expansions (placed differently: virtual visits spread them), so the work is the same.
+    assert seq.nfe == par.nfe

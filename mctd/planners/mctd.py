@@ -1,4 +1,4 @@
-"""Monte Carlo Tree Diffusion (paper Sec. 3, Algorithm 1), sequential mode.
+"""Monte Carlo Tree Diffusion (paper Sec. 3, Algorithm 1), sequential or parallel (Fast-MCTD).
 
 One search iteration:
 1. Selection: descend by UCT while the node is fully expanded and not terminal.
@@ -9,12 +9,15 @@ One search iteration:
    scored by the task's plan evaluator r(x).
 4. Backpropagation: visits and values up the path (max backup: release; mean: Algorithm 1).
 Stops when a fully denoised (terminal) plan reaches the goal (`early_stop`) or after `max_search`
-iterations. Final plan: that solved plan, else the best goal-reaching simulated plan, else the
+iterations. With `parallel_selections` = P > 1 (Fast-MCTD's parallel MCTD), each round makes up to P
+selections against the frozen tree with virtual visits, expands and simulates all of them in one
+batched denoiser call, then backpropagates; P = 1 is exactly the sequential algorithm. Final plan: that solved plan, else the best goal-reaching simulated plan, else the
 non-warping simulated plan ending closest to the goal (release).
 """
 from __future__ import annotations
 
 import math
+from collections import defaultdict
 
 import numpy as np
 import torch
@@ -39,13 +42,16 @@ class MCTD(Planner):
         backup: "max" (release, default) or "mean" (paper's Algorithm 1).
         schedule: "pyramid" (causal; default) or "full_sequence" (ablation: no causal denoising).
         early_stop: stop as soon as a fully denoised plan reaches the goal without warping.
+        parallel_selections: selections per round against the frozen tree, expanded and simulated
+            in one batched call (Fast-MCTD's parallel MCTD); 1 = the paper's sequential MCTD.
     """
 
     name = "mctd"
 
     def __init__(self, model, guidance_scales=POINTMAZE_GUIDANCE, partial_denoising_steps: int = 20,
                  jumpy_interval: int = 10, max_search: int = 500, uct_weight: float = math.sqrt(2),
-                 backup: str = "max", schedule: str = "pyramid", early_stop: bool = True):
+                 backup: str = "max", schedule: str = "pyramid", early_stop: bool = True,
+                 parallel_selections: int = 1):
         super().__init__(model)
         self.guidance_scales = [float(s) for s in guidance_scales]
         if not self.guidance_scales:
@@ -55,12 +61,13 @@ class MCTD(Planner):
         if schedule not in SCHEDULES:
             raise choice("schedule", schedule, SCHEDULES)
         for name, v in (("partial_denoising_steps", partial_denoising_steps), ("jumpy_interval", jumpy_interval),
-                        ("max_search", max_search)):
+                        ("max_search", max_search), ("parallel_selections", parallel_selections)):
             if int(v) < 1:
                 raise ConfigError(f"{name} must be >= 1, got {v!r}")
         self.partial_denoising_steps, self.jumpy_interval = int(partial_denoising_steps), int(jumpy_interval)
         self.max_search, self.uct_weight = int(max_search), float(uct_weight)
         self.backup, self.schedule, self.early_stop = backup, schedule, bool(early_stop)
+        self.parallel_selections = int(parallel_selections)
         self.matrix = scheduling_matrix(schedule, model.plan_tokens, model.schedule.sampling_steps)
         self.last_row = self.matrix.shape[0] - 1
 
@@ -80,51 +87,79 @@ class MCTD(Planner):
         return Node(depth=depth, row=row, terminal=terminal, parent=parent, action=action, tokens=tokens,
                     untried=[] if terminal else list(range(len(self.guidance_scales))))
 
-    def _denoise(self, tokens, row_from, row_to, scale, stride, ctx, guide, generator):
-        return denoise(self.model, tokens, ctx, self.matrix, row_from, row_to, guide if scale else None,
-                       scale, row_stride=stride, generator=generator)
+    def _select(self, root: Node, budget: int, generator) -> list[tuple[Node, int | None, torch.Tensor | None]]:
+        """Up to `budget` selections against the frozen tree (Fast-MCTD's parallel selection).
+
+        Each descends by UCT with the round's virtual visits, then takes an untried meta-action
+        not yet taken this round (uniformly at random; root children draw fresh noise), or a
+        terminal node to revisit (action None). Virtual visits live only in this call.
+        """
+        virtual, taken, picks = defaultdict(int), defaultdict(set), []
+        for _ in range(budget):
+            node = root
+            while not node.terminal and not [a for a in node.untried if a not in taken[id(node)]]:
+                if not node.children:
+                    return picks  # every action below here is already taken this round
+                node = select_child(node, self.uct_weight, virtual)
+            for n in node.path():
+                virtual[id(n)] += 1
+            if node.terminal:
+                picks.append((node, None, None))
+                continue
+            free = [a for a in node.untried if a not in taken[id(node)]]
+            action = free[int(torch.randint(len(free), (1,), generator=generator))]
+            taken[id(node)].add(action)
+            node.untried.remove(action)
+            tokens = node.tokens if node.tokens is not None else initial_noise(self.model, 1, generator)
+            picks.append((node, action, tokens))
+        return picks
+
+    def _expand_and_simulate(self, picks, ctx, guide, generator) -> list[tuple[Node, torch.Tensor, torch.Tensor]]:
+        """Expansion (partial denoising) and simulation (jumpy denoising) of all picks in one batch."""
+        scales = torch.tensor([self.guidance_scales[a] for _, a, _ in picks])
+        rows = [self.rows_of_depth(node.depth + 1) for node, _, _ in picks]
+        row_from, row_to = torch.tensor([r[0] for r in rows]), torch.tensor([r[1] for r in rows])
+        tokens = torch.cat([t for _, _, t in picks])
+        context = ctx.expand(len(picks), -1, -1)
+        guidance = guide if bool((scales != 0).any()) else None
+        partial = denoise(self.model, tokens, context, self.matrix, row_from, row_to, guidance, scales,
+                          generator=generator)
+        clean = denoise(self.model, partial, context, self.matrix, row_to, self.last_row, guidance, scales,
+                        row_stride=self.jumpy_interval, generator=generator)
+        return [(picks[i][0], partial[i:i + 1], clean[i:i + 1], int(row_to[i])) for i in range(len(picks))]
 
     def _plan(self, task, start, goal, generator):
         ctx = self.model.start_token(start)
         guide = goal_guidance(task, self.model, start, goal)
         start_np, goal_np = start[0].numpy(), goal[0].numpy()
         root = self._new_node(None, None, 0, None)
-        solved = None
-        searches = 0
+        solved, searches, rounds = None, 0, 0
         open_actions = len(root.untried)  # untried meta-actions left anywhere in the tree
-        for searches in range(1, self.max_search + 1):
-            if open_actions == 0:  # the whole tree is expanded: nothing left to search
-                searches -= 1
+        while searches < self.max_search and open_actions > 0 and not (solved and self.early_stop):
+            picks = self._select(root, min(self.parallel_selections, self.max_search - searches), generator)
+            if not picks:
                 break
-            node = root
-            while node.fully_expanded and not node.terminal:
-                node = select_child(node, self.uct_weight)
-            if node.terminal:  # UCT chose a finished plan: revisit its value, no denoising
-                backpropagate(node, node.reward, self.backup)
-                continue
-            action = node.untried.pop(int(torch.randint(len(node.untried), (1,), generator=generator)))
-            open_actions -= 1
-            scale = self.guidance_scales[action]
-            row_from, row_to = self.rows_of_depth(node.depth + 1)
-            tokens = node.tokens if node.tokens is not None else initial_noise(self.model, 1, generator)
-            child_tokens = self._denoise(tokens, row_from, row_to, scale, 1, ctx, guide, generator)
-            child = self._new_node(node, action, row_to, child_tokens)
-            node.children[action] = child
-            open_actions += len(child.untried)
-            # Simulation: jumpy denoising to a clean plan (nothing left to do for a terminal node).
-            clean = child_tokens if child.terminal else self._denoise(
-                child_tokens, row_to, self.last_row, scale, self.jumpy_interval, ctx, guide, generator)
-            child.simulated = self.model.tokens_to_plan(clean)[0].numpy()
-            child.noisy = self.model.tokens_to_plan(child_tokens)[0].numpy()
-            reward = task.evaluate_plan(child.simulated, start_np, goal_np)
-            backpropagate(child, reward, self.backup)
-            if child.terminal and reward > 0 and (solved is None or reward > solved.reward):
-                solved = child
-                if self.early_stop:
-                    break
+            rounds += 1
+            searches += len(picks)
+            expand = [p for p in picks if p[1] is not None]
+            open_actions -= len(expand)
+            results = self._expand_and_simulate(expand, ctx, guide, generator) if expand else []
+            for (node, action, _), (_, partial, clean, row) in zip(expand, results):
+                child = self._new_node(node, action, row, partial)
+                node.children[action] = child
+                open_actions += len(child.untried)
+                child.simulated = self.model.tokens_to_plan(clean)[0].numpy()
+                child.noisy = self.model.tokens_to_plan(partial)[0].numpy()
+                reward = task.evaluate_plan(child.simulated, start_np, goal_np)
+                backpropagate(child, reward, self.backup)
+                if child.terminal and reward > 0 and (solved is None or reward > solved.reward):
+                    solved = child
+            for node, action, _ in picks:
+                if action is None:  # UCT chose a finished plan: revisit its value, no denoising
+                    backpropagate(node, node.reward, self.backup)
         best = solved or self._fallback(root, task, start_np, goal_np)
         return dict(plan=best.simulated, searches=searches, tree=root,
-                    info=dict(solved=solved is not None, chosen=best, max_depth=self.max_depth))
+                    info=dict(solved=solved is not None, chosen=best, max_depth=self.max_depth, rounds=rounds))
 
     @staticmethod
     def _fallback(root: Node, task, start, goal) -> Node:

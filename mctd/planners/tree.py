@@ -53,17 +53,27 @@ class Node:
         return out
 
 
-def uct_score(child: Node, parent_visits: int, uct_weight: float) -> float:
-    """value + W sqrt(ln N_parent / n_child) (Kocsis & Szepesvari 2006); unvisited children: +inf."""
-    if child.visits == 0:
+def uct_score(child: Node, parent_visits: int, uct_weight: float, virtual: int = 0) -> float:
+    """value + W sqrt(ln N_parent / n_child) (Kocsis & Szepesvari 2006); unvisited children: +inf.
+
+    `virtual` visits (parallel MCTD: selections already made this round through `child`) count as
+    visits, so the exploration bonus of a child picked this round shrinks.
+    """
+    n = child.visits + virtual
+    if n == 0:
         return math.inf  # the release takes sqrt of a negative number here; we visit them first
-    return child.value + uct_weight * math.sqrt(math.log(max(parent_visits, 1)) / child.visits)
+    return child.value + uct_weight * math.sqrt(math.log(max(parent_visits, 1)) / n)
 
 
-def select_child(node: Node, uct_weight: float) -> Node:
-    """The child maximising UCT (ties: the lowest meta-action index, deterministic)."""
+def select_child(node: Node, uct_weight: float, virtual: dict | None = None) -> Node:
+    """The child maximising UCT (ties: the lowest meta-action index, deterministic).
+
+    `virtual`: {id(node): virtual visits this round}; absent or empty for sequential MCTD.
+    """
+    v = virtual or {}
     children = [node.children[a] for a in sorted(node.children)]
-    scores = [uct_score(c, node.visits, uct_weight) for c in children]
+    parent = node.visits + v.get(id(node), 0)
+    scores = [uct_score(c, parent, uct_weight, v.get(id(c), 0)) for c in children]
     return children[int(np.argmax(scores))]
 
 
