@@ -10,9 +10,10 @@ from mctd.planners.diffusion_forcing import DiffusionForcing
 from mctd.planners.greedy import GreedySearch
 from mctd.planners.mctd import GIANT_GUIDANCE, MCTD, POINTMAZE_GUIDANCE
 
-METHODS = ("diffusion_forcing", "mctd", "mctd_replanning", "greedy")
+METHODS = ("diffusion_forcing", "mctd", "mctd_replanning", "parallel_mctd", "greedy")
 LABELS = {"diffusion_forcing": "Diffusion Forcing", "mctd": "MCTD", "mctd_replanning": "MCTD-Replanning",
-          "greedy": "Greedy search"}
+          "parallel_mctd": "P-MCTD", "greedy": "Greedy search"}
+PARALLEL_SELECTIONS = 25  # P-MCTD selections per round (Fast-MCTD: up to 200 on a GPU; CPU batching gains less)
 REPLAN_HORIZON = 50
 
 
@@ -28,7 +29,8 @@ def default_params(method: str, task) -> dict:
                     eta=1.0, schedule="pyramid", open_loop_horizon=task.episode_steps)
     return dict(guidance_scales=list(scales), partial_denoising_steps=20, jumpy_interval=10, max_search=500,
                 uct_weight=2 ** 0.5, backup="max", schedule="pyramid", early_stop=True,
-                open_loop_horizon=task.episode_steps if method == "mctd" else REPLAN_HORIZON)
+                parallel_selections=PARALLEL_SELECTIONS if method == "parallel_mctd" else 1,
+                open_loop_horizon=REPLAN_HORIZON if method == "mctd_replanning" else task.episode_steps)
 
 
 def build_planner(method: str, model, task, overrides: dict | None = None):
