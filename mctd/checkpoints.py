@@ -46,3 +46,16 @@ def _matches_preset(directory: Path, preset: str) -> bool:
     return (data == dataclasses.asdict(p.data) and cfg["schedule"] == dataclasses.asdict(p.schedule)
             and all(cfg["denoiser"].get(k) == v for k, v in p.denoiser.items())
             and cfg["train"] == dataclasses.asdict(p.train) and cfg["step"] >= p.train.steps)
+
+
+def split_available(preset: str, tasks: list[str], root: Path | None = None,
+                    train_if_missing: bool = False) -> tuple[list[str], list[str]]:
+    """(tasks with a checkpoint, tasks without one). With `train_if_missing` every task is available.
+
+    Notebooks run the available tasks and report the missing ones in their output and provenance
+    instead of failing halfway through a long run.
+    """
+    if train_if_missing:
+        return list(tasks), []
+    have = [t for t in tasks if (checkpoint_dir(preset, t, root) / "config.json").exists()]
+    return have, [t for t in tasks if t not in have]

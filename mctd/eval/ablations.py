@@ -9,7 +9,7 @@ import math
 import time
 from pathlib import Path
 
-from mctd.checkpoints import get_checkpoint
+from mctd.checkpoints import get_checkpoint, split_available
 from mctd.diffusion.checkpoint import read_config
 from mctd.errors import choice
 from mctd.eval.paper_numbers import ablation_rows
@@ -75,7 +75,9 @@ def run_ablation(name: str, preset: str, mazes: list[str], task_ids: list[int], 
     """
     t0 = time.perf_counter()
     out_dir = Path(out_dir)
-    tasks = [f"pointmaze-{m}" for m in mazes]
+    tasks, missing = split_available(preset, [f"pointmaze-{m}" for m in mazes], checkpoints_root, train_if_missing)
+    if missing:
+        print(f"no {preset!r} checkpoint for {', '.join(missing)}: skipped")
     records = []
     store = EpisodeStore(out_dir / "episodes.jsonl")
     for task in tasks:
@@ -92,5 +94,6 @@ def run_ablation(name: str, preset: str, mazes: list[str], task_ids: list[int], 
     write_table(rows, out_dir, name, percent=("success",))
     write_provenance(out_dir / f"{name}.provenance.json",
                      dict(ablation=name, preset=preset, mazes=mazes, task_ids=task_ids, seeds=seeds,
-                          max_search=max_search), time.perf_counter() - t0, episodes=len(records))
+                          max_search=max_search), time.perf_counter() - t0, episodes=len(records),
+                     missing_checkpoints=missing)
     return rows

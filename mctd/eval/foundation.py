@@ -6,12 +6,11 @@ from pathlib import Path
 
 import numpy as np
 
-from mctd.checkpoints import checkpoint_dir, get_checkpoint
+from mctd.checkpoints import get_checkpoint, split_available
 from mctd.config import load_preset
 from mctd.eval.provenance import write_provenance
 from mctd.eval.quality_report import quality_rows, run_quality
 from mctd.eval.tables import write_table
-from mctd.tasks import get_task
 from mctd.tasks import pointmaze_data
 
 
@@ -37,12 +36,10 @@ def sample_quality_section(preset: str, mazes: list[str], samples: int, guidance
     """
     t0 = time.perf_counter()
     out_dir = Path(out_dir)
-    rows, summaries, missing = [], [], []
-    for maze in mazes:
-        task = get_task(f"pointmaze-{maze}").name
-        if not train_if_missing and not (checkpoint_dir(preset, task, checkpoints_root) / "config.json").exists():
-            missing.append(task)
-            continue
+    rows, summaries = [], []
+    tasks, missing = split_available(preset, [f"pointmaze-{m}" for m in mazes], checkpoints_root, train_if_missing)
+    for task in tasks:
+        maze = task.split("-")[1]
         ckpt = get_checkpoint(preset, task, checkpoints_root, train_if_missing, dataset_root)
         summary, plans = run_quality(ckpt, samples, guidance_scale, figure=str(out_dir / f"samples_{maze}.png"),
                                      with_plans=True)

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import torch
 
+from mctd.checkpoints import split_available
 from mctd.eval.episodes import run_episode
 from mctd.eval.maze_figures import plot_plans_vs_rollouts, plot_tree
 from mctd.eval.paper_numbers import table1_rows
@@ -23,7 +24,9 @@ def table1_section(preset: str, mazes: list[str], methods: list[str], task_ids: 
     t0 = time.perf_counter()
     out_dir = Path(out_dir)
     store = EpisodeStore(out_dir / "episodes.jsonl")
-    tasks = [f"pointmaze-{m}" for m in mazes]
+    tasks, missing = split_available(preset, [f"pointmaze-{m}" for m in mazes], checkpoints_root, train_if_missing)
+    if missing:
+        print(f"no {preset!r} checkpoint for {', '.join(missing)}: skipped")
     records = run_sweep(store, preset, tasks, methods, task_ids, seeds, overrides, checkpoints_root,
                         train_if_missing, progress)
     setting = f"{preset} preset, {len(task_ids)} tasks x {len(seeds)} seeds"
@@ -32,7 +35,8 @@ def table1_section(preset: str, mazes: list[str], methods: list[str], task_ids: 
     write_table(cost_rows(records, setting), out_dir, "planning_cost")
     write_provenance(out_dir / "provenance.json",
                      dict(preset=preset, mazes=mazes, methods=methods, task_ids=task_ids, seeds=seeds,
-                          overrides=overrides or {}), time.perf_counter() - t0, episodes=len(records))
+                          overrides=overrides or {}), time.perf_counter() - t0, episodes=len(records),
+                     missing_checkpoints=missing)
     return rows
 
 

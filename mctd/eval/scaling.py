@@ -14,6 +14,7 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
+from mctd.checkpoints import split_available
 from mctd.eval.plots import save_figure
 from mctd.eval.provenance import write_provenance
 from mctd.eval.store import EpisodeStore
@@ -37,9 +38,12 @@ def scaling_section(preset: str, mazes: list[str], max_searches: list[int], task
     t0 = time.perf_counter()
     out_dir = Path(out_dir)
     store = EpisodeStore(out_dir / "episodes.jsonl")
+    tasks, missing = split_available(preset, [f"pointmaze-{m}" for m in mazes], checkpoints_root, train_if_missing)
+    if missing:
+        print(f"no {preset!r} checkpoint for {', '.join(missing)}: skipped")
     rows = []
-    for maze in mazes:
-        task = f"pointmaze-{maze}"
+    for task in tasks:
+        maze = task.split("-")[1]
         records = run_sweep(store, preset, [task], [], task_ids, seeds, checkpoints_root=checkpoints_root,
                             train_if_missing=train_if_missing, progress=progress, variants=budget_variants(max_searches))
         by_label = defaultdict(list)
@@ -57,7 +61,7 @@ def scaling_section(preset: str, mazes: list[str], max_searches: list[int], task
         plot_scaling(rows, task, out_dir / f"scaling_{maze}.png")
     write_table(rows, out_dir, "scaling", percent=("success",))
     write_provenance(out_dir / "provenance.json", dict(preset=preset, mazes=mazes, max_searches=max_searches,
-                     task_ids=task_ids, seeds=seeds), time.perf_counter() - t0)
+                     task_ids=task_ids, seeds=seeds), time.perf_counter() - t0, missing_checkpoints=missing)
     return rows
 
 
