@@ -48,14 +48,18 @@ def _matches_preset(directory: Path, preset: str) -> bool:
             and cfg["train"] == dataclasses.asdict(p.train) and cfg["step"] >= p.train.steps)
 
 
-def split_available(preset: str, tasks: list[str], root: Path | None = None,
+def split_available(preset: str, mazes: list[str], root: Path | None = None,
                     train_if_missing: bool = False) -> tuple[list[str], list[str]]:
-    """(tasks with a checkpoint, tasks without one). With `train_if_missing` every task is available.
+    """(point-maze tasks with a checkpoint, tasks without one); prints the missing ones.
 
-    Notebooks run the available tasks and report the missing ones in their output and provenance
-    instead of failing halfway through a long run.
+    With `train_if_missing` every task is available. Notebooks run the available tasks and report
+    the missing ones in their output and provenance instead of failing halfway through a long run.
     """
+    tasks = [f"pointmaze-{m}" for m in mazes]
     if train_if_missing:
-        return list(tasks), []
+        return tasks, []
     have = [t for t in tasks if (checkpoint_dir(preset, t, root) / "config.json").exists()]
-    return have, [t for t in tasks if t not in have]
+    missing = [t for t in tasks if t not in have]
+    if missing:
+        print(f"no {preset!r} checkpoint for {', '.join(missing)}: skipped")
+    return have, missing

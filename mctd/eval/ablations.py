@@ -75,9 +75,7 @@ def run_ablation(name: str, preset: str, mazes: list[str], task_ids: list[int], 
     """
     t0 = time.perf_counter()
     out_dir = Path(out_dir)
-    tasks, missing = split_available(preset, [f"pointmaze-{m}" for m in mazes], checkpoints_root, train_if_missing)
-    if missing:
-        print(f"no {preset!r} checkpoint for {', '.join(missing)}: skipped")
+    tasks, missing = split_available(preset, mazes, checkpoints_root, train_if_missing)
     records = []
     store = EpisodeStore(out_dir / "episodes.jsonl")
     for task in tasks:

@@ -37,7 +37,7 @@ def sample_quality_section(preset: str, mazes: list[str], samples: int, guidance
     t0 = time.perf_counter()
     out_dir = Path(out_dir)
     rows, summaries = [], []
-    tasks, missing = split_available(preset, [f"pointmaze-{m}" for m in mazes], checkpoints_root, train_if_missing)
+    tasks, missing = split_available(preset, mazes, checkpoints_root, train_if_missing)
     for task in tasks:
         maze = task.split("-")[1]
         ckpt = get_checkpoint(preset, task, checkpoints_root, train_if_missing, dataset_root)

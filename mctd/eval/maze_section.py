@@ -24,9 +24,7 @@ def table1_section(preset: str, mazes: list[str], methods: list[str], task_ids: 
     t0 = time.perf_counter()
     out_dir = Path(out_dir)
     store = EpisodeStore(out_dir / "episodes.jsonl")
-    tasks, missing = split_available(preset, [f"pointmaze-{m}" for m in mazes], checkpoints_root, train_if_missing)
-    if missing:
-        print(f"no {preset!r} checkpoint for {', '.join(missing)}: skipped")
+    tasks, missing = split_available(preset, mazes, checkpoints_root, train_if_missing)
     records = run_sweep(store, preset, tasks, methods, task_ids, seeds, overrides, checkpoints_root,
                         train_if_missing, progress)
     setting = f"{preset} preset, {len(task_ids)} tasks x {len(seeds)} seeds"

@@ -38,9 +38,7 @@ def scaling_section(preset: str, mazes: list[str], max_searches: list[int], task
     t0 = time.perf_counter()
     out_dir = Path(out_dir)
     store = EpisodeStore(out_dir / "episodes.jsonl")
-    tasks, missing = split_available(preset, [f"pointmaze-{m}" for m in mazes], checkpoints_root, train_if_missing)
-    if missing:
-        print(f"no {preset!r} checkpoint for {', '.join(missing)}: skipped")
+    tasks, missing = split_available(preset, mazes, checkpoints_root, train_if_missing)
     rows = []
     for task in tasks:
         maze = task.split("-")[1]
