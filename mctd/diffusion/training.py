@@ -88,9 +88,9 @@ def train(preset: Preset, task_name: str, out_dir: Path, dataset_root: Path | No
     """
     cfg = preset.train
     out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
     torch.set_num_threads(cfg.threads)
     windows, den_cfg, config = prepare(preset, task_name, dataset_root, progress)
+    out_dir.mkdir(parents=True, exist_ok=True)
     schedule = NoiseSchedule(preset.schedule.beta_schedule, preset.schedule.timesteps, preset.schedule.sampling_steps)
     torch.manual_seed(cfg.seed)
     net = DFTransformer(den_cfg)
