@@ -43,9 +43,10 @@ def _matches_preset(directory: Path, preset: str) -> bool:
     cfg = json.loads((directory / "config.json").read_text())
     p = load_preset(preset)
     data = {k: cfg["data"].get(k) for k in dataclasses.asdict(p.data)}
+    train = {k: cfg["train"].get(k, v) for k, v in dataclasses.asdict(p.train).items()}
     return (data == dataclasses.asdict(p.data) and cfg["schedule"] == dataclasses.asdict(p.schedule)
             and all(cfg["denoiser"].get(k) == v for k, v in p.denoiser.items())
-            and cfg["train"] == dataclasses.asdict(p.train) and cfg["step"] >= p.train.steps)
+            and train == dataclasses.asdict(p.train) and cfg["step"] >= p.train.steps)
 
 
 def split_available(preset: str, mazes: list[str], root: Path | None = None,

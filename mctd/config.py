@@ -16,9 +16,10 @@ import yaml
 
 from mctd.errors import ConfigError, choice
 from mctd.diffusion.transformer import DenoiserConfig
+from mctd.diffusion.unet import UNetConfig
 
 PARAMS_DIR = Path(__file__).resolve().parent.parent / "params"
-PRESETS = ("small", "cpu", "paper")
+PRESETS = ("small", "cpu", "paper", "diffuser_small", "diffuser_cpu", "diffuser_paper")
 
 
 @dataclass
@@ -46,6 +47,9 @@ class TrainConfig:
     warmup_steps: int = 10_000     # linear warm-up (paper: 10k)
     lr_decay: str = "constant"     # after warm-up: "constant" (release) or "cosine" (to 10% of lr)
     ema_decay: float = 0.0         # EMA of weights for inference (0 = off; release: off)
+    noise_levels: str = "per_token"    # "per_token" (Diffusion Forcing) or "shared" (Diffuser: one level per
+                                       # sample, the context token stays clean: start inpainting)
+    loss_weighting: str = "min_snr"    # "min_snr" (release: min(SNR, snr_clip)) or "uniform" (Diffuser)
     context_noise_prob: float = 0.5    # prob. the context token draws a low noise level (release)
     context_max_step: int = 250        # ... uniform in [0, context_max_step) (release: 250)
     padding_weight: float = 0.05       # loss weight of tokens past the random cut point (release)
@@ -54,6 +58,12 @@ class TrainConfig:
     threads: int = 2                   # torch CPU threads
     checkpoint_every: int = 1000       # steps between checkpoints (training resumes from the last)
     log_every: int = 100               # steps between loss log lines
+
+    def __post_init__(self):
+        for name, valid in (("noise_levels", ("per_token", "shared")), ("loss_weighting", ("min_snr", "uniform")),
+                            ("lr_decay", ("constant", "cosine"))):
+            if getattr(self, name) not in valid:
+                raise choice(f"train.{name}", getattr(self, name), valid)
 
 
 @dataclass
@@ -138,7 +148,8 @@ def load_preset(name: str, overrides: dict | None = None) -> Preset:
     unknown = set(raw) - set(SECTIONS)
     if unknown:
         raise choice("preset section", sorted(unknown)[0], SECTIONS)
-    denoiser = build(DenoiserConfig, "denoiser", raw.get("denoiser"))
+    section = raw.get("denoiser") or {}
+    denoiser = build(UNetConfig if section.get("architecture") == "unet" else DenoiserConfig, "denoiser", section)
     if "token_dim" in denoiser:
         raise ConfigError("denoiser.token_dim is derived from data.frame_stack and the task; do not set it")
     return Preset(name=name, denoiser=denoiser,

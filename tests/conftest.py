@@ -20,3 +20,14 @@ def small_ckpt(tmp_path_factory, data_root):
     out = tmp_path_factory.mktemp("ckpt") / "small" / "pointmaze-medium"
     train(load_preset("small"), "pointmaze-medium", out, data_root, progress=False)
     return out
+
+
+@pytest.fixture(scope="session")
+def diffuser_ckpt(tmp_path_factory, data_root):
+    """The diffuser_small preset (temporal U-Net) trained once on a tiny medium-maze dataset."""
+    from mctd.config import load_preset
+    from mctd.diffusion.training import train
+
+    out = tmp_path_factory.mktemp("ckpt") / "diffuser_small" / "pointmaze-medium"
+    train(load_preset("diffuser_small"), "pointmaze-medium", out, data_root, progress=False)
+    return out

@@ -14,12 +14,12 @@ import torch
 from mctd.diffusion import checkpoint
 from mctd.diffusion.schedule import NoiseSchedule
 from mctd.diffusion.tokens import check_divisible, context_token, to_frames, to_tokens
-from mctd.diffusion.transformer import DenoiserConfig, DFTransformer
+from mctd.diffusion.transformer import build_network
 
 
 @dataclass
 class PlanDenoiser:
-    net: DFTransformer
+    net: torch.nn.Module
     schedule: NoiseSchedule
     frame_stack: int            # planned frames per token (release: 10)
     frame_stride: int           # env steps between planned frames (1 dense, 5 sparse)
@@ -73,7 +73,7 @@ class PlanDenoiser:
     @classmethod
     def load(cls, directory: Path) -> "PlanDenoiser":
         cfg = checkpoint.read_config(directory)
-        net = DFTransformer(DenoiserConfig(**cfg["denoiser"]))
+        net = build_network(cfg["denoiser"])
         checkpoint.load_weights(directory, net)
         net.eval().requires_grad_(False)
         data, sched = cfg["data"], cfg["schedule"]

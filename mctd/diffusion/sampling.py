@@ -41,8 +41,11 @@ Guidance = Callable[[torch.Tensor, torch.Tensor], torch.Tensor]
 def denoise(model: PlanDenoiser, tokens: torch.Tensor, context: torch.Tensor, matrix: torch.Tensor,
             row_from, row_to, guidance: Guidance | None = None,
             guidance_scale: torch.Tensor | float = 0.0, row_stride: int = 1, eta: float = 0.0,
-            generator: torch.Generator | None = None) -> torch.Tensor:
+            generator: torch.Generator | None = None, inpaint_last: torch.Tensor | None = None) -> torch.Tensor:
     """Move normalised plan tokens (B, T, K) from `matrix[row_from]` to `matrix[row_to]`.
+
+    `inpaint_last` (B or 1, D): the plan's final state is held at this value before every network
+    call and after every update (Diffuser's goal inpainting).
 
     `row_from` / `row_to` are ints or per-sample (B,) tensors (parallel MCTD batches nodes of
     different depths); each DDIM step advances every unfinished sample by `row_stride` rows and
@@ -58,6 +61,13 @@ def denoise(model: PlanDenoiser, tokens: torch.Tensor, context: torch.Tensor, ma
     to = torch.as_tensor(row_to, dtype=torch.long).expand(b)
     sched = model.schedule
     x = tokens.clone()
+
+    def inpaint(t):
+        if inpaint_last is not None:
+            t[:, -1, -inpaint_last.shape[-1]:] = inpaint_last
+        return t
+
+    x = inpaint(x)
     while bool((m < to).any()):
         idx = (m < to).nonzero().squeeze(1)
         nxt = torch.minimum(m[idx] + row_stride, to[idx])
@@ -77,6 +87,7 @@ def denoise(model: PlanDenoiser, tokens: torch.Tensor, context: torch.Tensor, ma
                 eps = eps + (1 - a_next).sqrt() * grad
                 x0 = sched.x0_from_eps(x_in, eps, step_from)
         x[idx] = sched.ddim_step(x_in.detach(), x0.detach(), eps.detach(), step_from, step_to, eta, generator)
+        x = inpaint(x)
         m[idx] = nxt
     return x
 
@@ -88,10 +99,15 @@ def initial_noise(model: PlanDenoiser, batch: int, generator: torch.Generator | 
 
 def sample_plans(model: PlanDenoiser, start: torch.Tensor, guidance: Guidance | None = None,
                  guidance_scale: torch.Tensor | float = 0.0, schedule: str = "pyramid", row_stride: int = 1,
-                 eta: float = 0.0, generator: torch.Generator | None = None) -> torch.Tensor:
-    """Denoise fresh noise all the way: real-unit plans (B, plan_frames, D) from starts (B, D)."""
+                 eta: float = 0.0, generator: torch.Generator | None = None,
+                 inpaint_goal: torch.Tensor | None = None) -> torch.Tensor:
+    """Denoise fresh noise all the way: real-unit plans (B, plan_frames, D) from starts (B, D).
+
+    `inpaint_goal` (B or 1, D, real units): hold the final state at the goal (goal inpainting).
+    """
     matrix = scheduling_matrix(schedule, model.plan_tokens, model.schedule.sampling_steps)
     x = initial_noise(model, start.shape[0], generator)
+    goal = model.normalise(inpaint_goal.float()) if inpaint_goal is not None else None
     x = denoise(model, x, model.start_token(start), matrix, 0, matrix.shape[0] - 1, guidance,
-                guidance_scale, row_stride, eta, generator)
+                guidance_scale, row_stride, eta, generator, inpaint_last=goal)
     return model.tokens_to_plan(x)

@@ -27,7 +27,8 @@ from mctd.config import Preset
 from mctd.diffusion import checkpoint
 from mctd.diffusion.schedule import NoiseSchedule
 from mctd.diffusion.tokens import check_divisible, to_tokens
-from mctd.diffusion.transformer import DenoiserConfig, DFTransformer
+from mctd.diffusion.transformer import DenoiserConfig, build_network
+from mctd.diffusion.unet import UNetConfig
 from mctd.diffusion.windows import PlanWindows
 from mctd.io import atomic_path, commit
 from mctd.tasks import get_task
@@ -35,23 +36,41 @@ from mctd.tasks import pointmaze_data
 
 
 def diffusion_forcing_loss(net, schedule: NoiseSchedule, x0: torch.Tensor, cfg, generator) -> torch.Tensor:
-    """The weighted x0 loss on a batch of clean token sequences x0 (B, 1 + T, K); token 0 = context."""
+    """The weighted x0 loss on a batch of clean token sequences x0 (B, 1 + T, K); token 0 = context.
+
+    per_token (Diffusion Forcing): independent levels, low-noise context, padding past a cut point.
+    shared (Diffuser): one level for every plan token of a sample; the context stays clean (start
+    inpainting) and carries no loss.
+    """
     b, n, _ = x0.shape
     T = schedule.timesteps
-    step = torch.randint(0, T, (b, n), generator=generator)
-    low = torch.rand(b, generator=generator) < cfg.context_noise_prob
-    step[:, 0] = torch.where(low, torch.randint(0, cfg.context_max_step, (b,), generator=generator), step[:, 0])
-    cut = torch.randint(1, n + 1, (b, 1), generator=generator)
-    padding = torch.arange(n)[None, :] >= cut
-    step = torch.where(padding, torch.full_like(step, T - 1), step)
-    weight = torch.where(padding, cfg.padding_weight, 1.0) * schedule.snr(step).clamp(max=cfg.snr_clip)
+    if cfg.noise_levels == "shared":
+        step = torch.randint(0, T, (b, 1), generator=generator).expand(b, n).clone()
+        step[:, 0] = -1
+        weight = torch.ones(b, n)
+        weight[:, 0] = 0.0
+    else:
+        step = torch.randint(0, T, (b, n), generator=generator)
+        low = torch.rand(b, generator=generator) < cfg.context_noise_prob
+        step[:, 0] = torch.where(low, torch.randint(0, cfg.context_max_step, (b,), generator=generator), step[:, 0])
+        cut = torch.randint(1, n + 1, (b, 1), generator=generator)
+        padding = torch.arange(n)[None, :] >= cut
+        step = torch.where(padding, torch.full_like(step, T - 1), step)
+        weight = torch.where(padding, cfg.padding_weight, 1.0)
+    if cfg.loss_weighting == "min_snr":
+        weight = weight * schedule.snr(step.clamp(min=0)).clamp(max=cfg.snr_clip)
     noise = torch.randn(x0.shape, generator=generator)
     pred = net(schedule.q_sample(x0, step, noise), step)
     return (weight * ((pred - x0) ** 2).mean(-1)).mean()
 
 
+def network_config(cfg: dict):
+    """A denoiser config dict as its dataclass (defaults filled in), for comparing checkpoints."""
+    return (UNetConfig if cfg.get("architecture") == "unet" else DenoiserConfig)(**cfg)
+
+
 def learning_rate(cfg, step: int) -> float:
-    if step < cfg.warmup_steps:
+    if step < cfg.warmup_steps:  # warmup_steps <= 0: no warm-up
         return cfg.lr * (step + 1) / cfg.warmup_steps
     if cfg.lr_decay == "cosine":
         done = (step - cfg.warmup_steps) / max(1, cfg.steps - cfg.warmup_steps)
@@ -67,7 +86,8 @@ def prepare(preset: Preset, task_name: str, dataset_root: Path | None = None, pr
     windows = PlanWindows(data["observations"], task.horizon, preset.data.frame_stride)
     stack = preset.data.frame_stack
     check_divisible(windows.frames, stack, f"planned frames (horizon {task.horizon} / frame_stride {preset.data.frame_stride})")
-    den = DenoiserConfig(token_dim=stack * task.state_dim, **preset.denoiser)
+    den = (UNetConfig if preset.denoiser.get("architecture") == "unet" else DenoiserConfig)(
+        token_dim=stack * task.state_dim, **preset.denoiser)
     config = dict(
         task=task_name, preset=preset.name, step=0,
         denoiser=den.to_dict(), schedule=dataclasses.asdict(preset.schedule),
@@ -93,7 +113,7 @@ def train(preset: Preset, task_name: str, out_dir: Path, dataset_root: Path | No
     out_dir.mkdir(parents=True, exist_ok=True)
     schedule = NoiseSchedule(preset.schedule.beta_schedule, preset.schedule.timesteps, preset.schedule.sampling_steps)
     torch.manual_seed(cfg.seed)
-    net = DFTransformer(den_cfg)
+    net = build_network(den_cfg.to_dict())
     ema = copy.deepcopy(net).requires_grad_(False) if cfg.ema_decay > 0 else None
     opt = torch.optim.AdamW(net.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
     gen = torch.Generator().manual_seed(cfg.seed)
@@ -102,7 +122,8 @@ def train(preset: Preset, task_name: str, out_dir: Path, dataset_root: Path | No
     state_path = out_dir / "train_state.pt"
     if state_path.exists():
         state = torch.load(state_path, weights_only=False)
-        if state["config"]["denoiser"] != config["denoiser"] or state["config"]["data"] != config["data"]:
+        if (network_config(state["config"]["denoiser"]) != network_config(config["denoiser"])
+                or state["config"]["data"] != config["data"]):
             raise ValueError(f"{state_path} was trained with another model or data config; use a new directory")
         net.load_state_dict(state["net"])
         opt.load_state_dict(state["opt"])

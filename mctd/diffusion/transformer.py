@@ -17,6 +17,7 @@ from torch import nn
 @dataclass
 class DenoiserConfig:
     token_dim: int              # frame_stack * state_dim
+    architecture: str = "transformer"
     d_model: int = 128          # paper: 128
     layers: int = 12            # paper: 12
     heads: int = 4              # paper: 4
@@ -58,3 +59,16 @@ class DFTransformer(nn.Module):
         h = self.embed(torch.cat([x, sinusoidal(step, self.cfg.level_embed_dim)], dim=-1))
         h = h + self.positions[: x.shape[1]]
         return self.head(self.encoder(h))
+
+
+def build_network(cfg: dict) -> nn.Module:
+    """The denoiser network a checkpoint's `denoiser` config describes (transformer or U-Net)."""
+    from mctd.diffusion.unet import TemporalUNet, UNetConfig
+    from mctd.errors import choice
+
+    arch = cfg.get("architecture", "transformer")
+    if arch == "transformer":
+        return DFTransformer(DenoiserConfig(**cfg))
+    if arch == "unet":
+        return TemporalUNet(UNetConfig(**cfg))
+    raise choice("architecture", arch, ("transformer", "unet"))

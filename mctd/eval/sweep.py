@@ -14,7 +14,7 @@ from mctd.errors import ConfigError
 from mctd.eval.episodes import parameter_hash, run_episode
 from mctd.eval.store import EpisodeStore, record_key
 from mctd.eval.tables import row
-from mctd.planners.registry import LABELS, build_planner
+from mctd.planners.registry import LABELS, build_planner, model_preset
 from mctd.tasks import get_task
 
 
@@ -45,11 +45,13 @@ def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[
     variants = variants or method_variants(methods, overrides)
     out = []
     for task_name in tasks:
-        model, task = load_model_and_task(preset, task_name, checkpoints_root, train_if_missing)
-        env = task.make_env()
+        env = None
         for label, method, params_override in variants:
+            model, task = load_model_and_task(model_preset(method, preset), task_name, checkpoints_root,
+                                              train_if_missing)
+            env = env or task.make_env()
             planner, horizon, params = build_planner(method, model, task, params_override)
-            setting = dict(params, preset=preset, checkpoint_step=model.config["step"])
+            setting = dict(params, preset=model_preset(method, preset), checkpoint_step=model.config["step"])
             h = parameter_hash(dict(setting, method=method))
             jobs = [(i, s) for i in task_ids for s in seeds]
             for task_id, seed in tqdm(jobs, desc=f"{task_name} {label}", disable=not progress):

@@ -6,20 +6,39 @@ MCTD plans once (open loop = the whole episode); MCTD-Replanning replans every 5
 from __future__ import annotations
 
 from mctd.errors import ConfigError, choice
+from mctd.planners.diffuser import RANDOM_SEARCH_SCALES, Diffuser
 from mctd.planners.diffusion_forcing import DiffusionForcing
 from mctd.planners.greedy import GreedySearch
 from mctd.planners.mctd import GIANT_GUIDANCE, MCTD, POINTMAZE_GUIDANCE
 
-METHODS = ("diffusion_forcing", "mctd", "mctd_replanning", "parallel_mctd", "greedy")
+METHODS = ("diffusion_forcing", "mctd", "mctd_replanning", "parallel_mctd", "greedy", "diffuser",
+           "diffuser_replanning", "diffuser_random_search", "diffuser_inpainting", "diffuser_inpainting_replanning")
 LABELS = {"diffusion_forcing": "Diffusion Forcing", "mctd": "MCTD", "mctd_replanning": "MCTD-Replanning",
-          "parallel_mctd": "P-MCTD", "greedy": "Greedy search"}
+          "parallel_mctd": "P-MCTD", "greedy": "Greedy search", "diffuser": "Diffuser",
+          "diffuser_replanning": "Diffuser-Replanning", "diffuser_random_search": "Diffuser-Random Search",
+          "diffuser_inpainting": "Diffuser (goal inpainting)",
+          "diffuser_inpainting_replanning": "Diffuser-Replanning (goal inpainting)"}
+RANDOM_SEARCH_SAMPLES = 100  # Diffuser-Random Search plans per episode (see README for the NFE match)
 PARALLEL_SELECTIONS = 25  # P-MCTD selections per round (Fast-MCTD: up to 200 on a GPU; CPU batching gains less)
 REPLAN_HORIZON = 50
+
+
+def model_preset(method: str, preset: str) -> str:
+    """The denoiser preset a method plans with: Diffuser methods use the U-Net twin of `preset`."""
+    if method.startswith("diffuser") and not preset.startswith("diffuser_"):
+        return f"diffuser_{preset}"
+    return preset
 
 
 def default_params(method: str, task) -> dict:
     if method not in METHODS:
         raise choice("method", method, METHODS)
+    if method.startswith("diffuser"):
+        replan = method.endswith("replanning")
+        return dict(guidance_scale=0.1, samples=RANDOM_SEARCH_SAMPLES if method == "diffuser_random_search" else 1,
+                    scale_set=list(RANDOM_SEARCH_SCALES) if method == "diffuser_random_search" else None,
+                    goal_inpainting="inpainting" in method, eta=1.0,
+                    open_loop_horizon=REPLAN_HORIZON if replan else task.episode_steps)
     if method == "diffusion_forcing":
         return dict(guidance_scale=3.0 if task.maze == "medium" else 2.0, schedule="pyramid",
                     open_loop_horizon=REPLAN_HORIZON)
@@ -44,5 +63,6 @@ def build_planner(method: str, model, task, overrides: dict | None = None):
     if horizon < 1:
         raise ConfigError(f"open_loop_horizon must be >= 1, got {horizon}")
     kwargs = {k: v for k, v in params.items() if k != "open_loop_horizon"}
-    cls = {"diffusion_forcing": DiffusionForcing, "greedy": GreedySearch}.get(method, MCTD)
+    cls = {"diffusion_forcing": DiffusionForcing, "greedy": GreedySearch}.get(
+        method, Diffuser if method.startswith("diffuser") else MCTD)
     return cls(model, **kwargs), horizon, params

@@ -1,0 +1,89 @@
+"""Diffuser's temporal U-Net (Janner et al. 2022; paper Appendix, "Diffuser Hyperparameters").
+
+1-D convolutions over the whole trajectory: residual blocks (kernel 5, GroupNorm, Mish) with a
+diffusion-step embedding, downsampled between resolution levels; channels 32 / 128 / 256 (the
+paper's setting). The whole sequence shares one noise level: the network reads it from the last
+token (the context token 0 is the inpainted start). Sequences are padded to a multiple of the
+total downsampling factor and cropped back.
+"""
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+from mctd.diffusion.transformer import sinusoidal
+
+
+@dataclass
+class UNetConfig:
+    token_dim: int                                   # values per token (Diffuser: one state per token)
+    architecture: str = "unet"
+    channels: list[int] = field(default_factory=lambda: [32, 128, 256])  # per resolution level (paper)
+    kernel_size: int = 5                             # paper: 5
+    time_embed_dim: int = 32                         # sinusoidal step embedding width
+
+    def to_dict(self):
+        return asdict(self)
+
+
+class ConvBlock(nn.Sequential):
+    def __init__(self, c_in: int, c_out: int, k: int):
+        super().__init__(nn.Conv1d(c_in, c_out, k, padding=k // 2), nn.GroupNorm(8, c_out), nn.Mish())
+
+
+class ResidualBlock(nn.Module):
+    """Two conv blocks; the step embedding is added after the first; 1x1 conv on the skip path."""
+
+    def __init__(self, c_in: int, c_out: int, embed: int, k: int):
+        super().__init__()
+        self.first, self.second = ConvBlock(c_in, c_out, k), ConvBlock(c_out, c_out, k)
+        self.time = nn.Sequential(nn.Mish(), nn.Linear(embed, c_out))
+        self.skip = nn.Conv1d(c_in, c_out, 1) if c_in != c_out else nn.Identity()
+
+    def forward(self, x, t):
+        return self.second(self.first(x) + self.time(t)[..., None]) + self.skip(x)
+
+
+class TemporalUNet(nn.Module):
+    def __init__(self, cfg: UNetConfig):
+        super().__init__()
+        self.cfg = cfg
+        k, e = cfg.kernel_size, cfg.time_embed_dim
+        self.time = nn.Sequential(nn.Linear(e, 4 * e), nn.Mish(), nn.Linear(4 * e, e))
+        dims = [cfg.token_dim, *cfg.channels]
+        levels = list(zip(dims[:-1], dims[1:]))
+        self.downs = nn.ModuleList()
+        for i, (a, b) in enumerate(levels):
+            last = i == len(levels) - 1
+            self.downs.append(nn.ModuleList([ResidualBlock(a, b, e, k), ResidualBlock(b, b, e, k),
+                                             nn.Conv1d(b, b, 3, 2, 1) if not last else nn.Identity()]))
+        mid = dims[-1]
+        self.mid = nn.ModuleList([ResidualBlock(mid, mid, e, k), ResidualBlock(mid, mid, e, k)])
+        self.ups = nn.ModuleList()
+        for a, b in reversed(levels[1:]):
+            self.ups.append(nn.ModuleList([ResidualBlock(2 * b, a, e, k), ResidualBlock(a, a, e, k),
+                                           nn.ConvTranspose1d(a, a, 4, 2, 1)]))
+        self.final = nn.Sequential(ConvBlock(cfg.channels[0], cfg.channels[0], k),
+                                   nn.Conv1d(cfg.channels[0], cfg.token_dim, 1))
+        self.factor = 2 ** (len(levels) - 1)
+
+    def forward(self, x: torch.Tensor, step: torch.Tensor) -> torch.Tensor:
+        """x: (B, T, token_dim); step: (B, T) diffusion steps (the last token's is used) -> x0 (B, T, token_dim)."""
+        n = x.shape[1]
+        pad = (-n) % self.factor
+        h = F.pad(x.transpose(1, 2), (0, pad), mode="replicate") if pad else x.transpose(1, 2)
+        t = self.time(sinusoidal(step[:, -1], self.cfg.time_embed_dim))
+        skips = []
+        for res1, res2, down in self.downs:
+            h = res2(res1(h, t), t)
+            skips.append(h)
+            h = down(h)
+        for block in self.mid:
+            h = block(h, t)
+        for res1, res2, up in self.ups:
+            h = up(res2(res1(torch.cat([h, skips.pop()], dim=1), t), t))
+        h = self.final(h)  # the first level's skip is not re-used (Diffuser's layout)
+        return h[:, :, :n].transpose(1, 2)

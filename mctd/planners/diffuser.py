@@ -1,0 +1,57 @@
+"""Diffuser baselines (paper Sec. 5.1, Appendix "Baselines"), on Diffuser's temporal U-Net.
+
+- Diffuser: one full-sequence denoising pass (all frames share a noise level) with the same
+  distance-to-goal guidance as MCTD (scale 0.1, paper), the start inpainted as the context token.
+- Diffuser-Random Search ("Sample-Score-Rank", D-MPC): `samples` plans in parallel batches, each
+  with a guidance scale drawn uniformly from {0.01, 0.05, 0.1, 0.2, 0.3} (paper), ranked by MCTD's
+  plan evaluator; ties keep the lowest sample index.
+- Goal-inpainting Diffuser: no guidance; the plan's final state is held at the goal.
+Replanning variants are the episode runner's open-loop horizon (50).
+"""
+from __future__ import annotations
+
+import torch
+
+from mctd.errors import ConfigError
+from mctd.diffusion.sampling import sample_plans
+from mctd.planners.base import Planner
+from mctd.planners.guidance import goal_guidance
+
+RANDOM_SEARCH_SCALES = (0.01, 0.05, 0.1, 0.2, 0.3)
+
+
+class Diffuser(Planner):
+    """Args: guidance_scale (paper 0.1); samples (1 = Diffuser; > 1 = random search); scale_set
+    (random search: per-sample scales drawn from it); goal_inpainting; eta (1 = DDPM-like
+    ancestral sampling, Diffuser's sampler; 0 = deterministic DDIM); batch (samples per call)."""
+
+    name = "diffuser"
+
+    def __init__(self, model, guidance_scale: float = 0.1, samples: int = 1, scale_set=None,
+                 goal_inpainting: bool = False, eta: float = 1.0, batch: int = 50):
+        super().__init__(model)
+        if int(samples) < 1 or int(batch) < 1:
+            raise ConfigError(f"samples and batch must be >= 1, got {samples!r}, {batch!r}")
+        self.guidance_scale, self.samples, self.batch = float(guidance_scale), int(samples), int(batch)
+        self.scale_set = [float(s) for s in scale_set] if scale_set else None
+        self.goal_inpainting, self.eta = bool(goal_inpainting), float(eta)
+
+    def _plan(self, task, start, goal, generator):
+        if self.scale_set:
+            pick = torch.randint(len(self.scale_set), (self.samples,), generator=generator)
+            scales = torch.tensor(self.scale_set)[pick]
+        else:
+            scales = torch.full((self.samples,), 0.0 if self.goal_inpainting else self.guidance_scale)
+        guide = goal_guidance(task, self.model, start, goal)
+        plans = []
+        for i in range(0, self.samples, self.batch):
+            sc = scales[i:i + self.batch]
+            n = len(sc)
+            plans.append(sample_plans(self.model, start.expand(n, -1), guide if bool((sc != 0).any()) else None,
+                                      sc, "full_sequence", eta=self.eta, generator=generator,
+                                      inpaint_goal=goal if self.goal_inpainting else None))
+        plans = torch.cat(plans).numpy()
+        s, g = start[0].numpy(), goal[0].numpy()
+        values = [task.evaluate_plan(p, s, g) for p in plans]
+        best = max(range(len(plans)), key=lambda k: (values[k], -k))
+        return dict(plan=plans[best], searches=self.samples, info=dict(values=values, scales=scales.tolist()))

@@ -1,0 +1,76 @@
+import json
+
+import numpy as np
+import pytest
+import torch
+
+from mctd.diffusion.model import PlanDenoiser
+from mctd.diffusion.unet import TemporalUNet, UNetConfig
+from mctd.planners.diffuser import Diffuser
+from mctd.planners.registry import build_planner, model_preset
+from mctd.tasks import get_task
+
+
+@pytest.mark.parametrize("frames", [101, 201, 501, 1001])  # context + sparse/dense plans of each maze
+def test_unet_keeps_the_shape_for_every_horizon(frames):
+    net = TemporalUNet(UNetConfig(token_dim=2))
+    out = net(torch.randn(2, frames, 2), torch.randint(0, 256, (2, frames)))
+    assert out.shape == (2, frames, 2)
+
+
+def test_paper_unet_size_and_single_noise_level():
+    net = TemporalUNet(UNetConfig(token_dim=2))
+    assert 3.0e6 < sum(p.numel() for p in net.parameters()) < 4.5e6
+    x = torch.randn(1, 101, 2)
+    a = net(x, torch.full((1, 101), 100))
+    b = net(x, torch.cat([torch.zeros(1, 1, dtype=torch.long), torch.full((1, 100), 100)], 1))
+    assert torch.equal(a, b)  # only the plan tokens' (shared) level matters, not the context's label
+
+
+@pytest.fixture(scope="module")
+def setup(diffuser_ckpt):
+    model = PlanDenoiser.load(diffuser_ckpt)
+    return model, get_task("pointmaze-medium", frame_stride=model.frame_stride)
+
+
+def test_diffuser_training_loss_falls(diffuser_ckpt):
+    log = [json.loads(x)["loss"] for x in (diffuser_ckpt / "train_log.jsonl").read_text().splitlines()]
+    assert log[-1] < 0.8 * log[0]
+
+
+def test_goal_inpainting_keeps_the_goal_exactly(setup):
+    model, task = setup
+    goal = np.array([20.0, 20.0])
+    res = Diffuser(model, goal_inpainting=True).plan(task, np.zeros(4), goal, torch.Generator().manual_seed(0))
+    np.testing.assert_allclose(res.plan[-1], goal, atol=1e-5)
+
+
+def test_random_search_returns_the_highest_scoring_sample(setup):
+    model, task = setup
+    scores = iter([0.2, 0.9, 0.1, 0.9, 0.4, 0.5])  # 5 samples, then the final rating of the winner
+
+    class Scripted:
+        def __getattr__(self, name):
+            return getattr(task, name)
+
+        def evaluate_plan(self, plan, s, g):
+            self.seen = getattr(self, "seen", []) + [plan]
+            return next(scores)
+
+    scripted = Scripted()
+    planner = Diffuser(model, samples=5, scale_set=[0.01, 0.3], batch=2)
+    res = planner.plan(scripted, np.zeros(4), np.array([20.0, 20.0]), torch.Generator().manual_seed(0))
+    np.testing.assert_array_equal(scripted.seen[5], scripted.seen[1])  # first of the tied best
+    assert res.searches == 5
+    assert all(min(abs(v - 0.01), abs(v - 0.3)) < 1e-6 for v in res.info["scales"])
+
+
+def test_nfe_accounting_of_each_diffuser_baseline(setup):
+    model, task = setup
+    k = model.schedule.sampling_steps
+    for method, samples in (("diffuser", 1), ("diffuser_inpainting", 1), ("diffuser_random_search", 7)):
+        planner, horizon, params = build_planner(method, model, task, {"samples": samples})
+        res = planner.plan(task, np.zeros(4), np.array([20.0, 20.0]), torch.Generator().manual_seed(1))
+        assert res.nfe == samples * k, method
+    assert build_planner("diffuser_replanning", model, task)[1] == 50
+    assert model_preset("diffuser", "cpu") == "diffuser_cpu" and model_preset("mctd", "cpu") == "cpu"
