@@ -19,21 +19,26 @@ from mctd.planners.registry import LABELS, build_planner
 
 def table1_section(preset: str, mazes: list[str], methods: list[str], task_ids: list[int], seeds: list[int],
                    out_dir: Path, overrides: dict | None = None, checkpoints_root: Path | None = None,
-                   train_if_missing: bool = False, progress: bool = True) -> list[dict]:
-    """Run (resuming) the sweep, write `table1_pointmaze` and `planning_cost` tables + provenance."""
+                   train_if_missing: bool = False, progress: bool = True, run_missing: bool = True) -> list[dict]:
+    """Run (resuming) the sweep, write `table1_pointmaze` and `planning_cost` tables + provenance.
+
+    `run_missing=False` tabulates only the episodes already stored (a partial sweep); `n` then
+    says how many seeds each cell has.
+    """
     t0 = time.perf_counter()
     out_dir = Path(out_dir)
     store = EpisodeStore(out_dir / "episodes.jsonl")
     tasks, missing = split_available(preset, mazes, checkpoints_root, train_if_missing)
     records = run_sweep(store, preset, tasks, methods, task_ids, seeds, overrides, checkpoints_root,
-                        train_if_missing, progress)
-    setting = f"{preset} preset, {len(task_ids)} tasks x {len(seeds)} seeds"
+                        train_if_missing, progress, run_missing=run_missing)
+    setting = f"{preset} preset, {len(task_ids)} tasks per seed"
     rows = success_rows(records, setting) + table1_rows(tasks, [LABELS[m] for m in methods])
     write_table(rows, out_dir, "table1_pointmaze", percent=("success",))
     write_table(cost_rows(records, setting), out_dir, "planning_cost")
     write_provenance(out_dir / "provenance.json",
                      dict(preset=preset, mazes=mazes, methods=methods, task_ids=task_ids, seeds=seeds,
-                          overrides=overrides or {}), time.perf_counter() - t0, episodes=len(records),
+                          overrides=overrides or {}, run_missing=run_missing), time.perf_counter() - t0,
+                     episodes=len(records),
                      missing_checkpoints=missing)
     return rows
 

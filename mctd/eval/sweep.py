@@ -33,8 +33,10 @@ def method_variants(methods: list[str], overrides: dict | None = None) -> list[t
 def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[str], task_ids: list[int],
               seeds: list[int], overrides: dict | None = None, checkpoints_root: Path | None = None,
               train_if_missing: bool = False, progress: bool = True, threads: int = 1,
-              variants: list[tuple[str, str, dict]] | None = None) -> list[dict]:
+              variants: list[tuple[str, str, dict]] | None = None, run_missing: bool = True) -> list[dict]:
     """Run every missing episode; return all records of this sweep (old and new).
+
+    `run_missing=False` only collects the stored records (tables from a partial sweep).
 
     `variants` [(label, method, overrides)] replaces `methods`/`overrides` when one method appears
     with several settings (ablations). `threads`: torch CPU threads while planning; batch-1
@@ -53,9 +55,13 @@ def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[
             planner, horizon, params = build_planner(method, model, task, params_override)
             setting = dict(params, preset=model_preset(method, preset), checkpoint_step=model.config["step"])
             h = parameter_hash(dict(setting, method=method))
-            jobs = [(i, s) for i in task_ids for s in seeds]
+            # Seed-major order: a sweep stopped early leaves whole seeds (all tasks), so its
+            # per-seed success rates stay unbiased.
+            jobs = [(i, s) for s in seeds for i in task_ids]
             for task_id, seed in tqdm(jobs, desc=f"{task_name} {label}", disable=not progress):
                 key = record_key(task_name, method, h, task_id, seed)
+                if key not in store and not run_missing:
+                    continue
                 if key not in store:
                     rec = run_episode(task, planner, task_id, seed, horizon, env=env)
                     store.append(dict(rec, key=key, task=task_name, method=method, param_hash=h,
@@ -73,7 +79,8 @@ def success_rows(records: list[dict], setting: str) -> list[dict]:
         groups[(r["task"], r["label"])][r["seed"]].append(r["success"])
     rows = []
     for (task, label), by_seed in groups.items():
-        per_seed = [float(np.mean(v)) for _, v in sorted(by_seed.items())]
+        full = max(len(v) for v in by_seed.values())  # a seed cut short by a stopped sweep is left out
+        per_seed = [float(np.mean(v)) for _, v in sorted(by_seed.items()) if len(v) == full]
         rows.append(row(task, label, setting, "success", per_seed))
     return rows
 
