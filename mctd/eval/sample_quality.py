@@ -28,7 +28,7 @@ class QualityReport:
     guided_valid: float          # guided: fraction valid
     guided_reach: float          # guided: fraction valid and reaching the goal
     mean_step: float             # unguided: mean step between planned frames
-    max_start_jump: float        # unguided: median distance from the start to the first frame
+    median_start_jump: float     # unguided: median distance from the start to the first frame
 
 
 def starts_goals(task: Task, samples: int):
@@ -62,7 +62,7 @@ def measure(task: Task, model: PlanDenoiser, samples: int = 100, guidance_scale:
                            valid=float(np.mean(valid)), wall_free=float(np.mean(wall_free)),
                            guided_valid=float(np.mean(g_valid)), guided_reach=float(np.mean(g_reach)),
                            mean_step=float(steps.mean()),
-                           max_start_jump=float(np.median(np.linalg.norm(u[:, 0] - st, axis=-1))))
+                           median_start_jump=float(np.median(np.linalg.norm(u[:, 0] - st, axis=-1))))
     for key, outcome in (("valid", valid), ("wall_free", wall_free), ("guided_valid", g_valid), ("guided_reach", g_reach)):
         plans[key] = np.array(outcome, dtype=float)
     return report, plans
