@@ -7,6 +7,7 @@ from mctd.errors import ConfigError
 from mctd.eval.ablations import META_ACTION_SETS, ONE_SHOT, ablation_variants, check_ablations, subplan_steps
 from mctd.planners.greedy import GreedySearch
 from mctd.tasks import get_task
+from tests.helpers import ScriptedTask
 
 
 def test_subplan_count_maps_to_rows_per_expansion():
@@ -33,17 +34,9 @@ def test_greedy_search_keeps_the_best_child_at_each_depth(small_ckpt):
     task = get_task("pointmaze-medium", frame_stride=model.frame_stride)
     start, goal = task.task_start_goal(1)
     # depth 1: child 1 best; depth 2: child 1 best; the last score is the planner's final rating.
-    scores = iter([0.1, 0.7, 0.3, 0.2, 0.9, 0.4, 0.55])
+    scores = [0.1, 0.7, 0.3, 0.2, 0.9, 0.4, 0.55]
 
-    class Scripted:
-        def __getattr__(self, name):
-            return getattr(task, name)
-
-        def evaluate_plan(self, plan, s, g):
-            self.seen = getattr(self, "seen", []) + [plan]
-            return next(scores)
-
-    scripted = Scripted()
+    scripted = ScriptedTask(task, scores)
     g = GreedySearch(model, children=3)
     assert g.rows.max_depth == 2
     res = g.plan(scripted, np.concatenate([start, np.zeros(2)]), goal, torch.Generator().manual_seed(0))

@@ -9,6 +9,7 @@ from mctd.diffusion.unet import TemporalUNet, UNetConfig
 from mctd.planners.diffuser import Diffuser
 from mctd.planners.registry import build_planner, model_preset
 from mctd.tasks import get_task
+from tests.helpers import ScriptedTask
 
 
 @pytest.mark.parametrize("frames", [101, 201, 501, 1001])  # context + sparse/dense plans of each maze
@@ -47,17 +48,9 @@ def test_goal_inpainting_keeps_the_goal_exactly(setup):
 
 def test_random_search_returns_the_highest_scoring_sample(setup):
     model, task = setup
-    scores = iter([0.2, 0.9, 0.1, 0.9, 0.4, 0.5])  # 5 samples, then the final rating of the winner
+    scores = [0.2, 0.9, 0.1, 0.9, 0.4, 0.5]  # 5 samples, then the final rating of the winner
 
-    class Scripted:
-        def __getattr__(self, name):
-            return getattr(task, name)
-
-        def evaluate_plan(self, plan, s, g):
-            self.seen = getattr(self, "seen", []) + [plan]
-            return next(scores)
-
-    scripted = Scripted()
+    scripted = ScriptedTask(task, scores)
     planner = Diffuser(model, samples=5, scale_set=[0.01, 0.3], batch=2)
     res = planner.plan(scripted, np.zeros(4), np.array([20.0, 20.0]), torch.Generator().manual_seed(0))
     np.testing.assert_array_equal(scripted.seen[5], scripted.seen[1])  # first of the tied best

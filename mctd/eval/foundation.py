@@ -9,7 +9,7 @@ import numpy as np
 from mctd.checkpoints import get_checkpoint, split_available
 from mctd.config import load_preset
 from mctd.eval.provenance import write_provenance
-from mctd.eval.quality_report import quality_rows, run_quality
+from mctd.eval.quality_report import QUALITY_METRICS, quality_rows, run_quality
 from mctd.eval.tables import write_table
 from mctd.tasks import pointmaze_data
 
@@ -45,7 +45,7 @@ def sample_quality_section(preset: str, mazes: list[str], samples: int, guidance
                                      with_plans=True)
         summaries.append(summary)
         rows += quality_rows(summary, plans)
-    write_table(rows, out_dir, "sample_quality", percent=("valid", "wall_free", "guided_valid", "guided_reach"))
+    write_table(rows, out_dir, "sample_quality", percent=QUALITY_METRICS)
     write_provenance(out_dir / "provenance.json",
                      dict(preset=preset, mazes=mazes, samples=samples, guidance_scale=guidance_scale),
                      time.perf_counter() - t0, summaries=summaries, missing_checkpoints=missing)
