@@ -18,7 +18,10 @@ LABELS = {"diffusion_forcing": "Diffusion Forcing", "mctd": "MCTD", "mctd_replan
           "diffuser_replanning": "Diffuser-Replanning", "diffuser_random_search": "Diffuser-Random Search",
           "diffuser_inpainting": "Diffuser (goal inpainting)",
           "diffuser_inpainting_replanning": "Diffuser-Replanning (goal inpainting)"}
-RANDOM_SEARCH_SAMPLES = 100  # Diffuser-Random Search plans per episode (see README for the NFE match)
+# Diffuser-Random Search samples per plan, matched to MCTD's denoising budget: MCTD spent a mean
+# 996 (medium) / 2168 (large) NFE per episode (figures/01_maze/planning_cost.md); 40 samples x 50
+# sampling steps (diffuser_cpu) = 2000 NFE.
+RANDOM_SEARCH_SAMPLES = 40
 PARALLEL_SELECTIONS = 25  # P-MCTD selections per round (Fast-MCTD: up to 200 on a GPU; CPU batching gains less)
 REPLAN_HORIZON = 50
 
