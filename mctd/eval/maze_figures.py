@@ -25,9 +25,10 @@ def plot_plans_vs_rollouts(task, episodes: dict, path) -> None:
     save_figure(fig, path)
 
 
-def plot_tree(task, tree, chosen, guidance_scales, path, max_nodes: int = 24) -> None:
+def plot_tree(task, tree, chosen, guidance_scales, path, decode, max_nodes: int = 24) -> None:
     """Tree layout by depth; each node is a small maze showing its noisy plan (grey; the x_t tokens
-    decoded as if clean) and its simulated plan (colour); the chosen path is outlined in red."""
+    decoded as if clean by `decode`, tokens -> frames) and its simulated plan (colour); the chosen
+    path is outlined in red."""
     nodes = [n for n in tree.nodes() if n.depth > 0][:max_nodes]
     on_path = set(map(id, chosen.path())) if chosen is not None else set()
     depths = sorted({n.depth for n in nodes})
@@ -39,8 +40,9 @@ def plot_tree(task, tree, chosen, guidance_scales, path, max_nodes: int = 24) ->
         for c, n in enumerate(per_depth[d]):
             ax = fig.add_subplot(len(depths), cols, r * cols + c + 1)
             draw_maze(ax, task.geometry)
-            if n.noisy is not None:
-                ax.plot(n.noisy[:, 0], n.noisy[:, 1], ".", color="0.35", ms=1.5)
+            if n.tokens is not None:
+                noisy = decode(n.tokens)
+                ax.plot(noisy[:, 0], noisy[:, 1], ".", color="0.35", ms=1.5)
             if n.simulated is not None:
                 ax.plot(n.simulated[:, 0], n.simulated[:, 1], "-", color="tab:blue", lw=1)
             scale = guidance_scales[n.action]

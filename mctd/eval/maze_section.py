@@ -55,6 +55,7 @@ def figures_section(preset: str, maze: str, out_dir: Path, task_id: int = 1, see
         episodes[LABELS[method]] = run_episode(task, planner, task_id, seed, horizon, keep_trajectory=True)
         if method == "mctd":
             first = episodes[LABELS[method]]["plans"][0]
-            plot_tree(task, first["tree"], first["chosen"], params["guidance_scales"], out_dir / f"tree_{maze}.png")
+            plot_tree(task, first["tree"], first["chosen"], params["guidance_scales"], out_dir / f"tree_{maze}.png",
+                      decode=lambda t: model.tokens_to_plan(t)[0].numpy())
     plot_plans_vs_rollouts(task, episodes, out_dir / f"plans_vs_rollouts_{maze}.png")
     return {k: v["success"] for k, v in episodes.items()}

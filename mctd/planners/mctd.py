@@ -149,7 +149,6 @@ class MCTD(Planner):
                 node.children[action] = child
                 open_actions += len(child.untried)
                 child.simulated = self.model.tokens_to_plan(clean)[0].numpy()
-                child.noisy = self.model.tokens_to_plan(partial)[0].numpy()
                 reward = task.evaluate_plan(child.simulated, start_np, goal_np)
                 backpropagate(child, reward, self.backup)
                 if child.terminal and reward > 0 and (solved is None or reward > solved.reward):

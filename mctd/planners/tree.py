@@ -31,7 +31,6 @@ class Node:
     value_sum: float = 0.0
     reward: float = 0.0                     # r(x) of this node's own simulation
     simulated: np.ndarray | None = None     # the clean plan its simulation produced (real units)
-    noisy: np.ndarray | None = None         # its partially denoised tokens decoded to frames (for figures)
 
     @property
     def fully_expanded(self) -> bool:
