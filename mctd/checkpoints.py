@@ -16,6 +16,10 @@ def checkpoint_dir(preset: str, task: str, root: Path | None = None) -> Path:
     return Path(root or CHECKPOINTS_DIR) / preset / task
 
 
+def has_checkpoint(preset: str, task: str, root: Path | None = None) -> bool:
+    return (checkpoint_dir(preset, task, root) / "config.json").exists()
+
+
 def get_checkpoint(preset: str, task: str, root: Path | None = None, train_if_missing: bool = False,
                    dataset_root: Path | None = None, progress: bool = False) -> Path:
     """The checkpoint directory for (preset, task); trains it first if missing and allowed."""
@@ -59,7 +63,7 @@ def split_available(preset: str, mazes: list[str], root: Path | None = None,
     tasks = [f"pointmaze-{m}" for m in mazes]
     if train_if_missing:
         return tasks, []
-    have = [t for t in tasks if (checkpoint_dir(preset, t, root) / "config.json").exists()]
+    have = [t for t in tasks if has_checkpoint(preset, t, root)]
     missing = [t for t in tasks if t not in have]
     if missing:
         print(f"no {preset!r} checkpoint for {', '.join(missing)}: skipped")

@@ -3,22 +3,24 @@
 1. Where sequential MCTD's time goes: time inside the denoiser (every `denoise` call: network,
    guidance gradient, DDIM update) vs everything else (selection, bookkeeping, plan evaluation,
    backpropagation). Target: < 1% outside the denoiser.
-2. Planners side by side on the same starts, goals and seeds: median planning seconds and NFE per
-   plan, the fraction of plans the evaluator scores > 0 (reach the goal without a warp), and each
-   planner's time ratio to sequential MCTD.
+2. `mctd.eval.benchmark.planning_benchmark`: every planner on the same episodes (tasks x seeds),
+   interleaved, in one run: success, median planning seconds and NFE per episode, and the ratio of
+   each to sequential MCTD; written to <out>/planning_benchmark.csv (+ .md, provenance).
 
-Usage: python scripts/bench_planning.py [--preset cpu] [--maze medium] [--plans 10] [--max-search 100]
+Usage: python scripts/bench_planning.py [--presets cpu] [--mazes medium large giant] [--seeds 0 1]
 """
 from __future__ import annotations
 
 import argparse
 import statistics
 import time
+from pathlib import Path
 
 import numpy as np
 import torch
 
 import mctd.planners.mctd as mctd_module
+from mctd.eval.benchmark import BENCHMARK_METHODS, planning_benchmark
 from mctd.eval.sweep import load_model_and_task
 from mctd.planners.registry import build_planner
 
@@ -55,32 +57,25 @@ def overhead_shares(model, task, n, max_search) -> list[float]:
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--preset", default="cpu")
-    ap.add_argument("--maze", default="medium")
-    ap.add_argument("--plans", type=int, default=10)
-    ap.add_argument("--max-search", type=int, default=100)
-    ap.add_argument("--planners", nargs="+", default=["mctd", "parallel_mctd", "diffusion_forcing"])
+    ap.add_argument("--presets", nargs="+", default=["cpu"], help="model presets (Diffuser methods use diffuser_<preset>)")
+    ap.add_argument("--mazes", nargs="+", default=["medium", "large", "giant"])
+    ap.add_argument("--methods", nargs="+", default=list(BENCHMARK_METHODS))
+    ap.add_argument("--task-ids", nargs="+", type=int, default=[1, 2, 3, 4, 5])
+    ap.add_argument("--seeds", nargs="+", type=int, default=[0, 1])
+    ap.add_argument("--max-search", type=int, default=500)
+    ap.add_argument("--overhead-plans", type=int, default=5, help="plans for the outside-the-denoiser share (0: skip)")
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--checkpoints", default=None)
+    ap.add_argument("--out", default="figures/04_scaling")
     args = ap.parse_args()
     torch.set_num_threads(args.threads)
-    model, task = load_model_and_task(args.preset, f"pointmaze-{args.maze}", args.checkpoints)
-    print(f"{args.preset} preset, {task.name}, {args.plans} plans, max search {args.max_search}, "
-          f"{args.threads} thread(s)")
-    shares = overhead_shares(model, task, args.plans, args.max_search)
-    print(f"sequential MCTD, share of planning time outside the denoiser: median {100 * statistics.median(shares):.3f}% "
-          f"(max {100 * max(shares):.3f}%)")
-    rows = {}
-    for name in args.planners:
-        over = {"max_search": args.max_search} if "mctd" in name else {}
-        planner, _, _ = build_planner(name, model, task, over)
-        res = [plan_once(planner, task, i) for i in range(args.plans)]
-        rows[name] = (statistics.median(r.seconds for r in res), statistics.median(r.nfe for r in res),
-                      np.mean([r.value > 0 for r in res]))
-    base = rows.get("mctd", next(iter(rows.values())))[0]
-    print(f"{'planner':<20} {'median s':>9} {'median NFE':>11} {'reach goal':>11} {'time vs MCTD':>13}")
-    for name, (sec, nfe, ok) in rows.items():
-        print(f"{name:<20} {sec:>9.3f} {nfe:>11.0f} {100 * ok:>10.0f}% {sec / base:>12.2f}x")
+    if args.overhead_plans:
+        model, task = load_model_and_task(args.presets[0], f"pointmaze-{args.mazes[0]}", args.checkpoints)
+        shares = overhead_shares(model, task, args.overhead_plans, min(args.max_search, 100))
+        print(f"{args.presets[0]} preset, {task.name}: share of sequential MCTD's planning time outside the "
+              f"denoiser: median {100 * statistics.median(shares):.3f}% (max {100 * max(shares):.3f}%)")
+    planning_benchmark(args.presets, args.mazes, args.methods, args.task_ids, args.seeds, Path(args.out),
+                       args.max_search, args.checkpoints, args.threads)
 
 
 if __name__ == "__main__":

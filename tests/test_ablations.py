@@ -44,3 +44,14 @@ def test_greedy_search_keeps_the_best_child_at_each_depth(small_ckpt):
     # The returned plan is the second child of the last depth (score 0.9), before cutting at the goal.
     np.testing.assert_array_equal(scripted.seen[6], scripted.seen[4])
     assert res.value == 0.55
+
+
+def test_scaling_budgets_map_each_planner_to_its_knob():
+    from mctd.eval.scaling import budget_variants
+
+    v = budget_variants({"MCTD": [10, 50], "Diffuser": [25], "Diffuser-Random Search": [5]})
+    assert [(m, o) for _, m, o in v] == [("mctd", {"max_search": 10}), ("mctd", {"max_search": 50}),
+                                         ("diffuser", {"sampling_steps": 25}),
+                                         ("diffuser_random_search", {"samples": 5}), ("diffusion_forcing", {})]
+    with pytest.raises(ConfigError, match="'Greedy'.*MCTD"):
+        budget_variants({"Greedy": [1]})

@@ -67,3 +67,16 @@ def test_nfe_accounting_of_each_diffuser_baseline(setup):
         assert res.nfe == samples * k, method
     assert build_planner("diffuser_replanning", model, task)[1] == 50
     assert model_preset("diffuser", "cpu") == "diffuser_cpu" and model_preset("mctd", "cpu") == "cpu"
+
+
+def test_more_denoising_steps_is_a_budget_knob(setup):
+    from mctd.errors import ConfigError
+
+    model, task = setup
+    for steps in (3, model.schedule.timesteps):
+        planner, _, _ = build_planner("diffuser", model, task, {"sampling_steps": steps})
+        res = planner.plan(task, np.zeros(4), np.array([20.0, 20.0]), torch.Generator().manual_seed(0))
+        assert res.nfe == steps and np.isfinite(res.plan).all()
+    assert model.schedule.sampling_steps != 3  # the shared checkpoint model is left as it was
+    with pytest.raises(ConfigError, match=f"1..{model.schedule.timesteps}.*got 0"):
+        model.with_sampling_steps(0)

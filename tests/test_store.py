@@ -55,3 +55,14 @@ def test_success_rows_leave_out_a_seed_cut_short():
     recs += [dict(task="t", label="MCTD", seed=3, success=0.0) for _ in range(2)]  # stopped mid-seed
     (r,) = success_rows(recs, "x")
     assert r["n"] == 3 and r["mean"] == 1.0
+
+
+def test_sweep_skips_a_method_without_a_checkpoint_and_names_it(tmp_path, sweep_args, capsys):
+    from mctd.eval.sweep import missing_models
+
+    args = dict(sweep_args, methods=["diffuser", "mctd"])  # no diffuser_small checkpoint under this root
+    records = run_sweep(EpisodeStore(tmp_path / "episodes.jsonl"), **args)
+    assert {r["method"] for r in records} == {"mctd"} and len(records) == 2
+    assert "'diffuser_small' checkpoint for pointmaze-medium: Diffuser skipped" in capsys.readouterr().out
+    assert missing_models("small", ["pointmaze-medium"], ["diffuser", "mctd"], sweep_args["checkpoints_root"]) == [
+        "diffuser_small/pointmaze-medium"]

@@ -5,7 +5,7 @@ normalised tokens, and predicts x0 for tokens at per-token sampling indices.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -69,6 +69,17 @@ class PlanDenoiser:
         label = torch.where(step < 0, torch.full_like(step, self.stabilization_step), step)
         self.nfe += tokens.shape[0]
         return self.net(tokens, label)
+
+    def with_sampling_steps(self, sampling_steps: int) -> "PlanDenoiser":
+        """The same network sampled with K = `sampling_steps` DDIM steps (x0 prediction makes any
+        K <= the training timesteps valid; Diffuser's "more denoising steps" budget, Sec. 5.5)."""
+        from mctd.errors import ConfigError
+
+        if not 1 <= int(sampling_steps) <= self.schedule.timesteps:
+            raise ConfigError(f"sampling_steps must be in 1..{self.schedule.timesteps} (the training "
+                              f"timesteps), got {sampling_steps!r}")
+        sched = NoiseSchedule(self.schedule.kind, self.schedule.timesteps, int(sampling_steps))
+        return replace(self, schedule=sched, nfe=0)
 
     @classmethod
     def load(cls, directory: Path) -> "PlanDenoiser":

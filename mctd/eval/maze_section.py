@@ -12,7 +12,7 @@ from mctd.eval.maze_figures import plot_plans_vs_rollouts, plot_tree
 from mctd.eval.paper_numbers import table1_rows
 from mctd.eval.provenance import write_provenance
 from mctd.eval.store import EpisodeStore
-from mctd.eval.sweep import cost_rows, load_model_and_task, run_sweep, success_rows
+from mctd.eval.sweep import cost_rows, load_model_and_task, missing_models, run_sweep, success_rows
 from mctd.eval.tables import write_table
 from mctd.planners.registry import LABELS, build_planner
 
@@ -39,7 +39,8 @@ def table1_section(preset: str, mazes: list[str], methods: list[str], task_ids: 
                      dict(preset=preset, mazes=mazes, methods=methods, task_ids=task_ids, seeds=seeds,
                           overrides=overrides or {}, run_missing=run_missing), time.perf_counter() - t0,
                      episodes=len(records),
-                     missing_checkpoints=missing)
+                     missing_checkpoints=missing + ([] if train_if_missing else
+                                                    missing_models(preset, tasks, methods, checkpoints_root)))
     return rows
 
 

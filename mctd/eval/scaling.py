@@ -1,9 +1,9 @@
 """Sec. 5.5, inference-time scalability: success and planning time against the test-time budget.
 
-MCTD's budget is its maximum search count; each point also records the NFE actually spent, so
-curves of different planners are compared on the NFE axis. Diffusion Forcing (one pass per replan)
-is a fixed-budget reference. Diffuser (more denoising steps) and Diffuser-Random Search (more
-samples) join when the Diffuser baselines land.
+Each planner's budget is its own knob: MCTD's maximum search count, Diffuser's number of DDIM
+denoising steps, Diffuser-Random Search's number of samples. Each point also records the NFE
+actually spent, so curves of different planners are compared on the NFE axis. Diffusion Forcing
+(one pass per replan) is a fixed-budget reference. Planners without a checkpoint are skipped.
 """
 from __future__ import annotations
 
@@ -15,6 +15,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from mctd.checkpoints import split_available
+from mctd.errors import choice
 from mctd.eval.plots import save_figure
 from mctd.eval.provenance import write_provenance
 from mctd.eval.store import EpisodeStore
@@ -22,12 +23,23 @@ from mctd.eval.sweep import run_sweep
 from mctd.eval.tables import row, write_table
 
 
-def budget_variants(max_searches: list[int]) -> list[tuple[str, str, dict]]:
-    return [(f"MCTD, max search {b}", "mctd", {"max_search": b}) for b in max_searches] + [
-        ("Diffusion Forcing", "diffusion_forcing", {})]
+BUDGETS = {"MCTD": ("mctd", "max_search"), "Diffuser": ("diffuser", "sampling_steps"),
+           "Diffuser-Random Search": ("diffuser_random_search", "samples")}
+SEP = " | "  # variant labels are "<planner> | <budget knob>=<value>"
 
 
-def scaling_section(preset: str, mazes: list[str], max_searches: list[int], task_ids: list[int], seeds: list[int],
+def budget_variants(budgets: dict[str, list[int]]) -> list[tuple[str, str, dict]]:
+    """(label, method, overrides) for every planner's budgets ({planner label: [values]}) + DF."""
+    out = []
+    for label, values in budgets.items():
+        if label not in BUDGETS:
+            raise choice("scaling planner", label, BUDGETS)
+        method, knob = BUDGETS[label]
+        out += [(f"{label}{SEP}{knob}={v}", method, {knob: v}) for v in values]
+    return out + [("Diffusion Forcing", "diffusion_forcing", {})]
+
+
+def scaling_section(preset: str, mazes: list[str], budgets: dict[str, list[int]], task_ids: list[int], seeds: list[int],
                     out_dir: Path, checkpoints_root: Path | None = None, train_if_missing: bool = False,
                     progress: bool = True) -> list[dict]:
     """Run (resuming) every budget and write `scaling.csv/.md`, `scaling_<maze>.png` and provenance.
@@ -43,22 +55,22 @@ def scaling_section(preset: str, mazes: list[str], max_searches: list[int], task
     for task in tasks:
         maze = task.split("-")[1]
         records = run_sweep(store, preset, [task], [], task_ids, seeds, checkpoints_root=checkpoints_root,
-                            train_if_missing=train_if_missing, progress=progress, variants=budget_variants(max_searches))
+                            train_if_missing=train_if_missing, progress=progress, variants=budget_variants(budgets))
         by_label = defaultdict(list)
         for r in records:
             by_label[r["label"]].append(r)
         for label, recs in by_label.items():
-            method, _, budget = label.partition(", max search ")
+            method, _, budget = label.partition(SEP)
             per_seed = defaultdict(list)
             for r in recs:
                 per_seed[r["seed"]].append(r["success"])
-            setting = f"max_search={budget}" if budget else "one pass per replan"
+            setting = budget or "one pass per replan"
             rows.append(row(task, method, setting, "success", [np.mean(v) for _, v in sorted(per_seed.items())]))
             for metric in ("nfe", "planning_seconds"):
                 rows.append(row(task, method, setting, metric, [r[metric] for r in recs]))
         plot_scaling(rows, task, out_dir / f"scaling_{maze}.png")
     write_table(rows, out_dir, "scaling", percent=("success",))
-    write_provenance(out_dir / "provenance.json", dict(preset=preset, mazes=mazes, max_searches=max_searches,
+    write_provenance(out_dir / "provenance.json", dict(preset=preset, mazes=mazes, budgets=budgets,
                      task_ids=task_ids, seeds=seeds), time.perf_counter() - t0, missing_checkpoints=missing)
     return rows
 

@@ -8,7 +8,7 @@ import numpy as np
 import torch
 from tqdm.auto import tqdm
 
-from mctd.checkpoints import get_checkpoint
+from mctd.checkpoints import get_checkpoint, has_checkpoint
 from mctd.diffusion.model import PlanDenoiser
 from mctd.errors import ConfigError
 from mctd.eval.episodes import parameter_hash, run_episode
@@ -36,7 +36,9 @@ def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[
               variants: list[tuple[str, str, dict]] | None = None, run_missing: bool = True) -> list[dict]:
     """Run every missing episode; return all records of this sweep (old and new).
 
-    `run_missing=False` only collects the stored records (tables from a partial sweep).
+    `run_missing=False` only collects the stored records (tables from a partial sweep). A method
+    whose model has no checkpoint for a task (and `train_if_missing` is off) is skipped with a
+    message; `missing_models` lists those pairs for provenance files.
 
     `variants` [(label, method, overrides)] replaces `methods`/`overrides` when one method appears
     with several settings (ablations). `threads`: torch CPU threads while planning; batch-1
@@ -49,6 +51,9 @@ def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[
     for task_name in tasks:
         env = None
         for label, method, params_override in variants:
+            if not train_if_missing and not has_checkpoint(model_preset(method, preset), task_name, checkpoints_root):
+                print(f"no {model_preset(method, preset)!r} checkpoint for {task_name}: {label} skipped")
+                continue
             model, task = load_model_and_task(model_preset(method, preset), task_name, checkpoints_root,
                                               train_if_missing)
             env = env or task.make_env()
@@ -67,8 +72,15 @@ def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[
                     store.append(dict(rec, key=key, task=task_name, method=method, param_hash=h,
                                       task_id=task_id, seed=seed, params=setting))
                 out.append(dict(store.records[key], label=label))
-        env.close()
+        if env is not None:
+            env.close()
     return out
+
+
+def missing_models(preset: str, tasks: list[str], methods: list[str], root: Path | None = None) -> list[str]:
+    """'<model preset>/<task>' for each (task, method) that has no checkpoint to plan with."""
+    need = sorted({(model_preset(m, preset), t) for t in tasks for m in methods})
+    return [f"{p}/{t}" for p, t in need if not has_checkpoint(p, t, root)]
 
 
 def success_rows(records: list[dict], setting: str) -> list[dict]:

@@ -23,13 +23,14 @@ RANDOM_SEARCH_SCALES = (0.01, 0.05, 0.1, 0.2, 0.3)
 class Diffuser(Planner):
     """Args: guidance_scale (paper 0.1); samples (1 = Diffuser; > 1 = random search); scale_set
     (random search: per-sample scales drawn from it); goal_inpainting; eta (1 = DDPM-like
-    ancestral sampling, Diffuser's sampler; 0 = deterministic DDIM); batch (samples per call)."""
+    ancestral sampling, Diffuser's sampler; 0 = deterministic DDIM); batch (samples per call);
+    sampling_steps (None = the checkpoint's K; more steps = the "more denoising" budget of Sec. 5.5)."""
 
     name = "diffuser"
 
     def __init__(self, model, guidance_scale: float = 0.1, samples: int = 1, scale_set=None,
-                 goal_inpainting: bool = False, eta: float = 1.0, batch: int = 50):
-        super().__init__(model)
+                 goal_inpainting: bool = False, eta: float = 1.0, batch: int = 50, sampling_steps: int | None = None):
+        super().__init__(model if sampling_steps is None else model.with_sampling_steps(sampling_steps))
         if int(samples) < 1 or int(batch) < 1:
             raise ConfigError(f"samples and batch must be >= 1, got {samples!r}, {batch!r}")
         self.guidance_scale, self.samples, self.batch = float(guidance_scale), int(samples), int(batch)

@@ -40,7 +40,7 @@ def default_params(method: str, task) -> dict:
         replan = method.endswith("replanning")
         return dict(guidance_scale=0.1, samples=RANDOM_SEARCH_SAMPLES if method == "diffuser_random_search" else 1,
                     scale_set=list(RANDOM_SEARCH_SCALES) if method == "diffuser_random_search" else None,
-                    goal_inpainting="inpainting" in method, eta=1.0,
+                    goal_inpainting="inpainting" in method, eta=1.0, sampling_steps=None,
                     open_loop_horizon=REPLAN_HORIZON if replan else task.episode_steps)
     if method == "diffusion_forcing":
         return dict(guidance_scale=3.0 if task.maze == "medium" else 2.0, schedule="pyramid",

@@ -1,0 +1,107 @@
+"""Planning benchmark (Fast-MCTD's comparison): every planner on the same episodes, in one run.
+
+Episodes are interleaved (each (task id, seed) runs every planner before the next one starts), so
+slow drifts in machine load hit all planners alike. Nothing is resumed from an episode store: a
+benchmark's timings must come from one run on one machine.
+
+A planner's model is the one its preset names; a sparse model (frame stride k > 1, each waypoint
+held for k env steps) makes MCTD "Sparse MCTD" and P-MCTD "Fast-MCTD" (sparse + parallel), and
+the table labels them so. Ratios are of medians, against the first MCTD row of the same maze.
+"""
+from __future__ import annotations
+
+import statistics
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from mctd.checkpoints import has_checkpoint
+from mctd.eval.episodes import run_episode
+from mctd.eval.provenance import write_provenance
+from mctd.eval.sweep import load_model_and_task
+from mctd.eval.tables import row, write_table
+from mctd.planners.registry import LABELS, build_planner, model_preset
+
+SPARSE_LABELS = {"mctd": "Sparse MCTD", "parallel_mctd": "Fast-MCTD"}  # Fast-MCTD = sparse + parallel
+BENCHMARK_METHODS = ("mctd", "parallel_mctd", "diffusion_forcing", "diffuser")
+
+
+def planner_label(method: str, frame_stride: int) -> str:
+    if frame_stride > 1 and method in SPARSE_LABELS:
+        return f"{SPARSE_LABELS[method]} (k={frame_stride})"
+    return LABELS[method] + (f" (k={frame_stride})" if frame_stride > 1 else "")
+
+
+def planning_benchmark(presets: list[str], mazes: list[str], methods: list[str], task_ids: list[int],
+                       seeds: list[int], out_dir: Path, max_search: int = 500, checkpoints_root: Path | None = None,
+                       threads: int = 1) -> list[dict]:
+    """Run the benchmark, print it, write `planning_benchmark.csv/.md` + provenance; return tidy rows.
+
+    Metrics per (maze, planner): success (mean/std over episodes), planning_seconds and nfe per
+    episode (mean/std), their medians, and `time_ratio` / `nfe_ratio` (median / MCTD's median).
+    """
+    torch.set_num_threads(threads)
+    t0, out_dir, rows, skipped = time.perf_counter(), Path(out_dir), [], []
+    for maze in mazes:
+        task_name = f"pointmaze-{maze}"
+        planners, env = [], None
+        for preset in presets:
+            for method in methods:
+                mp = model_preset(method, preset)
+                if not has_checkpoint(mp, task_name, checkpoints_root):
+                    skipped.append(f"{mp}/{task_name}")
+                    continue
+                model, task = load_model_and_task(mp, task_name, checkpoints_root)
+                over = {"max_search": max_search} if "mctd" in method else {}
+                planner, horizon, _ = build_planner(method, model, task, over)
+                planners.append((planner_label(method, model.frame_stride), method, mp, task, planner, horizon))
+                env = env or task.make_env()
+        if not planners:
+            continue
+        results = {label: [] for label, *_ in planners}
+        for seed in seeds:
+            for task_id in task_ids:
+                for label, _, _, task, planner, horizon in planners:
+                    results[label].append(run_episode(task, planner, task_id, seed, horizon, env=env))
+        env.close()
+        rows += _rows(task_name, planners, results)
+    if skipped:
+        print(f"no checkpoint, skipped: {', '.join(sorted(set(skipped)))}")
+    print_benchmark(rows)
+    write_table(rows, out_dir, "planning_benchmark", percent=("success",))
+    write_provenance(out_dir / "planning_benchmark.provenance.json",
+                     dict(presets=presets, mazes=mazes, methods=methods, task_ids=task_ids, seeds=seeds,
+                          max_search=max_search, threads=threads), time.perf_counter() - t0,
+                     missing_checkpoints=sorted(set(skipped)))
+    return rows
+
+
+def _rows(task_name: str, planners, results: dict) -> list[dict]:
+    out, base = [], None
+    for label, method, preset, *_ in planners:
+        recs = results[label]
+        secs, nfe = [r["planning_seconds"] for r in recs], [r["nfe"] for r in recs]
+        med_s, med_n = statistics.median(secs), statistics.median(nfe)
+        if base is None and method == "mctd":
+            base = (med_s, med_n)
+        out += [row(task_name, label, preset, "success", [r["success"] for r in recs]),
+                row(task_name, label, preset, "planning_seconds", secs), row(task_name, label, preset, "nfe", nfe),
+                row(task_name, label, preset, "planning_seconds_median", [med_s]),
+                row(task_name, label, preset, "nfe_median", [med_n])]
+    ratios = {"planning_seconds_median": ("time_ratio", 0), "nfe_median": ("nfe_ratio", 1)}
+    for r in [r for r in out if r["metric"] in ratios and base is not None]:
+        name, i = ratios[r["metric"]]
+        out.append(dict(r, metric=name, mean=r["mean"] / base[i] if base[i] else float("nan")))
+    return out
+
+
+def print_benchmark(rows: list[dict]) -> None:
+    get = {(r["task"], r["method"], r["metric"]): r["mean"] for r in rows}
+    print(f"{'task':<18} {'planner':<28} {'success':>8} {'median s':>9} {'median NFE':>11} {'time/MCTD':>10} "
+          f"{'NFE/MCTD':>9}")
+    for task, method in dict.fromkeys((r["task"], r["method"]) for r in rows):
+        g = lambda m: get.get((task, method, m), np.nan)  # noqa: E731
+        print(f"{task:<18} {method:<28} {100 * g('success'):>7.0f}% {g('planning_seconds_median'):>9.2f} "
+              f"{g('nfe_median'):>11.0f} {g('time_ratio'):>9.2f}x {g('nfe_ratio'):>8.2f}x")

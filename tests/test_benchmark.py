@@ -1,0 +1,25 @@
+import csv
+
+from mctd.eval.benchmark import planner_label, planning_benchmark
+
+
+def test_sparse_planners_are_labelled_as_fast_mctd_family():
+    assert planner_label("mctd", 5) == "Sparse MCTD (k=5)" and planner_label("parallel_mctd", 5) == "Fast-MCTD (k=5)"
+    assert planner_label("mctd", 1) == "MCTD" and planner_label("diffusion_forcing", 5) == "Diffusion Forcing (k=5)"
+
+
+def test_benchmark_runs_every_planner_on_the_same_episodes(tmp_path, small_ckpt, capsys):
+    rows = planning_benchmark(["small"], ["medium"], ["mctd", "parallel_mctd", "diffuser"], [1], [0, 1], tmp_path,
+                              max_search=3, checkpoints_root=small_ckpt.parent.parent)
+    out = capsys.readouterr().out
+    assert "diffuser_small/pointmaze-medium" in out  # no Diffuser checkpoint under this root: named, skipped
+    get = {(r["method"], r["metric"]): r for r in rows}
+    mctd, fast = "Sparse MCTD (k=5)", "Fast-MCTD (k=5)"
+    assert get[(mctd, "time_ratio")]["mean"] == 1.0 and get[(mctd, "nfe_ratio")]["mean"] == 1.0
+    assert get[(mctd, "success")]["n"] == 2 and get[(fast, "nfe")]["n"] == 2
+    ratio = get[(fast, "nfe_median")]["mean"] / get[(mctd, "nfe_median")]["mean"]
+    assert abs(get[(fast, "nfe_ratio")]["mean"] - ratio) < 1e-9
+    with open(tmp_path / "planning_benchmark.csv") as f:
+        metrics = {r["metric"] for r in csv.DictReader(f)}
+    assert {"success", "planning_seconds", "nfe"} <= metrics
+    assert (tmp_path / "planning_benchmark.provenance.json").exists()
