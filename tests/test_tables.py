@@ -4,7 +4,7 @@ import json
 import pytest
 
 from mctd.errors import ConfigError
-from mctd.eval.paper_numbers import table1_rows
+from mctd.eval.paper_numbers import paper_rows
 from mctd.eval.provenance import write_provenance
 from mctd.eval.tables import COLUMNS, row, write_table
 from mctd.notebook import output_dir, parameters
@@ -12,7 +12,7 @@ from mctd.notebook import output_dir, parameters
 
 def test_tidy_table_round_trip(tmp_path):
     rows = [row("pointmaze-medium", "MCTD", "cpu", "success", [1.0, 0.8]),
-            *table1_rows(["pointmaze-medium"], ["MCTD"])]
+            *paper_rows("table1_pointmaze", ["pointmaze-medium"], ["MCTD"])]
     path = write_table(rows, tmp_path, "t", percent=("success",))
     with open(path) as f:
         back = list(csv.DictReader(f))

@@ -12,7 +12,7 @@ from pathlib import Path
 from mctd.checkpoints import get_checkpoint, split_available
 from mctd.diffusion.checkpoint import read_config
 from mctd.errors import choice
-from mctd.eval.paper_numbers import ablation_rows
+from mctd.eval.paper_numbers import paper_rows
 from mctd.eval.provenance import write_provenance
 from mctd.eval.store import EpisodeStore
 from mctd.eval.sweep import cost_rows, run_sweep, success_rows
@@ -88,7 +88,7 @@ def run_ablation(name: str, preset: str, mazes: list[str], task_ids: list[int], 
     rows = success_rows(records, setting)
     if name in WITH_COST:
         rows += [r for r in cost_rows(records, setting) if r["metric"] in ("planning_seconds", "searches")]
-    rows += ablation_rows(name, tasks)
+    rows += paper_rows(name, tasks)
     write_table(rows, out_dir, name, percent=("success",))
     write_provenance(out_dir / f"{name}.provenance.json",
                      dict(ablation=name, preset=preset, mazes=mazes, task_ids=task_ids, seeds=seeds,

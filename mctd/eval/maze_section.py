@@ -1,4 +1,4 @@
-"""Section 5.2, point maze: Table 1 rows for our methods, beside the paper's, and the two figures."""
+"""Section 5.2 and its appendix tables, point maze: our rows beside the paper's, and the two figures."""
 from __future__ import annotations
 
 import time
@@ -6,10 +6,10 @@ from pathlib import Path
 
 import torch
 
-from mctd.checkpoints import split_available
 from mctd.eval.episodes import run_episode
 from mctd.eval.maze_figures import plot_plans_vs_rollouts, plot_tree
-from mctd.eval.paper_numbers import table1_rows
+from mctd.errors import choice
+from mctd.eval.paper_numbers import paper_rows
 from mctd.eval.provenance import write_provenance
 from mctd.eval.store import EpisodeStore
 from mctd.eval.sweep import cost_rows, load_model_and_task, missing_models, run_sweep, success_rows
@@ -17,30 +17,44 @@ from mctd.eval.tables import write_table
 from mctd.planners.registry import LABELS, build_planner
 
 
-def table1_section(preset: str, mazes: list[str], methods: list[str], task_ids: list[int], seeds: list[int],
-                   out_dir: Path, overrides: dict | None = None, checkpoints_root: Path | None = None,
-                   train_if_missing: bool = False, progress: bool = True, run_missing: bool = True) -> list[dict]:
-    """Run (resuming) the sweep, write `table1_pointmaze` and `planning_cost` tables + provenance.
+MAZE_TABLES = {  # table -> the methods (columns) it compares, in the paper's order
+    "table1_pointmaze": ["diffuser", "diffuser_replanning", "diffuser_random_search", "diffusion_forcing", "mctd"],
+    "goal_inpainting": ["diffuser", "diffuser_replanning", "diffuser_inpainting", "diffuser_inpainting_replanning",
+                        "mctd"],
+    "stitch": ["diffuser_replanning", "diffusion_forcing", "mctd_replanning"],
+}
 
-    `run_missing=False` tabulates only the episodes already stored (a partial sweep); `n` then
-    says how many seeds each cell has.
+
+def maze_table(table: str, preset: str, mazes: list[str], task_ids: list[int], seeds: list[int], out_dir: Path,
+               methods: list[str] | None = None, overrides: dict | None = None, checkpoints_root: Path | None = None,
+               train_if_missing: bool = False, progress: bool = True, run_missing: bool = True) -> list[dict]:
+    """Run (resuming) one point-maze table and write `<table>`, `<table>_cost` + provenance.
+
+    `mazes` name the point-maze tasks ("medium", "large-stitch", ...); `methods` default to the
+    table's columns (MAZE_TABLES). Episodes live in one store per output directory, so tables that
+    share a method (Diffuser, MCTD) share its episodes. A method without a checkpoint for a maze is
+    skipped and named in the provenance. `run_missing=False` tabulates only the episodes already
+    stored (a partial sweep); `n` then says how many seeds each cell has.
     """
+    if table not in MAZE_TABLES:
+        raise choice("maze table", table, MAZE_TABLES)
+    methods = methods or MAZE_TABLES[table]
     t0 = time.perf_counter()
     out_dir = Path(out_dir)
     store = EpisodeStore(out_dir / "episodes.jsonl")
-    tasks, missing = split_available(preset, mazes, checkpoints_root, train_if_missing)
+    tasks = [f"pointmaze-{m}" for m in mazes]
     records = run_sweep(store, preset, tasks, methods, task_ids, seeds, overrides, checkpoints_root,
                         train_if_missing, progress, run_missing=run_missing)
     setting = f"{preset} preset, {len(task_ids)} tasks per seed"
-    rows = success_rows(records, setting) + table1_rows(tasks, [LABELS[m] for m in methods])
-    write_table(rows, out_dir, "table1_pointmaze", percent=("success",))
-    write_table(cost_rows(records, setting), out_dir, "planning_cost")
-    write_provenance(out_dir / "provenance.json",
-                     dict(preset=preset, mazes=mazes, methods=methods, task_ids=task_ids, seeds=seeds,
+    rows = success_rows(records, setting) + paper_rows(table, tasks, [LABELS[m] for m in methods])
+    write_table(rows, out_dir, table, percent=("success",))
+    write_table(cost_rows(records, setting), out_dir, f"{table}_cost")
+    write_provenance(out_dir / f"{table}.provenance.json",
+                     dict(table=table, preset=preset, mazes=mazes, methods=methods, task_ids=task_ids, seeds=seeds,
                           overrides=overrides or {}, run_missing=run_missing), time.perf_counter() - t0,
                      episodes=len(records),
-                     missing_checkpoints=missing + ([] if train_if_missing else
-                                                    missing_models(preset, tasks, methods, checkpoints_root)))
+                     missing_checkpoints=[] if train_if_missing else missing_models(preset, tasks, methods,
+                                                                                     checkpoints_root))
     return rows
 
 

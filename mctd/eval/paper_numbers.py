@@ -1,11 +1,10 @@
 """Numbers quoted from the paper (Yoon et al., ICML 2025), only ever written as `source = paper` rows.
 
-Table 1 ("Long-Horizon Maze Results"), point-maze rows: success rate in %, mean and std over 10 seeds
-(5 tasks each).
+Every table: task -> method (column label) -> (success mean %, std %), 10 seeds of 5 tasks each.
 """
 from __future__ import annotations
 
-TABLE1_POINTMAZE = {  # task -> method -> (mean %, std %)
+TABLE1_POINTMAZE = {  # Table 1 ("Long-Horizon Maze Results"), point-maze rows
     "pointmaze-medium": {"Diffuser": (58, 6), "Diffuser-Replanning": (60, 0), "Diffuser-Random Search": (60, 9),
                          "Diffusion Forcing": (65, 16), "MCTD": (100, 0)},
     "pointmaze-large": {"Diffuser": (44, 8), "Diffuser-Replanning": (40, 0), "Diffuser-Random Search": (34, 13),
@@ -14,15 +13,18 @@ TABLE1_POINTMAZE = {  # task -> method -> (mean %, std %)
                         "Diffusion Forcing": (50, 10), "MCTD": (100, 0)},
 }
 
-
-def table1_rows(tasks: list[str], methods: list[str]) -> list[dict]:
-    rows = []
-    for task in tasks:
-        for method, (mean, std) in TABLE1_POINTMAZE.get(task, {}).items():
-            if method in methods:
-                rows.append(dict(task=task, method=method, setting="paper", metric="success",
-                                 mean=mean / 100, std=std / 100, n=10, source="paper"))
-    return rows
+GOAL_INPAINTING = {  # Appendix table "Comparison Results with Goal-Inpainting Diffuser", point-maze rows
+    "pointmaze-medium": {"Diffuser": (58, 6), "Diffuser-Replanning": (60, 0), "Diffuser (goal inpainting)": (84, 8),
+                         "Diffuser-Replanning (goal inpainting)": (80, 9), "MCTD": (100, 0)},
+    "pointmaze-large": {"Diffuser": (44, 8), "Diffuser-Replanning": (40, 0), "Diffuser (goal inpainting)": (94, 9),
+                        "Diffuser-Replanning (goal inpainting)": (84, 17), "MCTD": (98, 6)},
+    "pointmaze-giant": {"Diffuser": (0, 0), "Diffuser-Replanning": (0, 0), "Diffuser (goal inpainting)": (30, 16),
+                        "Diffuser-Replanning (goal inpainting)": (34, 21), "MCTD": (100, 0)},
+}
+STITCH = {  # Appendix table "Short-Horizon (Stitch) Maze Results"
+    "pointmaze-medium-stitch": {"Diffuser-Replanning": (76, 12), "Diffusion Forcing": (53, 16), "MCTD-Replanning": (90, 14)},
+    "pointmaze-large-stitch": {"Diffuser-Replanning": (34, 16), "Diffusion Forcing": (20, 0), "MCTD-Replanning": (20, 0)},
+}
 
 # Sec. 5.6 ablation tables: table -> task -> column label -> (mean %, std %).
 ABLATIONS = {
@@ -45,13 +47,15 @@ ABLATIONS = {
         "pointmaze-giant": {"DFwoCD": (8, 10), "DF": (34, 16), "MCTDwoCD": (18, 11), "MCTD": (100, 0)},
     },
 }
+PAPER_TABLES = dict(table1_pointmaze=TABLE1_POINTMAZE, goal_inpainting=GOAL_INPAINTING, stitch=STITCH, **ABLATIONS)
 
 
-def ablation_rows(name: str, tasks: list[str]) -> list[dict]:
-    """The paper's success rows of ablation `name` for `tasks` (none where the paper has none)."""
+def paper_rows(table: str, tasks: list[str], methods: list[str] | None = None) -> list[dict]:
+    """The paper's success rows of `table` for `tasks` (and only `methods`' columns, if given)."""
     rows = []
     for task in tasks:
-        for label, (mean, std) in ABLATIONS.get(name, {}).get(task, {}).items():
-            rows.append(dict(task=task, method=label, setting="paper", metric="success",
-                             mean=mean / 100, std=std / 100, n=10, source="paper"))
+        for method, (mean, std) in PAPER_TABLES.get(table, {}).get(task, {}).items():
+            if methods is None or method in methods:
+                rows.append(dict(task=task, method=method, setting="paper", metric="success",
+                                 mean=mean / 100, std=std / 100, n=10, source="paper"))
     return rows
