@@ -86,3 +86,13 @@ def test_env_reset_is_noise_free_and_controller_reaches_a_near_point(medium):
     np.testing.assert_allclose(obs[:2], plan[-1], atol=0.25)
     assert np.linalg.norm(obs[2:]) <= 0.2 * np.sqrt(2) + 1e-9  # velocity = last position change
     env.close()
+
+
+def test_stitch_tasks_plan_shorter_than_their_episodes():
+    from mctd.tasks.pointmaze import STITCH
+
+    stitch, navigate = get_task("pointmaze-large-stitch"), get_task("pointmaze-large")
+    assert stitch.name == "pointmaze-large-stitch" and stitch.dataset == "stitch"
+    assert stitch.horizon == 100 < STITCH["episode_length"] and navigate.horizon == 500
+    with pytest.raises(Exception, match="'tiny'.*medium-stitch"):
+        get_task("pointmaze-tiny")

@@ -23,7 +23,9 @@ MAZES = {
     "giant": dict(horizon=1000, episodes=500, episode_length=2001),
 }
 DATASETS = ("navigate", "stitch")
-STITCH = dict(episodes=5000, episode_length=201)
+# Stitch: short 4-cell hops; plans span 100 env steps, shorter than the episodes (paper appendix
+# "Short-Horizon (Stitch) Results": a 100-step horizon against 200+ steps needed), so planners replan.
+STITCH = dict(episodes=5000, episode_length=201, horizon=100)
 EPISODE_STEPS = 1000        # OGBench evaluation episode cap, every maze size
 ENV_STEP_SCALE = 0.2        # the point env moves qpos += 0.2 * action
 
@@ -100,7 +102,7 @@ class PointMaze(Task):
             raise ValueError(f"frame_stride must be >= 1, got {frame_stride!r}")
         self.maze, self.dataset, self.frame_stride = maze, dataset, int(frame_stride)
         self.name = f"pointmaze-{maze}" + ("" if dataset == "navigate" else "-stitch")
-        self.horizon = MAZES[maze]["horizon"]
+        self.horizon = STITCH["horizon"] if dataset == "stitch" else MAZES[maze]["horizon"]
         self.warp_threshold = warp_threshold if warp_threshold is not None else (1.0 if frame_stride == 1 else 2.0)
         self.goal_radius = goal_radius
         self.guidance_start_weight = guidance_start_weight
