@@ -2,6 +2,7 @@ import numpy as np
 import pytest
 import torch
 
+from mctd.errors import ConfigError
 from mctd.tasks import get_task
 
 
@@ -94,5 +95,5 @@ def test_stitch_tasks_plan_shorter_than_their_episodes():
     stitch, navigate = get_task("pointmaze-large-stitch"), get_task("pointmaze-large")
     assert stitch.name == "pointmaze-large-stitch" and stitch.dataset == "stitch"
     assert stitch.horizon == 100 < STITCH["episode_length"] and navigate.horizon == 500
-    with pytest.raises(Exception, match="'tiny'.*medium-stitch"):
+    with pytest.raises(ConfigError, match="'pointmaze-tiny'.*pointmaze-medium-stitch"):
         get_task("pointmaze-tiny")
