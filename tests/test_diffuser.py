@@ -80,3 +80,18 @@ def test_more_denoising_steps_is_a_budget_knob(setup):
     assert model.schedule.sampling_steps != 3  # the shared checkpoint model is left as it was
     with pytest.raises(ConfigError, match=f"1..{model.schedule.timesteps}.*got 0"):
         model.with_sampling_steps(0)
+
+
+def test_native_schedule_follows_the_training_noise_levels(setup, small_ckpt):
+    model, _ = setup
+    assert model.native_schedule == "full_sequence"
+    assert PlanDenoiser.load(small_ckpt).native_schedule == "pyramid"
+
+
+def test_quality_report_of_a_diffuser_checkpoint(diffuser_ckpt):
+    from mctd.eval.quality_report import quality_rows, run_quality
+
+    summary, plans = run_quality(diffuser_ckpt, samples=4, with_plans=True)
+    assert plans["unguided"].shape == (4, 100, 2) and summary["preset"] == "diffuser_small"
+    rows = quality_rows(summary, plans)
+    assert {r["method"] for r in rows} == {"Diffuser sample"} and all(0 <= r["mean"] <= 1 for r in rows)

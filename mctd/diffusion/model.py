@@ -42,6 +42,13 @@ class PlanDenoiser:
     def plan_tokens(self) -> int:
         return check_divisible(self.plan_frames, self.frame_stack)
 
+    @property
+    def native_schedule(self) -> str:
+        """The sampling schedule the model was trained for: "full_sequence" if every token shared
+        one noise level in training (Diffuser), else "pyramid" (Diffusion Forcing)."""
+        shared = (self.config or {}).get("train", {}).get("noise_levels") == "shared"
+        return "full_sequence" if shared else "pyramid"
+
     def normalise(self, x):
         return (x - self.mean) / self.std
 

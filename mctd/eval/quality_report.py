@@ -38,4 +38,5 @@ def run_quality(checkpoint: Path, samples: int = 100, guidance_scale: float = 1.
 def quality_rows(summary: dict, plans: dict) -> list[dict]:
     """Tidy rows: mean and population std over samples of each 0/1 outcome."""
     setting = f"{summary['preset']} step {summary['step']}, guidance {summary['guidance_scale']:g}"
-    return [row(summary["task"], "Diffusion Forcing sample", setting, m, plans[m]) for m in QUALITY_METRICS]
+    family = "Diffuser" if summary["preset"].startswith("diffuser") else "Diffusion Forcing"
+    return [row(summary["task"], f"{family} sample", setting, m, plans[m]) for m in QUALITY_METRICS]

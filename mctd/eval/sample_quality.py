@@ -40,7 +40,8 @@ def starts_goals(task: Task, samples: int):
 
 def measure(task: Task, model: PlanDenoiser, samples: int = 100, guidance_scale: float = 1.0,
             seed: int = 0, batch: int = 50) -> tuple[QualityReport, dict]:
-    """Draw `samples` unguided and `samples` guided plans; return the report and the plans."""
+    """Draw `samples` unguided and `samples` guided plans (each with the schedule the model was
+    trained for); return the report and the plans."""
     start, goal = starts_goals(task, samples)
     plans = {"start": start.numpy(), "goal": goal.numpy()}
     for name, scale in (("unguided", 0.0), ("guided", guidance_scale)):
@@ -49,7 +50,7 @@ def measure(task: Task, model: PlanDenoiser, samples: int = 100, guidance_scale:
         for i in range(0, samples, batch):
             s, g = start[i:i + batch], goal[i:i + batch]
             guide = goal_guidance(task, model, s, g) if scale else None
-            out.append(sample_plans(model, s, guide, scale, generator=gen))
+            out.append(sample_plans(model, s, guide, scale, model.native_schedule, generator=gen))
         plans[name] = torch.cat(out).numpy()
     st = plans["start"]
     u, gd = plans["unguided"], plans["guided"]
