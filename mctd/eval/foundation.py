@@ -27,26 +27,29 @@ def dataset_summary(preset: str, mazes: list[str], dataset_root: Path | None = N
     return out
 
 
-def sample_quality_section(preset: str, mazes: list[str], samples: int, guidance_scale: float,
-                           out_dir: Path, train_if_missing: bool = False, checkpoints_root: Path | None = None,
+def sample_quality_section(guidance_scales: dict[str, float], mazes: list[str], samples: int, out_dir: Path,
+                           train_if_missing: bool = False, checkpoints_root: Path | None = None,
                            dataset_root: Path | None = None) -> tuple[list[dict], list[str]]:
-    """Measure every maze's checkpoint; write table, figures and provenance into `out_dir`.
+    """Measure every maze's checkpoint of each preset ({preset: guidance scale of its guided
+    samples}); write the table, `samples_<preset>_<maze>.png` and provenance into `out_dir`.
 
-    Returns the tidy rows and the tasks whose checkpoint is missing (reported, not hidden).
+    Returns the tidy rows and the '<preset>/<task>' checkpoints that are missing (reported, not hidden).
     """
     t0 = time.perf_counter()
     out_dir = Path(out_dir)
-    rows, summaries = [], []
-    tasks, missing = split_available(preset, mazes, checkpoints_root, train_if_missing)
-    for task in tasks:
-        maze = task.split("-")[1]
-        ckpt = get_checkpoint(preset, task, checkpoints_root, train_if_missing, dataset_root)
-        summary, plans = run_quality(ckpt, samples, guidance_scale, figure=str(out_dir / f"samples_{maze}.png"),
-                                     with_plans=True)
-        summaries.append(summary)
-        rows += quality_rows(summary, plans)
+    rows, summaries, missing = [], [], []
+    for preset, scale in guidance_scales.items():
+        tasks, lacking = split_available(preset, mazes, checkpoints_root, train_if_missing)
+        missing += [f"{preset}/{t}" for t in lacking]
+        for task in tasks:
+            maze = task.split("-")[1]
+            ckpt = get_checkpoint(preset, task, checkpoints_root, train_if_missing, dataset_root)
+            summary, plans = run_quality(ckpt, samples, scale, with_plans=True,
+                                         figure=str(out_dir / f"samples_{preset}_{maze}.png"))
+            summaries.append(summary)
+            rows += quality_rows(summary, plans)
     write_table(rows, out_dir, "sample_quality", percent=QUALITY_METRICS)
     write_provenance(out_dir / "provenance.json",
-                     dict(preset=preset, mazes=mazes, samples=samples, guidance_scale=guidance_scale),
+                     dict(guidance_scales=guidance_scales, mazes=mazes, samples=samples),
                      time.perf_counter() - t0, summaries=summaries, missing_checkpoints=missing)
     return rows, missing
