@@ -97,3 +97,14 @@ def test_stitch_tasks_plan_shorter_than_their_episodes():
     assert stitch.horizon == 100 < STITCH["episode_length"] and navigate.horizon == 500
     with pytest.raises(ConfigError, match="'pointmaze-tiny'.*pointmaze-medium-stitch"):
         get_task("pointmaze-tiny")
+
+
+def test_sparse_controller_holds_each_waypoint_for_k_steps():
+    task = get_task("pointmaze-medium", frame_stride=5)
+    plan = np.array([[0.52, 0.0], [0.56, 0.0], [0.58, 0.03]])  # close: the PD action stays unclipped
+    obs = np.array([0.5, 0.0, 0.0, 0.0])
+    actions = np.array([task.act(obs, plan, t) for t in range(15)])
+    for k in range(3):  # env steps 5k .. 5k + 4 all track waypoint k
+        np.testing.assert_array_equal(actions[5 * k:5 * k + 5], np.repeat(actions[5 * k][None], 5, axis=0))
+    assert not np.allclose(actions[4], actions[5]) and not np.allclose(actions[9], actions[10])
+    np.testing.assert_allclose(actions[0], np.clip(task.kp * (plan[0] - obs[:2]), -1, 1))
