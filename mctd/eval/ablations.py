@@ -68,9 +68,10 @@ def pyramid_last_row(preset: str, task: str, checkpoints_root=None, train_if_mis
 
 def run_ablation(name: str, preset: str, mazes: list[str], task_ids: list[int], seeds: list[int], out_dir: Path,
                  max_search: int = 500, checkpoints_root: Path | None = None,
-                 train_if_missing: bool = False, progress: bool = True) -> list[dict]:
+                 train_if_missing: bool = False, progress: bool = True, run_missing: bool = True) -> list[dict]:
     """Run ablation table `name` on `mazes` (resuming) and write it; return the tidy rows.
 
+    `run_missing=False` tabulates only the episodes already stored (a partial sweep).
     The subplan count S is translated per maze (different mazes may have different plan lengths).
     """
     t0 = time.perf_counter()
@@ -83,8 +84,9 @@ def run_ablation(name: str, preset: str, mazes: list[str], task_ids: list[int], 
         variants = [(label, m, dict(o, max_search=max_search) if m.startswith("mctd") else o)
                     for label, m, o in ablation_variants(name, last_row)]
         records += run_sweep(store, preset, [task], [], task_ids, seeds, checkpoints_root=checkpoints_root,
-                             train_if_missing=train_if_missing, progress=progress, variants=variants)
-    setting = f"{preset} preset, {len(task_ids)} tasks x {len(seeds)} seeds"
+                             train_if_missing=train_if_missing, progress=progress, variants=variants,
+                             run_missing=run_missing)
+    setting = f"{preset} preset, {len(task_ids)} tasks per seed"
     rows = success_rows(records, setting)
     if name in WITH_COST:
         rows += [r for r in cost_rows(records, setting) if r["metric"] in ("planning_seconds", "searches")]
@@ -92,6 +94,7 @@ def run_ablation(name: str, preset: str, mazes: list[str], task_ids: list[int], 
     write_table(rows, out_dir, name, percent=("success",))
     write_provenance(out_dir / f"{name}.provenance.json",
                      dict(ablation=name, preset=preset, mazes=mazes, task_ids=task_ids, seeds=seeds,
-                          max_search=max_search), time.perf_counter() - t0, episodes=len(records),
+                          max_search=max_search, run_missing=run_missing), time.perf_counter() - t0,
+                     episodes=len(records),
                      missing_checkpoints=missing)
     return rows

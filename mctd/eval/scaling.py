@@ -12,14 +12,13 @@ from collections import defaultdict
 from pathlib import Path
 
 import matplotlib.pyplot as plt
-import numpy as np
 
 from mctd.checkpoints import split_available
 from mctd.errors import choice
 from mctd.eval.plots import save_figure
 from mctd.eval.provenance import write_provenance
 from mctd.eval.store import EpisodeStore
-from mctd.eval.sweep import run_sweep
+from mctd.eval.sweep import run_sweep, seed_success
 from mctd.eval.tables import row, write_table
 
 
@@ -41,8 +40,10 @@ def budget_variants(budgets: dict[str, list[int]]) -> list[tuple[str, str, dict]
 
 def scaling_section(preset: str, mazes: list[str], budgets: dict[str, list[int]], task_ids: list[int], seeds: list[int],
                     out_dir: Path, checkpoints_root: Path | None = None, train_if_missing: bool = False,
-                    progress: bool = True) -> list[dict]:
+                    progress: bool = True, run_missing: bool = True) -> list[dict]:
     """Run (resuming) every budget and write `scaling.csv/.md`, `scaling_<maze>.png` and provenance.
+
+    `run_missing=False` tabulates only the episodes already stored (a partial sweep).
 
     Rows per (task, planner, budget): success (mean/std over seeds of the task-averaged rate), NFE and
     planning seconds (mean/std over episodes); the `setting` column holds the budget.
@@ -55,23 +56,21 @@ def scaling_section(preset: str, mazes: list[str], budgets: dict[str, list[int]]
     for task in tasks:
         maze = task.split("-")[1]
         records = run_sweep(store, preset, [task], [], task_ids, seeds, checkpoints_root=checkpoints_root,
-                            train_if_missing=train_if_missing, progress=progress, variants=budget_variants(budgets))
+                            train_if_missing=train_if_missing, progress=progress, variants=budget_variants(budgets),
+                            run_missing=run_missing)
         by_label = defaultdict(list)
         for r in records:
             by_label[r["label"]].append(r)
         for label, recs in by_label.items():
             method, _, budget = label.partition(SEP)
-            per_seed = defaultdict(list)
-            for r in recs:
-                per_seed[r["seed"]].append(r["success"])
             setting = budget or "one pass per replan"
-            rows.append(row(task, method, setting, "success", [np.mean(v) for _, v in sorted(per_seed.items())]))
+            rows.append(row(task, method, setting, "success", seed_success(recs)))
             for metric in ("nfe", "planning_seconds"):
                 rows.append(row(task, method, setting, metric, [r[metric] for r in recs]))
         plot_scaling(rows, task, out_dir / f"scaling_{maze}.png")
     write_table(rows, out_dir, "scaling", percent=("success",))
-    write_provenance(out_dir / "provenance.json", dict(preset=preset, mazes=mazes, budgets=budgets,
-                     task_ids=task_ids, seeds=seeds), time.perf_counter() - t0, missing_checkpoints=missing)
+    write_provenance(out_dir / "provenance.json", dict(preset=preset, mazes=mazes, budgets=budgets, task_ids=task_ids,
+                     seeds=seeds, run_missing=run_missing), time.perf_counter() - t0, missing_checkpoints=missing)
     return rows
 
 

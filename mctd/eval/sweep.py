@@ -86,15 +86,20 @@ def missing_models(preset: str, tasks: list[str], methods: list[str], root: Path
 def success_rows(records: list[dict], setting: str) -> list[dict]:
     """Table-1 style: per (task, method), success averaged over task ids for each seed, then the mean
     and *population* std over seeds (the paper's "98 +- 6" = 9 seeds at 100%, one at 80%)."""
-    groups = defaultdict(lambda: defaultdict(list))
+    groups = defaultdict(list)
     for r in records:
-        groups[(r["task"], r["label"])][r["seed"]].append(r["success"])
-    rows = []
-    for (task, label), by_seed in groups.items():
-        full = max(len(v) for v in by_seed.values())  # a seed cut short by a stopped sweep is left out
-        per_seed = [float(np.mean(v)) for _, v in sorted(by_seed.items()) if len(v) == full]
-        rows.append(row(task, label, setting, "success", per_seed))
-    return rows
+        groups[(r["task"], r["label"])].append(r)
+    return [row(task, label, setting, "success", seed_success(recs)) for (task, label), recs in groups.items()]
+
+
+def seed_success(records: list[dict]) -> list[float]:
+    """Success averaged over task ids for each seed (in seed order); a seed cut short by a stopped
+    sweep (fewer episodes than the fullest seed) is left out."""
+    by_seed = defaultdict(list)
+    for r in records:
+        by_seed[r["seed"]].append(r["success"])
+    full = max(len(v) for v in by_seed.values())
+    return [float(np.mean(v)) for _, v in sorted(by_seed.items()) if len(v) == full]
 
 
 def cost_rows(records: list[dict], setting: str) -> list[dict]:
