@@ -19,6 +19,8 @@ def test_benchmark_runs_every_planner_on_the_same_episodes(tmp_path, small_ckpt,
     assert get[(mctd, "success")]["n"] == 2 and get[(fast, "nfe")]["n"] == 2
     ratio = get[(fast, "nfe_median")]["mean"] / get[(mctd, "nfe_median")]["mean"]
     assert abs(get[(fast, "nfe_ratio")]["mean"] - ratio) < 1e-9
+    per_nfe = get[(fast, "time_ratio")]["mean"] / get[(fast, "nfe_ratio")]["mean"]
+    assert abs(get[(fast, "seconds_per_nfe_ratio")]["mean"] - per_nfe) < 1e-9
     with open(tmp_path / "planning_benchmark.csv") as f:
         metrics = {r["metric"] for r in csv.DictReader(f)}
     assert {"success", "planning_seconds", "nfe"} <= metrics

@@ -40,7 +40,9 @@ def planning_benchmark(presets: list[str], mazes: list[str], methods: list[str],
     """Run the benchmark, print it, write `planning_benchmark.csv/.md` + provenance; return tidy rows.
 
     Metrics per (maze, planner): success (mean/std over episodes), planning_seconds and nfe per
-    episode (mean/std), their medians, and `time_ratio` / `nfe_ratio` (median / MCTD's median).
+    episode (mean/std), their medians, `time_ratio` / `nfe_ratio` (median / MCTD's median) and
+    `seconds_per_nfe_ratio` = time_ratio / nfe_ratio (the share of a speed-up that batching buys;
+    the rest is fewer network evaluations).
     """
     torch.set_num_threads(threads)
     t0, out_dir, rows, skipped = time.perf_counter(), Path(out_dir), [], []
@@ -94,14 +96,21 @@ def _rows(task_name: str, planners, results: dict) -> list[dict]:
     for r in [r for r in out if r["metric"] in ratios and base is not None]:
         name, i = ratios[r["metric"]]
         out.append(dict(r, metric=name, mean=r["mean"] / base[i] if base[i] else float("nan")))
+    # time_ratio = nfe_ratio x (seconds per NFE ratio): the last factor is what batching buys.
+    get = {(r["method"], r["metric"]): r for r in out}
+    for label, *_ in planners:
+        if (label, "time_ratio") in get and get[(label, "nfe_ratio")]["mean"]:
+            out.append(dict(get[(label, "time_ratio")], metric="seconds_per_nfe_ratio",
+                            mean=get[(label, "time_ratio")]["mean"] / get[(label, "nfe_ratio")]["mean"]))
     return out
 
 
 def print_benchmark(rows: list[dict]) -> None:
     get = {(r["task"], r["method"], r["metric"]): r["mean"] for r in rows}
     print(f"{'task':<18} {'planner':<28} {'success':>8} {'median s':>9} {'median NFE':>11} {'time/MCTD':>10} "
-          f"{'NFE/MCTD':>9}")
+          f"{'NFE/MCTD':>9} {'s per NFE/MCTD':>15}")
     for task, method in dict.fromkeys((r["task"], r["method"]) for r in rows):
         g = lambda m: get.get((task, method, m), np.nan)  # noqa: E731
         print(f"{task:<18} {method:<28} {100 * g('success'):>7.0f}% {g('planning_seconds_median'):>9.2f} "
-              f"{g('nfe_median'):>11.0f} {g('time_ratio'):>9.2f}x {g('nfe_ratio'):>8.2f}x")
+              f"{g('nfe_median'):>11.0f} {g('time_ratio'):>9.2f}x {g('nfe_ratio'):>8.2f}x "
+              f"{g('seconds_per_nfe_ratio'):>14.2f}x")
