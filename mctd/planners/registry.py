@@ -19,7 +19,7 @@ LABELS = {"diffusion_forcing": "Diffusion Forcing", "mctd": "MCTD", "mctd_replan
           "diffuser_inpainting": "Diffuser (goal inpainting)",
           "diffuser_inpainting_replanning": "Diffuser-Replanning (goal inpainting)"}
 # Diffuser-Random Search samples per plan, matched to MCTD's denoising budget: MCTD spent a mean
-# 996 (medium) / 2168 (large) NFE per episode (figures/01_maze/planning_cost.md); 40 samples x 50
+# 996 (medium) / 2168 (large) NFE per episode (figures/01_maze/table1_pointmaze_cost.md); 40 samples x 50
 # sampling steps (diffuser_cpu) = 2000 NFE.
 RANDOM_SEARCH_SAMPLES = 40
 PARALLEL_SELECTIONS = 25  # P-MCTD selections per round (Fast-MCTD: up to 200 on a GPU; CPU batching gains less)
