@@ -25,6 +25,7 @@ def test_ablation_tables_have_the_papers_columns():
     assert [(m, o.get("schedule", "pyramid")) for _, m, o in causal] == [
         ("diffusion_forcing", "full_sequence"), ("diffusion_forcing", "pyramid"), ("mctd", "full_sequence"), ("mctd", "pyramid")]
     assert ablation_variants("jumpiness", 59)[-1] == ("one-shot", "mctd", {"jumpy_interval": ONE_SHOT})
+    assert [o for _, _, o in ablation_variants("early_stop", 59)] == [{}, {"early_stop": False}]
     with pytest.raises(ConfigError, match="unknown ablation 'depth'"):
         check_ablations(["depth"])
 

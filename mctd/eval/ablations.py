@@ -43,20 +43,24 @@ def ablation_variants(name: str, last_row: int) -> list[tuple[str, str, dict]]:
         "uct_weight": [(f"W={w:g}", "mctd", {"uct_weight": w}) for w in (0.0, math.sqrt(2), 3.0, 5.0, 10.0)],
         "jumpiness": [(f"C={c}", "mctd", {"jumpy_interval": c}) for c in (1, 5, 10, 20, 50)]
                      + [("one-shot", "mctd", {"jumpy_interval": ONE_SHOT})],
+        # Beyond the paper: stop at the first goal-reaching plan (Algorithm 1) or search the whole
+        # budget and return the best-valued plan.
+        "early_stop": [("early stop", "mctd", {}), ("no early stop", "mctd", {"early_stop": False})],
     }
     if name not in tables:
         raise choice("ablation", name, tables)
     return tables[name]
 
 
-ABLATIONS = ("greedy_search", "meta_action_sets", "subplan_count", "causal_denoising", "uct_weight", "jumpiness")
+ABLATIONS = ("greedy_search", "meta_action_sets", "subplan_count", "causal_denoising", "uct_weight", "jumpiness",
+             "early_stop")
 def check_ablations(names: list[str]) -> None:
     for name in names:
         if name not in ABLATIONS:
             raise choice("ablation", name, ABLATIONS)
 
 
-WITH_COST = ("subplan_count", "uct_weight", "jumpiness")  # the paper reports run time and search count
+WITH_COST = ("subplan_count", "uct_weight", "jumpiness", "early_stop")  # the paper reports run time and search count
 
 
 def pyramid_last_row(preset: str, task: str, checkpoints_root=None, train_if_missing=False) -> int:
