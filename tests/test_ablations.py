@@ -56,3 +56,14 @@ def test_scaling_budgets_map_each_planner_to_its_knob():
                                          ("diffuser_random_search", {"samples": 5}), ("diffusion_forcing", {})]
     with pytest.raises(ConfigError, match="'Greedy'.*MCTD"):
         budget_variants({"Greedy": [1]})
+
+
+@pytest.mark.parametrize("name", ["greedy_search", "meta_action_sets", "subplan_count", "causal_denoising",
+                                  "uct_weight", "jumpiness"])
+def test_paper_rows_use_our_column_labels(name):
+    from mctd.eval.paper_numbers import paper_rows
+
+    labels = [v[0] for v in ablation_variants(name, 59)]
+    tasks = ["pointmaze-medium", "pointmaze-large", "pointmaze-giant"]
+    paper = {r["method"] for r in paper_rows(name, tasks)}
+    assert paper and paper <= set(labels)

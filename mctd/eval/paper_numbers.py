@@ -46,6 +46,19 @@ ABLATIONS = {
         "pointmaze-large": {"DFwoCD": (50, 14), "DF": (55, 20), "MCTDwoCD": (78, 6), "MCTD": (98, 6)},
         "pointmaze-giant": {"DFwoCD": (8, 10), "DF": (34, 16), "MCTDwoCD": (18, 11), "MCTD": (100, 0)},
     },
+    "uct_weight": {  # appendix "UCT Hyperparameter Ablation" (success only; it also gives time, searches)
+        "pointmaze-medium": {"W=0": (88, 13), "W=1.41421": (100, 0), "W=3": (100, 0), "W=5": (98, 6), "W=10": (98, 6)},
+        "pointmaze-large": {"W=0": (90, 10), "W=1.41421": (98, 6), "W=3": (100, 0), "W=5": (98, 6), "W=10": (100, 0)},
+        "pointmaze-giant": {"W=0": (82, 14), "W=1.41421": (100, 0), "W=3": (98, 6), "W=5": (100, 0), "W=10": (100, 0)},
+    },
+    "jumpiness": {  # appendix "Jumpiness Scale Ablation" (success only)
+        "pointmaze-medium": {"C=1": (100, 0), "C=5": (100, 0), "C=10": (98, 6), "C=20": (100, 0), "C=50": (100, 0),
+                             "one-shot": (100, 0)},
+        "pointmaze-large": {"C=1": (100, 0), "C=5": (100, 0), "C=10": (100, 0), "C=20": (98, 6), "C=50": (94, 13),
+                            "one-shot": (63, 39)},
+        "pointmaze-giant": {"C=1": (100, 0), "C=5": (98, 6), "C=10": (100, 0), "C=20": (100, 0), "C=50": (88, 16),
+                            "one-shot": (10, 21)},
+    },
 }
 PAPER_TABLES = dict(table1_pointmaze=TABLE1_POINTMAZE, goal_inpainting=GOAL_INPAINTING, stitch=STITCH, **ABLATIONS)
 
