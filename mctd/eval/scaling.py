@@ -12,6 +12,7 @@ from collections import defaultdict
 from pathlib import Path
 
 import matplotlib.pyplot as plt
+from matplotlib.ticker import NullFormatter
 
 from mctd.checkpoints import split_available
 from mctd.errors import choice
@@ -86,6 +87,7 @@ def plot_scaling(rows: list[dict], task: str, path) -> None:
         axes[1].errorbar(x, [r["mean"] for r in secs], [r["std"] for r in secs], **style)
     for ax, label in zip(axes, ("success rate (%)", "planning seconds per episode")):
         ax.set_xscale("log")
+        ax.xaxis.set_minor_formatter(NullFormatter())  # minor log ticks' labels overlap
         ax.set_xlabel("denoiser evaluations per episode (NFE)")
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
