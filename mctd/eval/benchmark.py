@@ -81,27 +81,25 @@ def planning_benchmark(presets: list[str], mazes: list[str], methods: list[str],
 
 
 def _rows(task_name: str, planners, results: dict) -> list[dict]:
-    out, base = [], None
-    for label, method, preset, *_ in planners:
-        recs = results[label]
-        secs, nfe = [r["planning_seconds"] for r in recs], [r["nfe"] for r in recs]
-        med_s, med_n = statistics.median(secs), statistics.median(nfe)
-        if base is None and method == "mctd":
-            base = (med_s, med_n)
-        out += [row(task_name, label, preset, "success", [r["success"] for r in recs]),
-                row(task_name, label, preset, "planning_seconds", secs), row(task_name, label, preset, "nfe", nfe),
-                row(task_name, label, preset, "planning_seconds_median", [med_s]),
-                row(task_name, label, preset, "nfe_median", [med_n])]
-    ratios = {"planning_seconds_median": ("time_ratio", 0), "nfe_median": ("nfe_ratio", 1)}
-    for r in [r for r in out if r["metric"] in ratios and base is not None]:
-        name, i = ratios[r["metric"]]
-        out.append(dict(r, metric=name, mean=r["mean"] / base[i] if base[i] else float("nan")))
-    # time_ratio = nfe_ratio x (seconds per NFE ratio): the last factor is what batching buys.
-    get = {(r["method"], r["metric"]): r for r in out}
-    for label, *_ in planners:
-        if (label, "time_ratio") in get and get[(label, "nfe_ratio")]["mean"]:
-            out.append(dict(get[(label, "time_ratio")], metric="seconds_per_nfe_ratio",
-                            mean=get[(label, "time_ratio")]["mean"] / get[(label, "nfe_ratio")]["mean"]))
+    medians = {label: (statistics.median(r["planning_seconds"] for r in results[label]),
+                       statistics.median(r["nfe"] for r in results[label])) for label, *_ in planners}
+    base = next((medians[label] for label, method, *_ in planners if method == "mctd"), None)
+    out = []
+    for label, _, preset, *_ in planners:
+        recs, (med_s, med_n) = results[label], medians[label]
+        add = lambda metric, values: out.append(row(task_name, label, preset, metric, values))  # noqa: E731
+        add("success", [r["success"] for r in recs])
+        add("planning_seconds", [r["planning_seconds"] for r in recs])
+        add("nfe", [r["nfe"] for r in recs])
+        add("planning_seconds_median", [med_s])
+        add("nfe_median", [med_n])
+        if base is not None:
+            time_ratio = med_s / base[0] if base[0] else float("nan")
+            nfe_ratio = med_n / base[1] if base[1] else float("nan")
+            add("time_ratio", [time_ratio])
+            add("nfe_ratio", [nfe_ratio])
+            if nfe_ratio:  # time_ratio = nfe_ratio x seconds-per-NFE ratio; the last is what batching buys
+                add("seconds_per_nfe_ratio", [time_ratio / nfe_ratio])
     return out
 
 

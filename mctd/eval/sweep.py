@@ -51,14 +51,14 @@ def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[
     for task_name in tasks:
         env = None
         for label, method, params_override in variants:
-            if not train_if_missing and not has_checkpoint(model_preset(method, preset), task_name, checkpoints_root):
-                print(f"no {model_preset(method, preset)!r} checkpoint for {task_name}: {label} skipped")
+            mp = model_preset(method, preset)
+            if not train_if_missing and not has_checkpoint(mp, task_name, checkpoints_root):
+                print(f"no {mp!r} checkpoint for {task_name}: {label} skipped")
                 continue
-            model, task = load_model_and_task(model_preset(method, preset), task_name, checkpoints_root,
-                                              train_if_missing)
+            model, task = load_model_and_task(mp, task_name, checkpoints_root, train_if_missing)
             env = env or task.make_env()
             planner, horizon, params = build_planner(method, model, task, params_override)
-            setting = dict(params, preset=model_preset(method, preset), checkpoint_step=model.config["step"])
+            setting = dict(params, preset=mp, checkpoint_step=model.config["step"])
             h = parameter_hash(dict(setting, method=method))
             # Seed-major order: a sweep stopped early leaves whole seeds (all tasks), so its
             # per-seed success rates stay unbiased.
