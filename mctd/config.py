@@ -50,6 +50,9 @@ class TrainConfig:
     noise_levels: str = "per_token"    # "per_token" (Diffusion Forcing) or "shared" (Diffuser: one level per
                                        # sample, the context token stays clean: start inpainting)
     loss_weighting: str = "min_snr"    # "min_snr" (release: min(SNR, snr_clip)) or "uniform" (Diffuser)
+    pyramid_fraction: float = 0.0      # per_token only: fraction of samples whose levels are one random row of
+                                       # the pyramid scheduling matrix (Sec. 3.1), the level pattern the
+                                       # planners query; the rest draw independent levels (release: 0)
     context_noise_prob: float = 0.5    # prob. the context token draws a low noise level (release)
     context_max_step: int = 250        # ... uniform in [0, context_max_step) (release: 250)
     padding_weight: float = 0.05       # loss weight of tokens past the random cut point (release)
@@ -64,6 +67,8 @@ class TrainConfig:
                             ("lr_decay", ("constant", "cosine"))):
             if getattr(self, name) not in valid:
                 raise choice(f"train.{name}", getattr(self, name), valid)
+        if not 0.0 <= self.pyramid_fraction <= 1.0:
+            raise ConfigError(f"train.pyramid_fraction must be in [0, 1], got {self.pyramid_fraction!r}")
 
 
 @dataclass

@@ -21,6 +21,10 @@ def test_benchmark_runs_every_planner_on_the_same_episodes(tmp_path, small_ckpt,
     assert abs(get[(fast, "nfe_ratio")]["mean"] - ratio) < 1e-9
     per_nfe = get[(fast, "time_ratio")]["mean"] / get[(fast, "nfe_ratio")]["mean"]
     assert abs(get[(fast, "seconds_per_nfe_ratio")]["mean"] - per_nfe) < 1e-9
+    # x0-guidance twins of both MCTD planners, on the same episodes; Diffuser has none by default.
+    for label in (mctd, fast):
+        assert get[(label + " + x0 guidance", "success")]["n"] == 2
+    assert get[(mctd + " + x0 guidance", "time_ratio")]["mean"] > 0
     with open(tmp_path / "planning_benchmark.csv") as f:
         metrics = {r["metric"] for r in csv.DictReader(f)}
     assert {"success", "planning_seconds", "nfe"} <= metrics

@@ -145,3 +145,74 @@ def test_resume_drops_log_lines_written_after_the_last_checkpoint(tmp_path, data
     train(preset, "pointmaze-medium", tmp_path, data_root, progress=False)
     steps = [json.loads(x)["step"] for x in (tmp_path / "train_log.jsonl").read_text().splitlines()]
     assert steps == [5, 10, 15, 20, 25, 30]
+
+
+class PosteriorMean(torch.nn.Module):
+    """E[x0 | x_t] = sqrt(abar_t) x_t: the exact denoiser for unit-variance Gaussian data."""
+
+    def __init__(self, schedule):
+        super().__init__()
+        self.schedule, self.grad_calls = schedule, 0
+
+    def forward(self, x, label):
+        self.grad_calls += int(torch.is_grad_enabled() and x.requires_grad)
+        return self.schedule.alpha_bar(label)[..., None].sqrt() * x
+
+
+def posterior_mean_model():
+    from mctd.diffusion.schedule import NoiseSchedule
+
+    sched = NoiseSchedule("linear", 1000, 10)
+    return PlanDenoiser(net=PosteriorMean(sched), schedule=sched, frame_stack=2, frame_stride=1, horizon=8,
+                        mean=torch.zeros(2), std=torch.ones(2))
+
+
+@pytest.mark.parametrize("schedule", ["pyramid", "full_sequence"])
+def test_x0_guidance_gradient_is_exact_for_the_posterior_mean_and_skips_the_backward_pass(schedule):
+    model = posterior_mean_model()
+    goal = torch.tensor([[3.0, -2.0]])
+
+    def guide(frames, idx):
+        return ((frames - goal) ** 2).sum(dim=(1, 2))
+
+    start = torch.zeros(2, 2)
+    out = {}
+    for mode in ("network", "x0"):
+        model.net.grad_calls = 0
+        gen = torch.Generator().manual_seed(3)
+        out[mode] = sample_plans(model, start, guide, 0.05, schedule, generator=gen, guidance_gradient=mode)
+        out[mode + "_grad_calls"] = model.net.grad_calls
+    unguided = sample_plans(model, start, None, 0.0, schedule, generator=torch.Generator().manual_seed(3))
+    assert torch.allclose(out["network"], out["x0"], atol=1e-5)
+    assert (out["x0"] - unguided).abs().max() > 0.1           # guidance did move the plans
+    assert out["network_grad_calls"] > 0 and out["x0_grad_calls"] == 0
+    with pytest.raises(ConfigError, match="guidance_gradient.*'jacobian'.*network.*x0"):
+        sample_plans(model, start, guide, 0.05, schedule, guidance_gradient="jacobian")
+
+
+def test_pyramid_training_levels_are_rows_of_the_scheduling_matrix():
+    from mctd.diffusion.schedule import NoiseSchedule
+    from mctd.diffusion.training import pyramid_steps
+
+    sched = NoiseSchedule("linear", 1000, 50)
+    steps = pyramid_steps(sched, 400, 10, torch.Generator().manual_seed(0))
+    rows = {tuple(r) for r in sched.step_of(scheduling_matrix("pyramid", 10, 50)).tolist()}
+    drawn = {tuple(r) for r in steps.tolist()}
+    assert drawn <= rows and len(drawn) > 40                  # 60 rows in all, most of them drawn
+    assert (steps[:, :-1] <= steps[:, 1:]).all()              # earlier tokens never noisier
+    assert (steps == -1).any() and (steps == 999).any()       # clean and pure-noise tokens both occur
+
+
+def test_pyramid_fraction_changes_the_loss_and_is_validated(small_ckpt):
+    from mctd.config import load_preset
+    from mctd.diffusion.schedule import NoiseSchedule
+    from mctd.diffusion.training import diffusion_forcing_loss
+
+    model = PlanDenoiser.load(small_ckpt)
+    sched = NoiseSchedule("linear", 1000, 20)
+    x0 = torch.randn(16, 1 + model.plan_tokens, 20)
+    losses = [float(diffusion_forcing_loss(model.net, sched, x0, load_preset("small", {"train.pyramid_fraction": f}).train,
+                                           torch.Generator().manual_seed(0))) for f in (0.0, 0.0, 1.0)]
+    assert losses[0] == losses[1] and losses[0] != losses[2]
+    with pytest.raises(ConfigError, match=r"pyramid_fraction must be in \[0, 1\], got 1.5"):
+        load_preset("small", {"train.pyramid_fraction": "1.5"})

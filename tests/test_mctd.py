@@ -90,6 +90,30 @@ def test_bad_planner_input_names_the_problem(setup):
         build_planner("beam", model, task)
     with pytest.raises(ConfigError, match="unknown mctd parameter 'depth'.*max_search"):
         build_planner("mctd", model, task, {"depth": 3})
+    for method in ("mctd", "diffusion_forcing", "greedy"):
+        with pytest.raises(ConfigError, match="unknown guidance_gradient 'adjoint'.*network.*x0"):
+            build_planner(method, model, task, {"guidance_gradient": "adjoint"})
+
+
+def test_x0_guidance_spends_the_same_nfe_and_steers_like_the_network_gradient(setup):
+    model, task = setup
+    obs, goal = obs_goal(task)
+    plans = {}
+    for mode in ("network", "x0"):
+        planner, _, _ = build_planner("mctd", model, task, {"guidance_gradient": mode, "max_search": 12,
+                                                           "early_stop": False})
+        plans[mode] = planner.plan(task, obs, goal, torch.Generator().manual_seed(0))
+    assert plans["network"].nfe == plans["x0"].nfe and plans["x0"].searches == 12
+    # Same seeds, same tree shape: only the guided children's plans differ (scale 0 is unguided).
+    assert not np.allclose(plans["network"].plan, plans["x0"].plan)
+
+
+def test_stored_episode_keys_leave_out_neutral_defaults():
+    from mctd.eval.sweep import setting_hash
+
+    old = dict(max_search=500, preset="cpu")
+    assert setting_hash(dict(old, guidance_gradient="network"), "mctd") == setting_hash(old, "mctd")
+    assert setting_hash(dict(old, guidance_gradient="x0"), "mctd") != setting_hash(old, "mctd")
 
 
 def test_diffusion_forcing_spends_one_pass(setup):

@@ -14,6 +14,11 @@ from mctd.errors import choice
 from mctd.diffusion.model import PlanDenoiser
 
 SCHEDULES = ("pyramid", "full_sequence")
+# How dJ/dx_t is obtained (issue "Fast planning": cheaper guidance gradients):
+# "network": backpropagate J through the x0 predictor (release; one backward pass per call);
+# "x0": dJ/dx_t ~= sqrt(abar_t) dJ/dx0_hat, the Jacobian of the posterior mean E[x0 | x_t] =
+#       sqrt(abar_t) x_t of unit-variance data (exact for that denoiser); no backward pass.
+GUIDANCE_GRADIENTS = ("network", "x0")
 
 
 def scheduling_matrix(kind: str, tokens: int, sampling_steps: int) -> torch.Tensor:
@@ -41,7 +46,8 @@ Guidance = Callable[[torch.Tensor, torch.Tensor], torch.Tensor]
 def denoise(model: PlanDenoiser, tokens: torch.Tensor, context: torch.Tensor, matrix: torch.Tensor,
             row_from, row_to, guidance: Guidance | None = None,
             guidance_scale: torch.Tensor | float = 0.0, row_stride: int = 1, eta: float = 0.0,
-            generator: torch.Generator | None = None, inpaint_last: torch.Tensor | None = None) -> torch.Tensor:
+            generator: torch.Generator | None = None, inpaint_last: torch.Tensor | None = None,
+            guidance_gradient: str = "network") -> torch.Tensor:
     """Move normalised plan tokens (B, T, K) from `matrix[row_from]` to `matrix[row_to]`.
 
     `inpaint_last` (B or 1, D): the plan's final state is held at this value before every network
@@ -51,8 +57,11 @@ def denoise(model: PlanDenoiser, tokens: torch.Tensor, context: torch.Tensor, ma
     different depths); each DDIM step advances every unfinished sample by `row_stride` rows and
     evaluates the network only on those. Classifier guidance (Sec. 3.2; release):
     eps' = eps + sqrt(1 - abar_next) * scale * dJ/dx_t with J evaluated on the x0 prediction, so
-    each sample's scale is its meta-action. `context` (B, 1, K) is the clean start token.
+    each sample's scale is its meta-action; `guidance_gradient` picks how dJ/dx_t is computed
+    (GUIDANCE_GRADIENTS). `context` (B, 1, K) is the clean start token.
     """
+    if guidance_gradient not in GUIDANCE_GRADIENTS:
+        raise choice("guidance_gradient", guidance_gradient, GUIDANCE_GRADIENTS)
     if row_stride < 1:
         raise ValueError(f"row_stride must be >= 1, got {row_stride}")
     b = tokens.shape[0]
@@ -76,16 +85,24 @@ def denoise(model: PlanDenoiser, tokens: torch.Tensor, context: torch.Tensor, ma
         index = torch.cat([torch.zeros(len(idx), 1, dtype=torch.long), lv_from], dim=1)
         sc = scale[idx]
         guided = guidance is not None and bool((sc != 0).any())
-        with torch.set_grad_enabled(guided):
-            x_in = x[idx].detach().requires_grad_(guided)
+        through_network = guided and guidance_gradient == "network"
+        with torch.set_grad_enabled(through_network):
+            x_in = x[idx].detach().requires_grad_(through_network)
             x0 = model.predict_x0(torch.cat([context[idx], x_in], dim=1), index)[:, 1:]
             eps = sched.eps_from_x0(x_in, x0, step_from)
-            if guided:
+            if through_network:
                 j = guidance(model.to_frames(x0), idx)
                 (grad,) = torch.autograd.grad((j * sc).sum(), x_in)
-                a_next = sched.alpha_bar(step_to)[..., None]
-                eps = eps + (1 - a_next).sqrt() * grad
-                x0 = sched.x0_from_eps(x_in, eps, step_from)
+        if guided:
+            if not through_network:
+                with torch.enable_grad():
+                    x0_leaf = x0.detach().requires_grad_(True)
+                    j = guidance(model.to_frames(x0_leaf), idx)
+                    (grad_x0,) = torch.autograd.grad((j * sc).sum(), x0_leaf)
+                grad = sched.alpha_bar(step_from)[..., None].sqrt() * grad_x0
+            a_next = sched.alpha_bar(step_to)[..., None]
+            eps = eps + (1 - a_next).sqrt() * grad
+            x0 = sched.x0_from_eps(x_in, eps, step_from)
         x[idx] = sched.ddim_step(x_in.detach(), x0.detach(), eps.detach(), step_from, step_to, eta, generator)
         x = inpaint(x)
         m[idx] = nxt
@@ -100,7 +117,7 @@ def initial_noise(model: PlanDenoiser, batch: int, generator: torch.Generator | 
 def sample_plans(model: PlanDenoiser, start: torch.Tensor, guidance: Guidance | None = None,
                  guidance_scale: torch.Tensor | float = 0.0, schedule: str = "pyramid", row_stride: int = 1,
                  eta: float = 0.0, generator: torch.Generator | None = None,
-                 inpaint_goal: torch.Tensor | None = None) -> torch.Tensor:
+                 inpaint_goal: torch.Tensor | None = None, guidance_gradient: str = "network") -> torch.Tensor:
     """Denoise fresh noise all the way: real-unit plans (B, plan_frames, D) from starts (B, D).
 
     `inpaint_goal` (B or 1, D, real units): hold the final state at the goal (goal inpainting).
@@ -109,5 +126,5 @@ def sample_plans(model: PlanDenoiser, start: torch.Tensor, guidance: Guidance | 
     x = initial_noise(model, start.shape[0], generator)
     goal = model.normalise(inpaint_goal.float()) if inpaint_goal is not None else None
     x = denoise(model, x, model.start_token(start), matrix, 0, matrix.shape[0] - 1, guidance,
-                guidance_scale, row_stride, eta, generator, inpaint_last=goal)
+                guidance_scale, row_stride, eta, generator, inpaint_last=goal, guidance_gradient=guidance_gradient)
     return model.tokens_to_plan(x)

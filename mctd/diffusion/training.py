@@ -25,6 +25,7 @@ from tqdm.auto import tqdm
 
 from mctd.config import Preset
 from mctd.diffusion import checkpoint
+from mctd.diffusion.sampling import scheduling_matrix
 from mctd.diffusion.schedule import NoiseSchedule
 from mctd.diffusion.tokens import check_divisible, to_tokens
 from mctd.diffusion.transformer import DenoiserConfig, build_network
@@ -35,10 +36,23 @@ from mctd.tasks import get_task
 from mctd.tasks import pointmaze_data
 
 
-def diffusion_forcing_loss(net, schedule: NoiseSchedule, x0: torch.Tensor, cfg, generator) -> torch.Tensor:
+def pyramid_steps(schedule: NoiseSchedule, batch: int, tokens: int, generator) -> torch.Tensor:
+    """(batch, tokens) diffusion steps, each sample one uniformly drawn row of the pyramid matrix.
+
+    These are exactly the per-token levels that pyramid denoising (and jumpy simulation, which
+    skips rows of the same matrix) feeds the network; -1 marks tokens that are already clean.
+    """
+    matrix = scheduling_matrix("pyramid", tokens, schedule.sampling_steps)
+    rows = torch.randint(0, matrix.shape[0], (batch,), generator=generator)
+    return schedule.step_of(matrix[rows])
+
+
+def diffusion_forcing_loss(net, schedule: NoiseSchedule, x0: torch.Tensor, cfg, generator,
+                           stabilization_step: int = 10) -> torch.Tensor:
     """The weighted x0 loss on a batch of clean token sequences x0 (B, 1 + T, K); token 0 = context.
 
-    per_token (Diffusion Forcing): independent levels, low-noise context, padding past a cut point.
+    per_token (Diffusion Forcing): independent levels, low-noise context, padding past a cut point;
+    a `pyramid_fraction` of samples instead takes its plan-token levels from a pyramid row.
     shared (Diffuser): one level for every plan token of a sample; the context stays clean (start
     inpainting) and carries no loss.
     """
@@ -57,10 +71,17 @@ def diffusion_forcing_loss(net, schedule: NoiseSchedule, x0: torch.Tensor, cfg, 
         padding = torch.arange(n)[None, :] >= cut
         step = torch.where(padding, torch.full_like(step, T - 1), step)
         weight = torch.where(padding, cfg.padding_weight, 1.0)
+        if cfg.pyramid_fraction > 0:
+            rows = torch.rand(b, generator=generator) < cfg.pyramid_fraction
+            pyramid = pyramid_steps(schedule, b, n - 1, generator)
+            step[:, 1:] = torch.where(rows[:, None], pyramid, step[:, 1:])
+            weight = torch.where(rows[:, None], 1.0, weight)
     if cfg.loss_weighting == "min_snr":
         weight = weight * schedule.snr(step.clamp(min=0)).clamp(max=cfg.snr_clip)
     noise = torch.randn(x0.shape, generator=generator)
-    pred = net(schedule.q_sample(x0, step, noise), step)
+    # Clean tokens (step -1) enter exactly clean, labelled like the sampler labels them.
+    label = torch.where(step < 0, torch.full_like(step, stabilization_step), step)
+    pred = net(schedule.q_sample(x0, step, noise), label)
     return (weight * ((pred - x0) ** 2).mean(-1)).mean()
 
 
@@ -160,7 +181,8 @@ def train(preset: Preset, task_name: str, out_dir: Path, dataset_root: Path | No
         context = batch[:, :1].repeat(1, 1, preset.data.frame_stack)
         for group in opt.param_groups:
             group["lr"] = learning_rate(cfg, step)
-        loss = diffusion_forcing_loss(net, schedule, torch.cat([context, x0], dim=1), cfg, gen)
+        loss = diffusion_forcing_loss(net, schedule, torch.cat([context, x0], dim=1), cfg, gen,
+                                      preset.schedule.stabilization_step)
         opt.zero_grad(set_to_none=True)
         loss.backward()
         opt.step()

@@ -14,7 +14,7 @@ from mctd.errors import ConfigError
 from mctd.eval.episodes import parameter_hash, run_episode
 from mctd.eval.store import EpisodeStore, record_key
 from mctd.eval.tables import row
-from mctd.planners.registry import LABELS, build_planner, model_preset
+from mctd.planners.registry import LABELS, NEUTRAL_DEFAULTS, build_planner, model_preset
 from mctd.tasks import get_task
 
 
@@ -28,6 +28,13 @@ def load_model_and_task(preset: str, task_name: str, checkpoints_root=None, trai
 def method_variants(methods: list[str], overrides: dict | None = None) -> list[tuple[str, str, dict]]:
     """(label, method, overrides) for plain method names, labelled as in the paper's tables."""
     return [(LABELS.get(m, m), m, (overrides or {}).get(m, {})) for m in methods]
+
+
+def setting_hash(setting: dict, method: str) -> str:
+    """The stored parameter hash of a method's setting; parameters at their NEUTRAL_DEFAULTS are
+    left out, so episodes stored before those parameters existed keep their keys."""
+    return parameter_hash({k: v for k, v in dict(setting, method=method).items()
+                           if k not in NEUTRAL_DEFAULTS or NEUTRAL_DEFAULTS[k] != v})
 
 
 def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[str], task_ids: list[int],
@@ -59,7 +66,7 @@ def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[
             env = env or task.make_env()
             planner, horizon, params = build_planner(method, model, task, params_override)
             setting = dict(params, preset=mp, checkpoint_step=model.config["step"])
-            h = parameter_hash(dict(setting, method=method))
+            h = setting_hash(setting, method)
             # Seed-major order: a sweep stopped early leaves whole seeds (all tasks), so its
             # per-seed success rates stay unbiased.
             jobs = [(i, s) for s in seeds for i in task_ids]

@@ -14,7 +14,7 @@ import torch
 
 from mctd.errors import ConfigError
 from mctd.diffusion.sampling import sample_plans
-from mctd.planners.base import Planner
+from mctd.planners.base import Planner, checked_gradient
 from mctd.planners.guidance import goal_guidance
 
 RANDOM_SEARCH_SCALES = (0.01, 0.05, 0.1, 0.2, 0.3)
@@ -24,18 +24,21 @@ class Diffuser(Planner):
     """Args: guidance_scale (paper 0.1); samples (1 = Diffuser; > 1 = random search); scale_set
     (random search: per-sample scales drawn from it); goal_inpainting; eta (1 = DDPM-like
     ancestral sampling, Diffuser's sampler; 0 = deterministic DDIM); batch (samples per call);
-    sampling_steps (None = the checkpoint's K; more steps = the "more denoising" budget of Sec. 5.5)."""
+    sampling_steps (None = the checkpoint's K; more steps = the "more denoising" budget of Sec. 5.5);
+    guidance_gradient ("network" or "x0", `sampling.GUIDANCE_GRADIENTS`)."""
 
     name = "diffuser"
 
     def __init__(self, model, guidance_scale: float = 0.1, samples: int = 1, scale_set=None,
-                 goal_inpainting: bool = False, eta: float = 1.0, batch: int = 50, sampling_steps: int | None = None):
+                 goal_inpainting: bool = False, eta: float = 1.0, batch: int = 50, sampling_steps: int | None = None,
+                 guidance_gradient: str = "network"):
         super().__init__(model if sampling_steps is None else model.with_sampling_steps(sampling_steps))
         if int(samples) < 1 or int(batch) < 1:
             raise ConfigError(f"samples and batch must be >= 1, got {samples!r}, {batch!r}")
         self.guidance_scale, self.samples, self.batch = float(guidance_scale), int(samples), int(batch)
         self.scale_set = [float(s) for s in scale_set] if scale_set else None
         self.goal_inpainting, self.eta = bool(goal_inpainting), float(eta)
+        self.guidance_gradient = checked_gradient(guidance_gradient)
 
     def _plan(self, task, start, goal, generator):
         if self.scale_set:
@@ -50,7 +53,8 @@ class Diffuser(Planner):
             n = len(sc)
             plans.append(sample_plans(self.model, start.expand(n, -1), guide if bool((sc != 0).any()) else None,
                                       sc, "full_sequence", eta=self.eta, generator=generator,
-                                      inpaint_goal=goal if self.goal_inpainting else None))
+                                      inpaint_goal=goal if self.goal_inpainting else None,
+                                      guidance_gradient=self.guidance_gradient))
         plans = torch.cat(plans).numpy()
         s, g = start[0].numpy(), goal[0].numpy()
         values = [task.evaluate_plan(p, s, g) for p in plans]

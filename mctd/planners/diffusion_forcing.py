@@ -8,19 +8,23 @@ import torch
 
 from mctd.diffusion.sampling import sample_plans
 from mctd.planners.guidance import goal_guidance
-from mctd.planners.base import Planner
+from mctd.planners.base import Planner, checked_gradient
 
 
 class DiffusionForcing(Planner):
-    """Args: guidance_scale (paper: 3 medium, 2 other mazes); schedule "pyramid" or "full_sequence"."""
+    """Args: guidance_scale (paper: 3 medium, 2 other mazes); schedule "pyramid" or "full_sequence";
+    guidance_gradient "network" (release) or "x0" (no backward pass; `sampling.GUIDANCE_GRADIENTS`)."""
 
     name = "diffusion_forcing"
 
-    def __init__(self, model, guidance_scale: float = 2.0, schedule: str = "pyramid"):
+    def __init__(self, model, guidance_scale: float = 2.0, schedule: str = "pyramid",
+                 guidance_gradient: str = "network"):
         super().__init__(model)
         self.guidance_scale, self.schedule = float(guidance_scale), schedule
+        self.guidance_gradient = checked_gradient(guidance_gradient)
 
     def _plan(self, task, start, goal, generator):
         guide = goal_guidance(task, self.model, start, goal) if self.guidance_scale else None
-        plan = sample_plans(self.model, start, guide, self.guidance_scale, self.schedule, generator=generator)
+        plan = sample_plans(self.model, start, guide, self.guidance_scale, self.schedule, generator=generator,
+                            guidance_gradient=self.guidance_gradient)
         return dict(plan=plan[0].numpy())

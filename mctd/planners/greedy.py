@@ -22,12 +22,13 @@ class GreedySearch(Planner):
 
     def __init__(self, model, children: int = 5, guidance_scales=POINTMAZE_GUIDANCE,
                  partial_denoising_steps: int = 20, jumpy_interval: int = 10, eta: float = 1.0,
-                 schedule: str = "pyramid"):
+                 schedule: str = "pyramid", guidance_gradient: str = "network"):
         super().__init__(model)
         if int(children) < 1:
             raise ConfigError(f"children must be >= 1, got {children!r}")
         # Reuse MCTD's validation and row bookkeeping (same rows per depth, same matrix).
-        self.rows = MCTD(model, guidance_scales, partial_denoising_steps, jumpy_interval, schedule=schedule)
+        self.rows = MCTD(model, guidance_scales, partial_denoising_steps, jumpy_interval, schedule=schedule,
+                         guidance_gradient=guidance_gradient)
         self.children, self.eta = int(children), float(eta)
 
     def _plan(self, task, start, goal, generator):
@@ -42,9 +43,10 @@ class GreedySearch(Planner):
                 scale = r.guidance_scales[c % len(r.guidance_scales)]
                 x = tokens if tokens is not None else initial_noise(self.model, 1, generator)
                 x = denoise(self.model, x, ctx, r.matrix, lo, hi, guide if scale else None, scale,
-                            eta=self.eta, generator=generator)
+                            eta=self.eta, generator=generator, guidance_gradient=r.guidance_gradient)
                 clean = x if hi >= r.last_row else denoise(self.model, x, ctx, r.matrix, hi, r.last_row,
-                                                           guide if scale else None, scale, r.jumpy_interval)
+                                                           guide if scale else None, scale, r.jumpy_interval,
+                                                           guidance_gradient=r.guidance_gradient)
                 plan = self.model.tokens_to_plan(clean)[0].numpy()
                 scored.append((task.evaluate_plan(plan, start_np, goal_np), c, x, plan))
                 searches += 1

@@ -24,7 +24,7 @@ import torch
 
 from mctd.diffusion.sampling import SCHEDULES, denoise, initial_noise, scheduling_matrix
 from mctd.errors import ConfigError, choice
-from mctd.planners.base import Planner
+from mctd.planners.base import Planner, checked_gradient
 from mctd.planners.guidance import goal_guidance
 from mctd.planners.tree import BACKUPS, Node, backpropagate, select_child
 
@@ -44,6 +44,8 @@ class MCTD(Planner):
         early_stop: stop as soon as a fully denoised plan reaches the goal without warping.
         parallel_selections: selections per round against the frozen tree, expanded and simulated
             in one batched call (Fast-MCTD's parallel MCTD); 1 = the paper's sequential MCTD.
+        guidance_gradient: "network" (release: backpropagate J through the denoiser) or "x0"
+            (sqrt(abar) dJ/dx0, no backward pass; `sampling.GUIDANCE_GRADIENTS`).
     """
 
     name = "mctd"
@@ -51,8 +53,9 @@ class MCTD(Planner):
     def __init__(self, model, guidance_scales=POINTMAZE_GUIDANCE, partial_denoising_steps: int = 20,
                  jumpy_interval: int = 10, max_search: int = 500, uct_weight: float = math.sqrt(2),
                  backup: str = "max", schedule: str = "pyramid", early_stop: bool = True,
-                 parallel_selections: int = 1):
+                 parallel_selections: int = 1, guidance_gradient: str = "network"):
         super().__init__(model)
+        self.guidance_gradient = checked_gradient(guidance_gradient)
         self.guidance_scales = [float(s) for s in guidance_scales]
         if not self.guidance_scales:
             raise ConfigError("guidance_scales is empty; MCTD needs at least one meta-action, e.g. [0, 0.1, 0.5, 1, 2]")
@@ -123,9 +126,10 @@ class MCTD(Planner):
         context = ctx.expand(len(picks), -1, -1)
         guidance = guide if bool((scales != 0).any()) else None
         partial = denoise(self.model, tokens, context, self.matrix, row_from, row_to, guidance, scales,
-                          generator=generator)
+                          generator=generator, guidance_gradient=self.guidance_gradient)
         clean = denoise(self.model, partial, context, self.matrix, row_to, self.last_row, guidance, scales,
-                        row_stride=self.jumpy_interval, generator=generator)
+                        row_stride=self.jumpy_interval, generator=generator,
+                        guidance_gradient=self.guidance_gradient)
         return [(picks[i][0], partial[i:i + 1], clean[i:i + 1], int(row_to[i])) for i in range(len(picks))]
 
     def _plan(self, task, start, goal, generator):

@@ -24,6 +24,9 @@ LABELS = {"diffusion_forcing": "Diffusion Forcing", "mctd": "MCTD", "mctd_replan
 RANDOM_SEARCH_SAMPLES = 40
 PARALLEL_SELECTIONS = 25  # P-MCTD selections per round (Fast-MCTD: up to 200 on a GPU; CPU batching gains less)
 REPLAN_HORIZON = 50
+# Parameters added after episodes were stored: at these values they are left out of the stored
+# parameter hash, so earlier episodes (which ran with them) still match.
+NEUTRAL_DEFAULTS = {"guidance_gradient": "network"}
 
 
 def model_preset(method: str, preset: str) -> str:
@@ -40,18 +43,18 @@ def default_params(method: str, task) -> dict:
         replan = method.endswith("replanning")
         return dict(guidance_scale=0.1, samples=RANDOM_SEARCH_SAMPLES if method == "diffuser_random_search" else 1,
                     scale_set=list(RANDOM_SEARCH_SCALES) if method == "diffuser_random_search" else None,
-                    goal_inpainting="inpainting" in method, eta=1.0, sampling_steps=None,
+                    goal_inpainting="inpainting" in method, eta=1.0, sampling_steps=None, guidance_gradient="network",
                     open_loop_horizon=REPLAN_HORIZON if replan else task.episode_steps)
     if method == "diffusion_forcing":
         return dict(guidance_scale=3.0 if task.maze == "medium" else 2.0, schedule="pyramid",
-                    open_loop_horizon=REPLAN_HORIZON)
+                    guidance_gradient="network", open_loop_horizon=REPLAN_HORIZON)
     scales = GIANT_GUIDANCE if task.maze == "giant" else POINTMAZE_GUIDANCE
     if method == "greedy":
         return dict(children=5, guidance_scales=list(scales), partial_denoising_steps=20, jumpy_interval=10,
-                    eta=1.0, schedule="pyramid", open_loop_horizon=task.episode_steps)
+                    eta=1.0, schedule="pyramid", guidance_gradient="network", open_loop_horizon=task.episode_steps)
     return dict(guidance_scales=list(scales), partial_denoising_steps=20, jumpy_interval=10, max_search=500,
                 uct_weight=2 ** 0.5, backup="max", schedule="pyramid", early_stop=True,
-                parallel_selections=PARALLEL_SELECTIONS if method == "parallel_mctd" else 1,
+                parallel_selections=PARALLEL_SELECTIONS if method == "parallel_mctd" else 1, guidance_gradient="network",
                 open_loop_horizon=REPLAN_HORIZON if method == "mctd_replanning" else task.episode_steps)
 
 
