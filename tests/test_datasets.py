@@ -78,6 +78,25 @@ def test_generation_resumes_from_finished_chunks(tmp_path):
     assert not parts.exists()
 
 
+def test_a_second_generator_waits_for_the_first_and_reuses_its_file(tmp_path):
+    import fcntl
+    import threading
+
+    rec = data.recipe("medium", episodes=2, episode_length=101, seed=3)
+    final = data.dataset_path(rec, tmp_path)
+    final.parent.mkdir(parents=True)
+    done = []
+    with open(final.with_suffix(".lock"), "w") as held:  # another process is generating
+        fcntl.flock(held, fcntl.LOCK_EX)
+        waiter = threading.Thread(target=lambda: done.append(data.generate(rec, tmp_path, progress=False)))
+        waiter.start()
+        waiter.join(timeout=1.0)
+        assert waiter.is_alive() and not final.with_suffix(".parts").exists()  # blocked, wrote nothing
+        fcntl.flock(held, fcntl.LOCK_UN)
+    waiter.join(timeout=60)
+    assert done == [final] and data.load(final, rec)["observations"].shape == (2, 101, 2)
+
+
 def test_loader_errors_name_the_problem(tiny, tmp_path):
     rec, d = tiny
     with pytest.raises(ConfigError, match="does not exist"):

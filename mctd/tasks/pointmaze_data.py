@@ -11,6 +11,7 @@ from its last finished chunk) and published atomically as one `.npz`.
 """
 from __future__ import annotations
 
+import fcntl
 import shutil
 import zipfile
 from pathlib import Path
@@ -101,6 +102,17 @@ def generate(rec: dict, root: Path | None = None, chunk_episodes: int = 50, prog
     final = dataset_path(rec, root)
     if final.exists():
         return final
+    final.parent.mkdir(parents=True, exist_ok=True)
+    # One generator per dataset at a time: a second process (two trainings started together) waits
+    # here and then finds the finished file, instead of racing over the same chunk files.
+    with open(final.with_suffix(".lock"), "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if final.exists():
+            return final
+        return _generate(rec, final, chunk_episodes, progress)
+
+
+def _generate(rec: dict, final: Path, chunk_episodes: int, progress: bool) -> Path:
     parts = final.with_suffix(".parts")
     parts.mkdir(parents=True, exist_ok=True)
     env = make_ogbench_env(rec["maze"], noise=True, max_episode_steps=rec["episode_length"] + 1,
