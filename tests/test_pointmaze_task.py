@@ -108,3 +108,15 @@ def test_sparse_controller_holds_each_waypoint_for_k_steps():
         np.testing.assert_array_equal(actions[5 * k:5 * k + 5], np.repeat(actions[5 * k][None], 5, axis=0))
     assert not np.allclose(actions[4], actions[5]) and not np.allclose(actions[9], actions[10])
     np.testing.assert_allclose(actions[0], np.clip(task.kp * (plan[0] - obs[:2]), -1, 1))
+
+
+def test_warp_locations_separate_start_token_boundary_and_inside_jumps():
+    from mctd.eval.sample_quality import warp_locations
+
+    steady = np.cumsum(np.full((6, 2), 0.5), axis=0)          # 6 frames, 3 tokens of 2, steps 0.71
+    plans = np.stack([steady, steady.copy(), steady.copy(), steady.copy()])
+    plans[1] += 5.0                                           # jumps at the start only
+    plans[2, 2:] += 5.0                                       # jumps into frame 2: a token boundary
+    plans[3, 3:] += 5.0                                       # jumps into frame 3: inside token 1
+    out = warp_locations(plans, np.zeros((4, 2)), threshold=2.0, frame_stack=2)
+    assert out == dict(start_warp=0.25, boundary_warp=0.25, inside_warp=0.25)

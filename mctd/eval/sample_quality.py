@@ -29,6 +29,21 @@ class QualityReport:
     guided_reach: float          # guided: fraction valid and reaching the goal
     mean_step: float             # unguided: mean step between planned frames
     median_start_jump: float     # unguided: median distance from the start to the first frame
+    start_warp: float = 0.0      # unguided: fraction whose step from the start to frame 0 warps
+    boundary_warp: float = 0.0   # ... that warp between two tokens (last frame of one, first of the next)
+    inside_warp: float = 0.0     # ... that warp between two frames of one token
+
+
+def warp_locations(plans: np.ndarray, starts: np.ndarray, threshold: float, frame_stack: int) -> dict:
+    """Where plans warp: fraction of plans with a step > threshold from the start, at a token
+    boundary, or inside a token (a plan may count in several). Frame stacking (Appendix,
+    "Diffusion Forcing") makes frames of one token one network output; boundaries join outputs."""
+    points = np.concatenate([starts[:, None, :], plans], axis=1)
+    warp = np.linalg.norm(np.diff(points, axis=1), axis=-1) > threshold   # warp[:, i]: into frame i
+    frame = np.arange(plans.shape[1])
+    boundary = (frame % frame_stack == 0) & (frame > 0)
+    return dict(start_warp=float(warp[:, 0].mean()), boundary_warp=float(warp[:, boundary].any(1).mean()),
+                inside_warp=float(warp[:, (frame % frame_stack) != 0].any(1).mean()))
 
 
 def starts_goals(task: Task, samples: int):
@@ -63,7 +78,8 @@ def measure(task: Task, model: PlanDenoiser, samples: int = 100, guidance_scale:
                            valid=float(np.mean(valid)), wall_free=float(np.mean(wall_free)),
                            guided_valid=float(np.mean(g_valid)), guided_reach=float(np.mean(g_reach)),
                            mean_step=float(steps.mean()),
-                           median_start_jump=float(np.median(np.linalg.norm(u[:, 0] - st, axis=-1))))
+                           median_start_jump=float(np.median(np.linalg.norm(u[:, 0] - st, axis=-1))),
+                           **warp_locations(u, st, task.warp_threshold, model.frame_stack))
     for key, outcome in (("valid", valid), ("wall_free", wall_free), ("guided_valid", g_valid), ("guided_reach", g_reach)):
         plans[key] = np.array(outcome, dtype=float)
     return report, plans
