@@ -47,6 +47,8 @@ def main(argv=None) -> int:
     w.add_argument("--seeds", nargs="+", type=int, default=list(range(10)))
     w.add_argument("--store", required=True, help="episode store (JSON lines), e.g. figures/01_maze/episodes.jsonl")
     w.add_argument("--set", action="append", metavar="METHOD.KEY=VALUE", help="override a planner parameter")
+    w.add_argument("--checkpoints", default=None,
+                   help="checkpoint root holding <preset>/<task>/ (default: the committed checkpoints/)")
     args = parser.parse_args(argv)
     try:
         if args.command == "generate":
@@ -74,7 +76,8 @@ def main(argv=None) -> int:
                 method, _, param = key.partition(".")
                 overrides.setdefault(method, {})[param] = yaml.safe_load(value)
             records = run_sweep(EpisodeStore(Path(args.store)), args.preset, args.tasks, args.methods,
-                                args.task_ids, args.seeds, overrides)
+                                args.task_ids, args.seeds, overrides,
+                                checkpoints_root=Path(args.checkpoints) if args.checkpoints else None)
             done = sum(r["success"] for r in records)
             print(f"{len(records)} episodes, {done:.0f} successes, in {args.store}")
         elif args.command == "quality":
