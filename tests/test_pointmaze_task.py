@@ -119,4 +119,5 @@ def test_warp_locations_separate_start_token_boundary_and_inside_jumps():
     plans[2, 2:] += 5.0                                       # jumps into frame 2: a token boundary
     plans[3, 3:] += 5.0                                       # jumps into frame 3: inside token 1
     out = warp_locations(plans, np.zeros((4, 2)), threshold=2.0, frame_stack=2)
-    assert out == dict(start_warp=0.25, boundary_warp=0.25, inside_warp=0.25)
+    assert {k: v.tolist() for k, v in out.items()} == dict(start_warp=[0, 1, 0, 0], boundary_warp=[0, 0, 1, 0],
+                                                          inside_warp=[0, 0, 0, 1])

@@ -11,7 +11,7 @@ from mctd.eval.tables import row
 from mctd.io import write_json
 from mctd.tasks import get_task
 
-QUALITY_METRICS = ("valid", "wall_free", "guided_valid", "guided_reach")
+QUALITY_METRICS = ("valid", "wall_free", "guided_valid", "guided_reach", "start_warp", "boundary_warp", "inside_warp")
 
 
 def run_quality(checkpoint: Path, samples: int = 100, guidance_scale: float = 1.0,

@@ -35,15 +35,15 @@ class QualityReport:
 
 
 def warp_locations(plans: np.ndarray, starts: np.ndarray, threshold: float, frame_stack: int) -> dict:
-    """Where plans warp: fraction of plans with a step > threshold from the start, at a token
-    boundary, or inside a token (a plan may count in several). Frame stacking (Appendix,
-    "Diffusion Forcing") makes frames of one token one network output; boundaries join outputs."""
+    """Where plans warp, per plan (0/1): a step > threshold from the start, at a token boundary, or
+    inside a token (a plan may count in several). Frame stacking (Appendix, "Diffusion Forcing")
+    makes the frames of one token one network output; boundaries join two outputs."""
     points = np.concatenate([starts[:, None, :], plans], axis=1)
     warp = np.linalg.norm(np.diff(points, axis=1), axis=-1) > threshold   # warp[:, i]: into frame i
     frame = np.arange(plans.shape[1])
     boundary = (frame % frame_stack == 0) & (frame > 0)
-    return dict(start_warp=float(warp[:, 0].mean()), boundary_warp=float(warp[:, boundary].any(1).mean()),
-                inside_warp=float(warp[:, (frame % frame_stack) != 0].any(1).mean()))
+    return dict(start_warp=warp[:, 0].astype(float), boundary_warp=warp[:, boundary].any(1).astype(float),
+                inside_warp=warp[:, (frame % frame_stack) != 0].any(1).astype(float))
 
 
 def starts_goals(task: Task, samples: int):
@@ -74,12 +74,14 @@ def measure(task: Task, model: PlanDenoiser, samples: int = 100, guidance_scale:
     g_valid = [task.plan_is_valid(p, s) for p, s in zip(gd, st)]
     g_reach = [v and task.goal_step(p, s, g) is not None for v, p, s, g in zip(g_valid, gd, st, plans["goal"])]
     steps = np.linalg.norm(np.diff(u, axis=1), axis=-1)
+    warps = warp_locations(u, st, task.warp_threshold, model.frame_stack)
     report = QualityReport(task=task.name, samples=samples, guidance_scale=guidance_scale,
                            valid=float(np.mean(valid)), wall_free=float(np.mean(wall_free)),
                            guided_valid=float(np.mean(g_valid)), guided_reach=float(np.mean(g_reach)),
                            mean_step=float(steps.mean()),
                            median_start_jump=float(np.median(np.linalg.norm(u[:, 0] - st, axis=-1))),
-                           **warp_locations(u, st, task.warp_threshold, model.frame_stack))
+                           **{k: float(v.mean()) for k, v in warps.items()})
     for key, outcome in (("valid", valid), ("wall_free", wall_free), ("guided_valid", g_valid), ("guided_reach", g_reach)):
         plans[key] = np.array(outcome, dtype=float)
+    plans.update(warps)
     return report, plans
