@@ -53,6 +53,7 @@ class TrainConfig:
     pyramid_fraction: float = 0.0      # per_token only: fraction of samples whose levels are one random row of
                                        # the pyramid scheduling matrix (Sec. 3.1), the level pattern the
                                        # planners query; the rest draw independent levels (release: 0)
+    pyramid_slope: int = 1             # slope of those rows (match the planners' pyramid_slope)
     context_noise_prob: float = 0.5    # prob. the context token draws a low noise level (release)
     context_max_step: int = 250        # ... uniform in [0, context_max_step) (release: 250)
     padding_weight: float = 0.05       # loss weight of tokens past the random cut point (release)

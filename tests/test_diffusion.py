@@ -45,6 +45,16 @@ def test_pyramid_matrix_is_causal_and_ends_clean():
         scheduling_matrix("zigzag", 5, 50)
 
 
+def test_pyramid_slope_spreads_adjacent_tokens_and_keeps_the_release_rows_at_a_stride_of_five():
+    m = scheduling_matrix("pyramid", tokens=10, sampling_steps=50, slope=5)
+    assert m.shape == (50 + 5 * 9 + 1, 10)         # 96 rows: ~ the release's 100 for 50 dense tokens
+    assert (m[0] == 50).all() and (m[-1] == 0).all() and (m[-2] != 0).any()
+    assert m[60].tolist() == [0, 0, 0, 5, 10, 15, 20, 25, 30, 35]  # clip(50 + 5 t - m, 0, 50)
+    assert torch.equal(scheduling_matrix("pyramid", 10, 50, slope=1), scheduling_matrix("pyramid", 10, 50))
+    with pytest.raises(ConfigError, match="pyramid_slope must be >= 1, got 0"):
+        scheduling_matrix("pyramid", 10, 50, slope=0)
+
+
 def test_loss_falls_on_a_tiny_dataset(small_ckpt):
     log = [json.loads(line) for line in (small_ckpt / "train_log.jsonl").read_text().splitlines()]
     assert log[-1]["step"] == load_preset("small").train.steps

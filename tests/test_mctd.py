@@ -108,12 +108,24 @@ def test_x0_guidance_spends_the_same_nfe_and_steers_like_the_network_gradient(se
     assert not np.allclose(plans["network"].plan, plans["x0"].plan)
 
 
+def test_pyramid_slope_deepens_the_tree(setup):
+    model, task = setup
+    flat, steep = (build_planner("mctd", model, task, {"pyramid_slope": s})[0] for s in (1, 5))
+    k, t = model.schedule.sampling_steps, model.plan_tokens
+    assert flat.last_row == k + t - 1 and steep.last_row == k + 5 * (t - 1)
+    assert steep.max_depth == -(-steep.last_row // 20) > flat.max_depth
+    with pytest.raises(ConfigError, match="pyramid_slope must be >= 1"):
+        build_planner("diffusion_forcing", model, task, {"pyramid_slope": 0})
+
+
 def test_stored_episode_keys_leave_out_neutral_defaults():
     from mctd.eval.sweep import setting_hash
 
     old = dict(max_search=500, preset="cpu")
     assert setting_hash(dict(old, guidance_gradient="network"), "mctd") == setting_hash(old, "mctd")
     assert setting_hash(dict(old, guidance_gradient="x0"), "mctd") != setting_hash(old, "mctd")
+    assert setting_hash(dict(old, pyramid_slope=1), "mctd") == setting_hash(old, "mctd")
+    assert setting_hash(dict(old, pyramid_slope=5), "mctd") != setting_hash(old, "mctd")
 
 
 def test_diffusion_forcing_spends_one_pass(setup):

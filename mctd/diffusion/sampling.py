@@ -10,7 +10,7 @@ from typing import Callable
 
 import torch
 
-from mctd.errors import choice
+from mctd.errors import ConfigError, choice
 from mctd.diffusion.model import PlanDenoiser
 
 SCHEDULES = ("pyramid", "full_sequence")
@@ -21,18 +21,22 @@ SCHEDULES = ("pyramid", "full_sequence")
 GUIDANCE_GRADIENTS = ("network", "x0")
 
 
-def scheduling_matrix(kind: str, tokens: int, sampling_steps: int) -> torch.Tensor:
+def scheduling_matrix(kind: str, tokens: int, sampling_steps: int, slope: int = 1) -> torch.Tensor:
     """(rows, tokens) sampling indices.
 
-    pyramid (causal; release): level[m, t] = clip(K + t - m, 0, K), K + T rows; earlier tokens
-        become clean first (semi-autoregressive, Diffusion Forcing).
+    pyramid (causal): level[m, t] = clip(K + slope * t - m, 0, K), K + slope * (T - 1) + 1 rows;
+        earlier tokens become clean first (semi-autoregressive, Diffusion Forcing). The release's
+        slope is 1 on dense plans (10 env steps per token); slope = frame stride keeps that level
+        gradient per env step on sparse plans (and the release's ~100 rows for a 500-step plan).
     full_sequence: every token shares level K - m, K + 1 rows (Diffuser-style; "no causal denoising").
     """
     k = sampling_steps
+    if int(slope) < 1:
+        raise ConfigError(f"pyramid_slope must be >= 1, got {slope!r}")
     if kind == "pyramid":
-        m = torch.arange(k + tokens)[:, None]
+        m = torch.arange(k + slope * (tokens - 1) + 1)[:, None]
         t = torch.arange(tokens)[None, :]
-        return (k + t - m).clamp(0, k)
+        return (k + slope * t - m).clamp(0, k)
     if kind == "full_sequence":
         return (k - torch.arange(k + 1))[:, None].repeat(1, tokens)
     raise choice("schedule", kind, SCHEDULES)
@@ -117,12 +121,13 @@ def initial_noise(model: PlanDenoiser, batch: int, generator: torch.Generator | 
 def sample_plans(model: PlanDenoiser, start: torch.Tensor, guidance: Guidance | None = None,
                  guidance_scale: torch.Tensor | float = 0.0, schedule: str = "pyramid", row_stride: int = 1,
                  eta: float = 0.0, generator: torch.Generator | None = None,
-                 inpaint_goal: torch.Tensor | None = None, guidance_gradient: str = "network") -> torch.Tensor:
+                 inpaint_goal: torch.Tensor | None = None, guidance_gradient: str = "network",
+                 pyramid_slope: int = 1) -> torch.Tensor:
     """Denoise fresh noise all the way: real-unit plans (B, plan_frames, D) from starts (B, D).
 
     `inpaint_goal` (B or 1, D, real units): hold the final state at the goal (goal inpainting).
     """
-    matrix = scheduling_matrix(schedule, model.plan_tokens, model.schedule.sampling_steps)
+    matrix = scheduling_matrix(schedule, model.plan_tokens, model.schedule.sampling_steps, pyramid_slope)
     x = initial_noise(model, start.shape[0], generator)
     goal = model.normalise(inpaint_goal.float()) if inpaint_goal is not None else None
     x = denoise(model, x, model.start_token(start), matrix, 0, matrix.shape[0] - 1, guidance,

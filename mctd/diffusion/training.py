@@ -36,13 +36,13 @@ from mctd.tasks import get_task
 from mctd.tasks import pointmaze_data
 
 
-def pyramid_steps(schedule: NoiseSchedule, batch: int, tokens: int, generator) -> torch.Tensor:
+def pyramid_steps(schedule: NoiseSchedule, batch: int, tokens: int, generator, slope: int = 1) -> torch.Tensor:
     """(batch, tokens) diffusion steps, each sample one uniformly drawn row of the pyramid matrix.
 
     These are exactly the per-token levels that pyramid denoising (and jumpy simulation, which
     skips rows of the same matrix) feeds the network; -1 marks tokens that are already clean.
     """
-    matrix = scheduling_matrix("pyramid", tokens, schedule.sampling_steps)
+    matrix = scheduling_matrix("pyramid", tokens, schedule.sampling_steps, slope)
     rows = torch.randint(0, matrix.shape[0], (batch,), generator=generator)
     return schedule.step_of(matrix[rows])
 
@@ -73,7 +73,7 @@ def diffusion_forcing_loss(net, schedule: NoiseSchedule, x0: torch.Tensor, cfg, 
         weight = torch.where(padding, cfg.padding_weight, 1.0)
         if cfg.pyramid_fraction > 0:
             rows = torch.rand(b, generator=generator) < cfg.pyramid_fraction
-            pyramid = pyramid_steps(schedule, b, n - 1, generator)
+            pyramid = pyramid_steps(schedule, b, n - 1, generator, cfg.pyramid_slope)
             step[:, 1:] = torch.where(rows[:, None], pyramid, step[:, 1:])
             weight = torch.where(rows[:, None], 1.0, weight)
     if cfg.loss_weighting == "min_snr":

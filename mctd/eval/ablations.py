@@ -63,11 +63,11 @@ def check_ablations(names: list[str]) -> None:
 WITH_COST = ("subplan_count", "uct_weight", "jumpiness", "early_stop")  # the paper reports run time and search count
 
 
-def pyramid_last_row(preset: str, task: str, checkpoints_root=None, train_if_missing=False) -> int:
-    """Last row of the pyramid matrix of the checkpoint that plans `task`: K + T - 1."""
+def pyramid_last_row(preset: str, task: str, checkpoints_root=None, train_if_missing=False, slope: int = 1) -> int:
+    """Last row of the pyramid matrix of the checkpoint that plans `task`: K + slope (T - 1)."""
     cfg = read_config(get_checkpoint(preset, task, checkpoints_root, train_if_missing))
     frames = cfg["data"]["horizon"] // cfg["data"]["frame_stride"]
-    return cfg["schedule"]["sampling_steps"] + frames // cfg["data"]["frame_stack"] - 1
+    return cfg["schedule"]["sampling_steps"] + slope * (frames // cfg["data"]["frame_stack"] - 1)
 
 
 def run_ablation(name: str, preset: str, mazes: list[str], task_ids: list[int], seeds: list[int], out_dir: Path,

@@ -6,25 +6,27 @@ from __future__ import annotations
 
 import torch
 
-from mctd.diffusion.sampling import sample_plans
+from mctd.diffusion.sampling import sample_plans, scheduling_matrix
 from mctd.planners.guidance import goal_guidance
 from mctd.planners.base import Planner, checked_gradient
 
 
 class DiffusionForcing(Planner):
     """Args: guidance_scale (paper: 3 medium, 2 other mazes); schedule "pyramid" or "full_sequence";
-    guidance_gradient "network" (release) or "x0" (no backward pass; `sampling.GUIDANCE_GRADIENTS`)."""
+    guidance_gradient "network" (release) or "x0" (no backward pass; `sampling.GUIDANCE_GRADIENTS`);
+    pyramid_slope (`sampling.scheduling_matrix`; release 1)."""
 
     name = "diffusion_forcing"
 
     def __init__(self, model, guidance_scale: float = 2.0, schedule: str = "pyramid",
-                 guidance_gradient: str = "network"):
+                 guidance_gradient: str = "network", pyramid_slope: int = 1):
         super().__init__(model)
-        self.guidance_scale, self.schedule = float(guidance_scale), schedule
+        self.guidance_scale, self.schedule, self.pyramid_slope = float(guidance_scale), schedule, int(pyramid_slope)
+        scheduling_matrix(schedule, model.plan_tokens, model.schedule.sampling_steps, self.pyramid_slope)  # validates
         self.guidance_gradient = checked_gradient(guidance_gradient)
 
     def _plan(self, task, start, goal, generator):
         guide = goal_guidance(task, self.model, start, goal) if self.guidance_scale else None
         plan = sample_plans(self.model, start, guide, self.guidance_scale, self.schedule, generator=generator,
-                            guidance_gradient=self.guidance_gradient)
+                            guidance_gradient=self.guidance_gradient, pyramid_slope=self.pyramid_slope)
         return dict(plan=plan[0].numpy())

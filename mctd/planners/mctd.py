@@ -46,6 +46,8 @@ class MCTD(Planner):
             in one batched call (Fast-MCTD's parallel MCTD); 1 = the paper's sequential MCTD.
         guidance_gradient: "network" (release: backpropagate J through the denoiser) or "x0"
             (sqrt(abar) dJ/dx0, no backward pass; `sampling.GUIDANCE_GRADIENTS`).
+        pyramid_slope: levels between adjacent tokens in the pyramid (`sampling.scheduling_matrix`;
+            release 1); it sets the rows, hence with partial_denoising_steps the tree depth.
     """
 
     name = "mctd"
@@ -53,7 +55,7 @@ class MCTD(Planner):
     def __init__(self, model, guidance_scales=POINTMAZE_GUIDANCE, partial_denoising_steps: int = 20,
                  jumpy_interval: int = 10, max_search: int = 500, uct_weight: float = math.sqrt(2),
                  backup: str = "max", schedule: str = "pyramid", early_stop: bool = True,
-                 parallel_selections: int = 1, guidance_gradient: str = "network"):
+                 parallel_selections: int = 1, guidance_gradient: str = "network", pyramid_slope: int = 1):
         super().__init__(model)
         self.guidance_gradient = checked_gradient(guidance_gradient)
         self.guidance_scales = [float(s) for s in guidance_scales]
@@ -71,7 +73,7 @@ class MCTD(Planner):
         self.max_search, self.uct_weight = int(max_search), float(uct_weight)
         self.backup, self.schedule, self.early_stop = backup, schedule, bool(early_stop)
         self.parallel_selections = int(parallel_selections)
-        self.matrix = scheduling_matrix(schedule, model.plan_tokens, model.schedule.sampling_steps)
+        self.matrix = scheduling_matrix(schedule, model.plan_tokens, model.schedule.sampling_steps, int(pyramid_slope))
         self.last_row = self.matrix.shape[0] - 1
 
     @property

@@ -26,7 +26,7 @@ PARALLEL_SELECTIONS = 25  # P-MCTD selections per round (Fast-MCTD: up to 200 on
 REPLAN_HORIZON = 50
 # Parameters added after episodes were stored: at these values they are left out of the stored
 # parameter hash, so earlier episodes (which ran with them) still match.
-NEUTRAL_DEFAULTS = {"guidance_gradient": "network"}
+NEUTRAL_DEFAULTS = {"guidance_gradient": "network", "pyramid_slope": 1}
 
 
 def model_preset(method: str, preset: str) -> str:
@@ -46,14 +46,15 @@ def default_params(method: str, task) -> dict:
                     goal_inpainting="inpainting" in method, eta=1.0, sampling_steps=None, guidance_gradient="network",
                     open_loop_horizon=REPLAN_HORIZON if replan else task.episode_steps)
     if method == "diffusion_forcing":
-        return dict(guidance_scale=3.0 if task.maze == "medium" else 2.0, schedule="pyramid",
+        return dict(guidance_scale=3.0 if task.maze == "medium" else 2.0, schedule="pyramid", pyramid_slope=1,
                     guidance_gradient="network", open_loop_horizon=REPLAN_HORIZON)
     scales = GIANT_GUIDANCE if task.maze == "giant" else POINTMAZE_GUIDANCE
     if method == "greedy":
         return dict(children=5, guidance_scales=list(scales), partial_denoising_steps=20, jumpy_interval=10,
-                    eta=1.0, schedule="pyramid", guidance_gradient="network", open_loop_horizon=task.episode_steps)
+                    eta=1.0, schedule="pyramid", pyramid_slope=1, guidance_gradient="network",
+                    open_loop_horizon=task.episode_steps)
     return dict(guidance_scales=list(scales), partial_denoising_steps=20, jumpy_interval=10, max_search=500,
-                uct_weight=2 ** 0.5, backup="max", schedule="pyramid", early_stop=True,
+                uct_weight=2 ** 0.5, backup="max", schedule="pyramid", pyramid_slope=1, early_stop=True,
                 parallel_selections=PARALLEL_SELECTIONS if method == "parallel_mctd" else 1, guidance_gradient="network",
                 open_loop_horizon=REPLAN_HORIZON if method == "mctd_replanning" else task.episode_steps)
 
