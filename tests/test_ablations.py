@@ -26,6 +26,10 @@ def test_ablation_tables_have_the_papers_columns():
         ("diffusion_forcing", "full_sequence"), ("diffusion_forcing", "pyramid"), ("mctd", "full_sequence"), ("mctd", "pyramid")]
     assert ablation_variants("jumpiness", 59)[-1] == ("one-shot", "mctd", {"jumpy_interval": ONE_SHOT})
     assert [o for _, _, o in ablation_variants("early_stop", 59)] == [{}, {"early_stop": False}]
+    # slope 1 is the planners' default, so its columns share the Table 1 episodes (no override)
+    assert [(label, m, o) for label, m, o in ablation_variants("pyramid_slope", 59)] == [
+        ("DF s=1", "diffusion_forcing", {}), ("DF s=5", "diffusion_forcing", {"pyramid_slope": 5}),
+        ("MCTD s=1", "mctd", {}), ("MCTD s=5", "mctd", {"pyramid_slope": 5})]
     with pytest.raises(ConfigError, match="unknown ablation 'depth'"):
         check_ablations(["depth"])
 

@@ -46,6 +46,10 @@ def ablation_variants(name: str, last_row: int) -> list[tuple[str, str, dict]]:
         # Beyond the paper: stop at the first goal-reaching plan (Algorithm 1) or search the whole
         # budget and return the best-valued plan.
         "early_stop": [("early stop", "mctd", {}), ("no early stop", "mctd", {"early_stop": False})],
+        # Beyond the paper: the pyramid's level gap between adjacent tokens. The release's slope 1
+        # on 10-env-step tokens is slope 5 on the cpu preset's 50-env-step tokens (frame stride 5).
+        "pyramid_slope": [(f"{label} s={k}", m, {"pyramid_slope": k} if k != 1 else {})
+                          for label, m in (("DF", "diffusion_forcing"), ("MCTD", "mctd")) for k in (1, 5)],
     }
     if name not in tables:
         raise choice("ablation", name, tables)
@@ -53,14 +57,14 @@ def ablation_variants(name: str, last_row: int) -> list[tuple[str, str, dict]]:
 
 
 ABLATIONS = ("greedy_search", "meta_action_sets", "subplan_count", "causal_denoising", "uct_weight", "jumpiness",
-             "early_stop")
+             "early_stop", "pyramid_slope")
 def check_ablations(names: list[str]) -> None:
     for name in names:
         if name not in ABLATIONS:
             raise choice("ablation", name, ABLATIONS)
 
 
-WITH_COST = ("subplan_count", "uct_weight", "jumpiness", "early_stop")  # the paper reports run time and search count
+WITH_COST = ("subplan_count", "uct_weight", "jumpiness", "early_stop", "pyramid_slope")  # the paper reports run time and search count
 
 
 def pyramid_last_row(preset: str, task: str, checkpoints_root=None, train_if_missing=False, slope: int = 1) -> int:
