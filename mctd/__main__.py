@@ -39,6 +39,7 @@ def main(argv=None) -> int:
     q.add_argument("--guidance-scale", type=float, default=1.0)
     q.add_argument("--figure", default=None, help="write a figure of a few samples here")
     q.add_argument("--json", default=None, help="write the report as JSON here")
+    q.add_argument("--pyramid-slope", type=int, default=1, help="level gap between adjacent tokens (release: 1)")
     w = sub.add_parser("sweep", help="run (resuming) evaluation episodes into an episode store")
     w.add_argument("--preset", required=True)
     w.add_argument("--tasks", nargs="+", required=True, help="e.g. pointmaze-medium")
@@ -83,7 +84,8 @@ def main(argv=None) -> int:
         elif args.command == "quality":
             from mctd.eval.quality_report import run_quality
 
-            report = run_quality(Path(args.checkpoint), args.samples, args.guidance_scale, args.figure, args.json)
+            report = run_quality(Path(args.checkpoint), args.samples, args.guidance_scale, args.figure, args.json,
+                                 pyramid_slope=args.pyramid_slope)
             print(json.dumps(report, indent=2))
     except ConfigError as e:
         print(f"error: {e}", file=sys.stderr)

@@ -16,16 +16,16 @@ QUALITY_METRICS = ("valid", "wall_free", "guided_valid", "guided_reach", "start_
 
 def run_quality(checkpoint: Path, samples: int = 100, guidance_scale: float = 1.0,
                 figure: str | None = None, json_path: str | None = None, seed: int = 0,
-                with_plans: bool = False):
+                with_plans: bool = False, pyramid_slope: int = 1):
     """Measure a checkpoint; return its summary dict (and the per-sample plans if asked)."""
     model = PlanDenoiser.load(checkpoint)
     task = get_task(model.config["task"], frame_stride=model.frame_stride)
     t0 = time.perf_counter()
-    report, plans = measure(task, model, samples, guidance_scale, seed)
+    report, plans = measure(task, model, samples, guidance_scale, seed, pyramid_slope=pyramid_slope)
     out = dict(dataclasses.asdict(report), checkpoint=str(checkpoint), preset=model.config["preset"],
                step=model.config["step"], train_seconds=model.config.get("train_seconds"),
                seconds=round(time.perf_counter() - t0, 1), warp_threshold=task.warp_threshold,
-               goal_radius=task.goal_radius, seed=seed)
+               goal_radius=task.goal_radius, seed=seed, pyramid_slope=pyramid_slope)
     if figure:
         from mctd.eval.plots import plot_samples
 
@@ -38,5 +38,7 @@ def run_quality(checkpoint: Path, samples: int = 100, guidance_scale: float = 1.
 def quality_rows(summary: dict, plans: dict) -> list[dict]:
     """Tidy rows: mean and population std over samples of each 0/1 outcome."""
     setting = f"{summary['preset']} step {summary['step']}, guidance {summary['guidance_scale']:g}"
+    if summary.get("pyramid_slope", 1) != 1:
+        setting += f", pyramid slope {summary['pyramid_slope']}"
     family = "Diffuser" if summary["preset"].startswith("diffuser") else "Diffusion Forcing"
     return [row(summary["task"], f"{family} sample", setting, m, plans[m]) for m in QUALITY_METRICS]
