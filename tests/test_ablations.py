@@ -58,6 +58,8 @@ def test_scaling_budgets_map_each_planner_to_its_knob():
     assert [(m, o) for _, m, o in v] == [("mctd", {"max_search": 10}), ("mctd", {"max_search": 50}),
                                          ("diffuser", {"sampling_steps": 25}),
                                          ("diffuser_random_search", {"samples": 5}), ("diffusion_forcing", {})]
+    steep = budget_variants({"MCTD (pyramid slope 5)": [25]})[0]
+    assert steep == ("MCTD (pyramid slope 5) | max_search=25", "mctd", {"pyramid_slope": 5, "max_search": 25})
     with pytest.raises(ConfigError, match="'Greedy'.*MCTD"):
         budget_variants({"Greedy": [1]})
 

@@ -23,8 +23,11 @@ from mctd.eval.sweep import run_sweep, seed_success
 from mctd.eval.tables import row, write_table
 
 
-BUDGETS = {"MCTD": ("mctd", "max_search"), "Diffuser": ("diffuser", "sampling_steps"),
-           "Diffuser-Random Search": ("diffuser_random_search", "samples")}
+# planner label -> (method, budget knob, fixed overrides)
+BUDGETS = {"MCTD": ("mctd", "max_search", {}), "Diffuser": ("diffuser", "sampling_steps", {}),
+           "Diffuser-Random Search": ("diffuser_random_search", "samples", {}),
+           # beyond the paper: the steeper pyramid of the sparse cpu model (05_ablations, "pyramid slope")
+           "MCTD (pyramid slope 5)": ("mctd", "max_search", {"pyramid_slope": 5})}
 SEP = " | "  # variant labels are "<planner> | <budget knob>=<value>"
 
 
@@ -34,8 +37,8 @@ def budget_variants(budgets: dict[str, list[int]]) -> list[tuple[str, str, dict]
     for label, values in budgets.items():
         if label not in BUDGETS:
             raise choice("scaling planner", label, BUDGETS)
-        method, knob = BUDGETS[label]
-        out += [(f"{label}{SEP}{knob}={v}", method, {knob: v}) for v in values]
+        method, knob, fixed = BUDGETS[label]
+        out += [(f"{label}{SEP}{knob}={v}", method, dict(fixed, **{knob: v})) for v in values]
     return out + [("Diffusion Forcing", "diffusion_forcing", {})]
 
 
