@@ -39,7 +39,8 @@ def main(argv=None) -> int:
     q.add_argument("--guidance-scale", type=float, default=1.0)
     q.add_argument("--figure", default=None, help="write a figure of a few samples here")
     q.add_argument("--json", default=None, help="write the report as JSON here")
-    q.add_argument("--pyramid-slope", type=int, default=1, help="level gap between adjacent tokens (release: 1)")
+    q.add_argument("--pyramid-slope", type=int, default=None,
+                   help="level gap between adjacent tokens (default: the checkpoint's; release: 1)")
     w = sub.add_parser("sweep", help="run (resuming) evaluation episodes into an episode store")
     w.add_argument("--preset", required=True)
     w.add_argument("--tasks", nargs="+", required=True, help="e.g. pointmaze-medium")

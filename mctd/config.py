@@ -19,7 +19,7 @@ from mctd.diffusion.transformer import DenoiserConfig
 from mctd.diffusion.unet import UNetConfig
 
 PARAMS_DIR = Path(__file__).resolve().parent.parent / "params"
-PRESETS = ("small", "cpu", "paper", "diffuser_small", "diffuser_cpu", "diffuser_paper")
+PRESETS = ("small", "cpu", "cpu_pyramid", "paper", "diffuser_small", "diffuser_cpu", "diffuser_paper")
 
 
 @dataclass
@@ -36,6 +36,8 @@ class ScheduleConfig:
     timesteps: int = 1000          # diffusion steps T
     sampling_steps: int = 50       # DDIM steps K (release: 50)
     stabilization_step: int = 10   # label of clean context tokens (paper: "stabilization level 10")
+    pyramid_slope: int = 1         # level gap between adjacent tokens of the pyramid scheduling matrix:
+                                   # the planners' default and the rows of pyramid-row training (release: 1)
 
 
 @dataclass
@@ -53,11 +55,12 @@ class TrainConfig:
     pyramid_fraction: float = 0.0      # per_token only: fraction of samples whose levels are one random row of
                                        # the pyramid scheduling matrix (Sec. 3.1), the level pattern the
                                        # planners query; the rest draw independent levels (release: 0)
-    pyramid_slope: int = 1             # slope of those rows (match the planners' pyramid_slope)
     context_noise_prob: float = 0.5    # prob. the context token draws a low noise level (release)
     context_max_step: int = 250        # ... uniform in [0, context_max_step) (release: 250)
     padding_weight: float = 0.05       # loss weight of tokens past the random cut point (release)
     snr_clip: float = 5.0              # min-SNR loss weight clip gamma (release: 5)
+    init_from: str | None = None       # preset whose checkpoint of the same task starts this run (its weights,
+                                       # optimiser, EMA, RNG and step): training continued with new settings
     seed: int = 0                      # seeds model init, window sampling and noise
     threads: int = 2                   # torch CPU threads
     checkpoint_every: int = 1000       # steps between checkpoints (training resumes from the last)
@@ -68,6 +71,8 @@ class TrainConfig:
                             ("lr_decay", ("constant", "cosine"))):
             if getattr(self, name) not in valid:
                 raise choice(f"train.{name}", getattr(self, name), valid)
+        if self.init_from is not None and self.init_from not in PRESETS:
+            raise choice("train.init_from", self.init_from, PRESETS)
         if not 0.0 <= self.pyramid_fraction <= 1.0:
             raise ConfigError(f"train.pyramid_fraction must be in [0, 1], got {self.pyramid_fraction!r}")
 

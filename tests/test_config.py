@@ -31,10 +31,13 @@ def test_presets_load_and_overrides_are_typed():
     assert p.train.steps == 7 and p.train.lr_decay == "cosine"
     assert load_preset("paper").denoiser["layers"] == 12
     assert load_preset("cpu").data.frame_stride == 5
+    steep = load_preset("cpu_pyramid")
+    assert steep.schedule.pyramid_slope == 5 and steep.train.init_from == "cpu" and steep.train.pyramid_fraction == 0.5
+    assert load_preset("cpu").schedule.pyramid_slope == 1  # the release's pyramid
 
 
 def test_unknown_preset_key_and_section_name_choices():
-    with pytest.raises(ConfigError, match="unknown preset 'gpu'; valid choices: small, cpu, paper"):
+    with pytest.raises(ConfigError, match="unknown preset .gpu.; valid choices: small, cpu, cpu_pyramid, paper"):
         load_preset("gpu")
     with pytest.raises(ConfigError, match="unknown train parameter 'stepz'.*steps"):
         load_preset("small", {"train.stepz": 3})

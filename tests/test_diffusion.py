@@ -226,3 +226,40 @@ def test_pyramid_fraction_changes_the_loss_and_is_validated(small_ckpt):
     assert losses[0] == losses[1] and losses[0] != losses[2]
     with pytest.raises(ConfigError, match=r"pyramid_fraction must be in \[0, 1\], got 1.5"):
         load_preset("small", {"train.pyramid_fraction": "1.5"})
+
+
+def test_init_from_continues_another_checkpoint_like_a_resume(tmp_path, data_root):
+    base = load_preset("small", {"train.steps": 20, "train.checkpoint_every": 20, "train.log_every": 1})
+    more = load_preset("small", {"train.steps": 30, "train.checkpoint_every": 10, "train.log_every": 1,
+                                 "train.init_from": "small"})
+    whole = load_preset("small", {"train.steps": 30, "train.checkpoint_every": 10, "train.log_every": 1})
+    train(base, "pointmaze-medium", tmp_path / "small" / "pointmaze-medium", data_root, progress=False)
+    cfg = train(more, "pointmaze-medium", tmp_path / "small_more" / "pointmaze-medium", data_root, progress=False)
+    train(whole, "pointmaze-medium", tmp_path / "whole", data_root, progress=False)
+    log = lambda d: [json.loads(x) for x in (d / "train_log.jsonl").read_text().splitlines()]  # noqa: E731
+    cont, ref = log(tmp_path / "small_more" / "pointmaze-medium"), log(tmp_path / "whole")
+    assert cfg["step"] == 30 and [x["step"] for x in cont] == list(range(1, 31))  # the source's 20 lines + 10 new
+    assert cont[25]["loss"] == pytest.approx(ref[25]["loss"], rel=1e-5)          # = one uninterrupted run
+    with pytest.raises(ConfigError, match="train.init_from = 'diffuser_paper': no resume state at"):
+        train(load_preset("small", {"train.init_from": "diffuser_paper"}), "pointmaze-medium", tmp_path / "x" / "t",
+              data_root, progress=False)
+    with pytest.raises(ConfigError, match="unknown train.init_from 'cpu2'.*cpu_pyramid"):
+        load_preset("small", {"train.init_from": "cpu2"})
+
+
+def test_planners_default_to_the_models_pyramid_slope(small_ckpt):
+    import copy
+
+    from mctd.planners.registry import build_planner
+    from mctd.tasks import get_task
+
+    model = PlanDenoiser.load(small_ckpt)
+    task = get_task("pointmaze-medium", frame_stride=model.frame_stride)
+    steep = copy.copy(model)
+    steep.config = copy.deepcopy(model.config)
+    steep.config["schedule"]["pyramid_slope"] = 3
+    for method in ("mctd", "diffusion_forcing", "greedy"):
+        p_flat, _, flat = build_planner(method, model, task)
+        p_steep, _, params = build_planner(method, steep, task)
+        assert flat["pyramid_slope"] == 1 and params["pyramid_slope"] == 3 == p_steep.pyramid_slope
+        assert build_planner(method, steep, task, {"pyramid_slope": 1})[0].pyramid_slope == 1

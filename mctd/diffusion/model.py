@@ -43,6 +43,11 @@ class PlanDenoiser:
         return check_divisible(self.plan_frames, self.frame_stack)
 
     @property
+    def pyramid_slope(self) -> int:
+        """The pyramid slope the model was trained for (planners' default; release: 1)."""
+        return int((self.config or {}).get("schedule", {}).get("pyramid_slope", 1))
+
+    @property
     def native_schedule(self) -> str:
         """The sampling schedule the model was trained for: "full_sequence" if every token shared
         one noise level in training (Diffuser), else "pyramid" (Diffusion Forcing)."""

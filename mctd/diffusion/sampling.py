@@ -122,11 +122,13 @@ def sample_plans(model: PlanDenoiser, start: torch.Tensor, guidance: Guidance | 
                  guidance_scale: torch.Tensor | float = 0.0, schedule: str = "pyramid", row_stride: int = 1,
                  eta: float = 0.0, generator: torch.Generator | None = None,
                  inpaint_goal: torch.Tensor | None = None, guidance_gradient: str = "network",
-                 pyramid_slope: int = 1) -> torch.Tensor:
+                 pyramid_slope: int | None = None) -> torch.Tensor:
     """Denoise fresh noise all the way: real-unit plans (B, plan_frames, D) from starts (B, D).
 
     `inpaint_goal` (B or 1, D, real units): hold the final state at the goal (goal inpainting).
+    `pyramid_slope` None: the model's own (`PlanDenoiser.pyramid_slope`).
     """
+    pyramid_slope = model.pyramid_slope if pyramid_slope is None else pyramid_slope
     matrix = scheduling_matrix(schedule, model.plan_tokens, model.schedule.sampling_steps, pyramid_slope)
     x = initial_noise(model, start.shape[0], generator)
     goal = model.normalise(inpaint_goal.float()) if inpaint_goal is not None else None

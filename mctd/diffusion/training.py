@@ -23,7 +23,9 @@ import numpy as np
 import torch
 from tqdm.auto import tqdm
 
+from mctd.checkpoints import checkpoint_dir
 from mctd.config import Preset
+from mctd.errors import ConfigError
 from mctd.diffusion import checkpoint
 from mctd.diffusion.sampling import scheduling_matrix
 from mctd.diffusion.schedule import NoiseSchedule
@@ -48,7 +50,7 @@ def pyramid_steps(schedule: NoiseSchedule, batch: int, tokens: int, generator, s
 
 
 def diffusion_forcing_loss(net, schedule: NoiseSchedule, x0: torch.Tensor, cfg, generator,
-                           stabilization_step: int = 10) -> torch.Tensor:
+                           stabilization_step: int = 10, pyramid_slope: int = 1) -> torch.Tensor:
     """The weighted x0 loss on a batch of clean token sequences x0 (B, 1 + T, K); token 0 = context.
 
     per_token (Diffusion Forcing): independent levels, low-noise context, padding past a cut point;
@@ -73,7 +75,7 @@ def diffusion_forcing_loss(net, schedule: NoiseSchedule, x0: torch.Tensor, cfg, 
         weight = torch.where(padding, cfg.padding_weight, 1.0)
         if cfg.pyramid_fraction > 0:
             rows = torch.rand(b, generator=generator) < cfg.pyramid_fraction
-            pyramid = pyramid_steps(schedule, b, n - 1, generator, cfg.pyramid_slope)
+            pyramid = pyramid_steps(schedule, b, n - 1, generator, pyramid_slope)
             step[:, 1:] = torch.where(rows[:, None], pyramid, step[:, 1:])
             weight = torch.where(rows[:, None], 1.0, weight)
     if cfg.loss_weighting == "min_snr":
@@ -119,6 +121,28 @@ def prepare(preset: Preset, task_name: str, dataset_root: Path | None = None, pr
     return windows, den, config
 
 
+def initial_state(cfg, task_name: str, out_dir: Path) -> Path | None:
+    """The resume state a fresh run starts from: `init_from`'s checkpoint of the same task (its
+    training log is copied so the new log covers every step), or None (a fresh initialisation).
+
+    That checkpoint is looked up beside `out_dir` first (<root>/<init_from>/<task> for an `out_dir`
+    of <root>/<preset>/<task>), then among the committed checkpoints.
+    """
+    if not cfg.init_from:
+        return None
+    source = out_dir.parent.parent / cfg.init_from / task_name
+    if not (source / "train_state.pt").exists():
+        source = checkpoint_dir(cfg.init_from, task_name)
+    if not (source / "train_state.pt").exists():
+        raise ConfigError(f"train.init_from = {cfg.init_from!r}: no resume state at {source / 'train_state.pt'}; "
+                          f"train that checkpoint first (python -m mctd train --preset {cfg.init_from} --task {task_name})")
+    if (source / "train_log.jsonl").exists():
+        tmp = atomic_path(out_dir / "train_log.jsonl")
+        tmp.write_text((source / "train_log.jsonl").read_text())
+        commit(tmp, out_dir / "train_log.jsonl")
+    return source / "train_state.pt"
+
+
 def train(preset: Preset, task_name: str, out_dir: Path, dataset_root: Path | None = None,
           progress: bool = True, max_steps: int | None = None, time_limit: float | None = None) -> dict:
     """Train (or resume) the preset's denoiser for `task_name` into `out_dir`; return the config.
@@ -141,11 +165,12 @@ def train(preset: Preset, task_name: str, out_dir: Path, dataset_root: Path | No
     rng = np.random.default_rng(cfg.seed)
     step, elapsed = 0, 0.0
     state_path = out_dir / "train_state.pt"
-    if state_path.exists():
-        state = torch.load(state_path, weights_only=False)
+    source = state_path if state_path.exists() else initial_state(cfg, task_name, out_dir)
+    if source is not None:
+        state = torch.load(source, weights_only=False)
         if (network_config(state["config"]["denoiser"]) != network_config(config["denoiser"])
                 or state["config"]["data"] != config["data"]):
-            raise ValueError(f"{state_path} was trained with another model or data config; use a new directory")
+            raise ValueError(f"{source} was trained with another model or data config; use a new directory")
         net.load_state_dict(state["net"])
         opt.load_state_dict(state["opt"])
         if ema is not None:
@@ -182,7 +207,7 @@ def train(preset: Preset, task_name: str, out_dir: Path, dataset_root: Path | No
         for group in opt.param_groups:
             group["lr"] = learning_rate(cfg, step)
         loss = diffusion_forcing_loss(net, schedule, torch.cat([context, x0], dim=1), cfg, gen,
-                                      preset.schedule.stabilization_step)
+                                      preset.schedule.stabilization_step, preset.schedule.pyramid_slope)
         opt.zero_grad(set_to_none=True)
         loss.backward()
         opt.step()

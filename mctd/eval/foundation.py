@@ -30,13 +30,13 @@ def dataset_summary(preset: str, mazes: list[str], dataset_root: Path | None = N
 
 def sample_quality_section(guidance_scales: dict[str, float], mazes: list[str], samples: int, out_dir: Path,
                            train_if_missing: bool = False, checkpoints_root: Path | None = None,
-                           dataset_root: Path | None = None, pyramid_slopes: list[int] = (1,)
+                           dataset_root: Path | None = None, pyramid_slopes: list[int] | None = None
                            ) -> tuple[list[dict], list[str]]:
     """Measure every maze's checkpoint of each preset ({preset: guidance scale of its guided
     samples}); write the table, `samples_<preset>_<maze>[_slope<k>].png` and provenance into `out_dir`.
 
-    Pyramid-sampled (Diffusion-Forcing) checkpoints are measured at each of `pyramid_slopes`;
-    full-sequence ones (Diffuser) once.
+    Pyramid-sampled (Diffusion-Forcing) checkpoints are measured at each of `pyramid_slopes` (None:
+    the checkpoint's own); full-sequence ones (Diffuser) once.
 
     Returns the tidy rows and the '<preset>/<task>' checkpoints that are missing (reported, not hidden).
     """
@@ -49,9 +49,10 @@ def sample_quality_section(guidance_scales: dict[str, float], mazes: list[str], 
         for task in tasks:
             maze = task.split("-")[1]
             ckpt = get_checkpoint(preset, task, checkpoints_root, train_if_missing, dataset_root)
-            pyramid = PlanDenoiser.load(ckpt).native_schedule == "pyramid"
-            for slope in pyramid_slopes if pyramid else (1,):
-                suffix = "" if slope == 1 else f"_slope{slope}"
+            model = PlanDenoiser.load(ckpt)
+            own = [model.pyramid_slope]
+            for slope in (pyramid_slopes or own) if model.native_schedule == "pyramid" else own:
+                suffix = "" if slope == model.pyramid_slope else f"_slope{slope}"
                 summary, plans = run_quality(ckpt, samples, scale, with_plans=True, pyramid_slope=slope,
                                              figure=str(out_dir / f"samples_{preset}_{maze}{suffix}.png"))
                 summaries.append(summary)
@@ -59,6 +60,6 @@ def sample_quality_section(guidance_scales: dict[str, float], mazes: list[str], 
     write_table(rows, out_dir, "sample_quality", percent=QUALITY_METRICS)
     write_provenance(out_dir / "provenance.json",
                      dict(guidance_scales=guidance_scales, mazes=mazes, samples=samples,
-                          pyramid_slopes=list(pyramid_slopes)),
+                          pyramid_slopes=pyramid_slopes),
                      time.perf_counter() - t0, summaries=summaries, missing_checkpoints=missing)
     return rows, missing

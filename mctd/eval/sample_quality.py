@@ -54,9 +54,9 @@ def starts_goals(task: Task, samples: int):
 
 
 def measure(task: Task, model: PlanDenoiser, samples: int = 100, guidance_scale: float = 1.0,
-            seed: int = 0, batch: int = 50, pyramid_slope: int = 1) -> tuple[QualityReport, dict]:
+            seed: int = 0, batch: int = 50, pyramid_slope: int | None = None) -> tuple[QualityReport, dict]:
     """Draw `samples` unguided and `samples` guided plans (each with the schedule the model was
-    trained for; a pyramid with `pyramid_slope`); return the report and the plans."""
+    trained for; a pyramid with `pyramid_slope`, None: the model's); return the report and the plans."""
     start, goal = starts_goals(task, samples)
     plans = {"start": start.numpy(), "goal": goal.numpy()}
     for name, scale in (("unguided", 0.0), ("guided", guidance_scale)):

@@ -14,14 +14,15 @@ from mctd.planners.base import Planner, checked_gradient
 class DiffusionForcing(Planner):
     """Args: guidance_scale (paper: 3 medium, 2 other mazes); schedule "pyramid" or "full_sequence";
     guidance_gradient "network" (release) or "x0" (no backward pass; `sampling.GUIDANCE_GRADIENTS`);
-    pyramid_slope (`sampling.scheduling_matrix`; release 1)."""
+    pyramid_slope (`sampling.scheduling_matrix`; None: the model's, release 1)."""
 
     name = "diffusion_forcing"
 
     def __init__(self, model, guidance_scale: float = 2.0, schedule: str = "pyramid",
-                 guidance_gradient: str = "network", pyramid_slope: int = 1):
+                 guidance_gradient: str = "network", pyramid_slope: int | None = None):
         super().__init__(model)
-        self.guidance_scale, self.schedule, self.pyramid_slope = float(guidance_scale), schedule, int(pyramid_slope)
+        self.guidance_scale, self.schedule = float(guidance_scale), schedule
+        self.pyramid_slope = int(model.pyramid_slope if pyramid_slope is None else pyramid_slope)
         scheduling_matrix(schedule, model.plan_tokens, model.schedule.sampling_steps, self.pyramid_slope)  # validates
         self.guidance_gradient = checked_gradient(guidance_gradient)
 

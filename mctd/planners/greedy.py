@@ -22,14 +22,14 @@ class GreedySearch(Planner):
 
     def __init__(self, model, children: int = 5, guidance_scales=POINTMAZE_GUIDANCE,
                  partial_denoising_steps: int = 20, jumpy_interval: int = 10, eta: float = 1.0,
-                 schedule: str = "pyramid", guidance_gradient: str = "network", pyramid_slope: int = 1):
+                 schedule: str = "pyramid", guidance_gradient: str = "network", pyramid_slope: int | None = None):
         super().__init__(model)
         if int(children) < 1:
             raise ConfigError(f"children must be >= 1, got {children!r}")
         # Reuse MCTD's validation and row bookkeeping (same rows per depth, same matrix).
         self.rows = MCTD(model, guidance_scales, partial_denoising_steps, jumpy_interval, schedule=schedule,
                          guidance_gradient=guidance_gradient, pyramid_slope=pyramid_slope)
-        self.children, self.eta = int(children), float(eta)
+        self.children, self.eta, self.pyramid_slope = int(children), float(eta), self.rows.pyramid_slope
 
     def _plan(self, task, start, goal, generator):
         r = self.rows

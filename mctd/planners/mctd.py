@@ -47,7 +47,8 @@ class MCTD(Planner):
         guidance_gradient: "network" (release: backpropagate J through the denoiser) or "x0"
             (sqrt(abar) dJ/dx0, no backward pass; `sampling.GUIDANCE_GRADIENTS`).
         pyramid_slope: levels between adjacent tokens in the pyramid (`sampling.scheduling_matrix`;
-            release 1); it sets the rows, hence with partial_denoising_steps the tree depth.
+            None: the model's, release 1); it sets the rows, hence with partial_denoising_steps the
+            tree depth.
     """
 
     name = "mctd"
@@ -55,7 +56,8 @@ class MCTD(Planner):
     def __init__(self, model, guidance_scales=POINTMAZE_GUIDANCE, partial_denoising_steps: int = 20,
                  jumpy_interval: int = 10, max_search: int = 500, uct_weight: float = math.sqrt(2),
                  backup: str = "max", schedule: str = "pyramid", early_stop: bool = True,
-                 parallel_selections: int = 1, guidance_gradient: str = "network", pyramid_slope: int = 1):
+                 parallel_selections: int = 1, guidance_gradient: str = "network",
+                 pyramid_slope: int | None = None):
         super().__init__(model)
         self.guidance_gradient = checked_gradient(guidance_gradient)
         self.guidance_scales = [float(s) for s in guidance_scales]
@@ -73,7 +75,8 @@ class MCTD(Planner):
         self.max_search, self.uct_weight = int(max_search), float(uct_weight)
         self.backup, self.schedule, self.early_stop = backup, schedule, bool(early_stop)
         self.parallel_selections = int(parallel_selections)
-        self.matrix = scheduling_matrix(schedule, model.plan_tokens, model.schedule.sampling_steps, int(pyramid_slope))
+        self.pyramid_slope = int(model.pyramid_slope if pyramid_slope is None else pyramid_slope)
+        self.matrix = scheduling_matrix(schedule, model.plan_tokens, model.schedule.sampling_steps, self.pyramid_slope)
         self.last_row = self.matrix.shape[0] - 1
 
     @property

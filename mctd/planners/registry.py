@@ -25,7 +25,8 @@ RANDOM_SEARCH_SAMPLES = 40
 PARALLEL_SELECTIONS = 25  # P-MCTD selections per round (Fast-MCTD: up to 200 on a GPU; CPU batching gains less)
 REPLAN_HORIZON = 50
 # Parameters added after episodes were stored: at these values they are left out of the stored
-# parameter hash, so earlier episodes (which ran with them) still match.
+# parameter hash, so earlier episodes (which ran with them) still match. `build_planner` reports
+# pyramid_slope resolved (None = the model's), so a model trained for another slope never shares keys.
 NEUTRAL_DEFAULTS = {"guidance_gradient": "network", "pyramid_slope": 1}
 
 
@@ -46,15 +47,15 @@ def default_params(method: str, task) -> dict:
                     goal_inpainting="inpainting" in method, eta=1.0, sampling_steps=None, guidance_gradient="network",
                     open_loop_horizon=REPLAN_HORIZON if replan else task.episode_steps)
     if method == "diffusion_forcing":
-        return dict(guidance_scale=3.0 if task.maze == "medium" else 2.0, schedule="pyramid", pyramid_slope=1,
+        return dict(guidance_scale=3.0 if task.maze == "medium" else 2.0, schedule="pyramid", pyramid_slope=None,
                     guidance_gradient="network", open_loop_horizon=REPLAN_HORIZON)
     scales = GIANT_GUIDANCE if task.maze == "giant" else POINTMAZE_GUIDANCE
     if method == "greedy":
         return dict(children=5, guidance_scales=list(scales), partial_denoising_steps=20, jumpy_interval=10,
-                    eta=1.0, schedule="pyramid", pyramid_slope=1, guidance_gradient="network",
+                    eta=1.0, schedule="pyramid", pyramid_slope=None, guidance_gradient="network",
                     open_loop_horizon=task.episode_steps)
     return dict(guidance_scales=list(scales), partial_denoising_steps=20, jumpy_interval=10, max_search=500,
-                uct_weight=2 ** 0.5, backup="max", schedule="pyramid", pyramid_slope=1, early_stop=True,
+                uct_weight=2 ** 0.5, backup="max", schedule="pyramid", pyramid_slope=None, early_stop=True,
                 parallel_selections=PARALLEL_SELECTIONS if method == "parallel_mctd" else 1, guidance_gradient="network",
                 open_loop_horizon=REPLAN_HORIZON if method == "mctd_replanning" else task.episode_steps)
 
@@ -72,4 +73,7 @@ def build_planner(method: str, model, task, overrides: dict | None = None):
     kwargs = {k: v for k, v in params.items() if k != "open_loop_horizon"}
     cls = {"diffusion_forcing": DiffusionForcing, "greedy": GreedySearch}.get(
         method, Diffuser if method.startswith("diffuser") else MCTD)
-    return cls(model, **kwargs), horizon, params
+    planner = cls(model, **kwargs)
+    if "pyramid_slope" in params:
+        params["pyramid_slope"] = planner.pyramid_slope
+    return planner, horizon, params

@@ -1,0 +1,17 @@
+# cpu_pyramid: the cpu checkpoint (15000 steps) trained 3000 steps more on the levels its planners
+# query, and sampled with the steeper pyramid. Differences from `cpu` and why (measured on medium,
+# figures/00_denoiser/probes, README "Where plans break"):
+# - schedule.pyramid_slope 5: each token is 5 sampling steps behind the previous one, the release's
+#   level gradient per env step on tokens 5x longer (frame stride 5); ~100 rows as in the release,
+#   so MCTD's tree is 5 expansions deep. Unguided valid plans 35 -> 57 % with no retraining.
+# - train.pyramid_fraction 0.5: half the samples take their token levels from one random row of
+#   that pyramid (the rest: the release's independent levels). 62 % (release levels, same extra
+#   steps) -> 70 % valid.
+# - train.init_from cpu, steps 18000: continues the cpu run (weights, optimiser, EMA, RNG); the
+#   cosine schedule is stretched to 18000 steps.
+denoiser: {d_model: 128, layers: 4, heads: 4, feedforward: 512, level_embed_dim: 64}
+data: {frame_stride: 5, frame_stack: 10}
+schedule: {beta_schedule: linear, timesteps: 1000, sampling_steps: 50, stabilization_step: 10, pyramid_slope: 5}
+train: {steps: 18000, batch_size: 256, lr: 5.0e-4, weight_decay: 1.0e-4, warmup_steps: 1000,
+        lr_decay: cosine, ema_decay: 0.999, checkpoint_every: 500, log_every: 100, threads: 1,
+        pyramid_fraction: 0.5, init_from: cpu}
