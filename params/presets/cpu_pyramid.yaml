@@ -9,6 +9,8 @@
 #   steps) -> 70 % valid.
 # - train.init_from cpu, steps 18000: continues the cpu run (weights, optimiser, EMA, RNG); the
 #   cosine schedule is stretched to 18000 steps.
+# Planning with MCTD it is no better than `cpu` sampled at slope 5 (medium 68 vs 76 %, large 68 vs
+# 64 %; README, Table 1): the better unguided samples did not carry over to solved episodes.
 denoiser: {d_model: 128, layers: 4, heads: 4, feedforward: 512, level_embed_dim: 64}
 data: {frame_stride: 5, frame_stack: 10}
 schedule: {beta_schedule: linear, timesteps: 1000, sampling_steps: 50, stabilization_step: 10, pyramid_slope: 5}
