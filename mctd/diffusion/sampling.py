@@ -21,6 +21,13 @@ SCHEDULES = ("pyramid", "full_sequence")
 GUIDANCE_GRADIENTS = ("network", "x0")
 
 
+def check_guidance_gradient(guidance_gradient: str) -> str:
+    """`guidance_gradient` if it is one of GUIDANCE_GRADIENTS (planners check it at construction)."""
+    if guidance_gradient not in GUIDANCE_GRADIENTS:
+        raise choice("guidance_gradient", guidance_gradient, GUIDANCE_GRADIENTS)
+    return guidance_gradient
+
+
 def scheduling_matrix(kind: str, tokens: int, sampling_steps: int, slope: int = 1) -> torch.Tensor:
     """(rows, tokens) sampling indices.
 
@@ -64,8 +71,7 @@ def denoise(model: PlanDenoiser, tokens: torch.Tensor, context: torch.Tensor, ma
     each sample's scale is its meta-action; `guidance_gradient` picks how dJ/dx_t is computed
     (GUIDANCE_GRADIENTS). `context` (B, 1, K) is the clean start token.
     """
-    if guidance_gradient not in GUIDANCE_GRADIENTS:
-        raise choice("guidance_gradient", guidance_gradient, GUIDANCE_GRADIENTS)
+    check_guidance_gradient(guidance_gradient)
     if row_stride < 1:
         raise ValueError(f"row_stride must be >= 1, got {row_stride}")
     b = tokens.shape[0]
@@ -97,13 +103,13 @@ def denoise(model: PlanDenoiser, tokens: torch.Tensor, context: torch.Tensor, ma
             if through_network:
                 j = guidance(model.to_frames(x0), idx)
                 (grad,) = torch.autograd.grad((j * sc).sum(), x_in)
+        if guided and not through_network:
+            with torch.enable_grad():
+                x0_leaf = x0.detach().requires_grad_(True)
+                j = guidance(model.to_frames(x0_leaf), idx)
+                (grad_x0,) = torch.autograd.grad((j * sc).sum(), x0_leaf)
+            grad = sched.alpha_bar(step_from)[..., None].sqrt() * grad_x0
         if guided:
-            if not through_network:
-                with torch.enable_grad():
-                    x0_leaf = x0.detach().requires_grad_(True)
-                    j = guidance(model.to_frames(x0_leaf), idx)
-                    (grad_x0,) = torch.autograd.grad((j * sc).sum(), x0_leaf)
-                grad = sched.alpha_bar(step_from)[..., None].sqrt() * grad_x0
             a_next = sched.alpha_bar(step_to)[..., None]
             eps = eps + (1 - a_next).sqrt() * grad
             x0 = sched.x0_from_eps(x_in, eps, step_from)

@@ -11,6 +11,7 @@ from pathlib import Path
 
 from mctd.checkpoints import get_checkpoint, split_available
 from mctd.diffusion.checkpoint import read_config
+from mctd.diffusion.sampling import scheduling_matrix
 from mctd.errors import choice
 from mctd.eval.paper_numbers import paper_rows
 from mctd.eval.provenance import write_provenance
@@ -67,11 +68,12 @@ def check_ablations(names: list[str]) -> None:
 WITH_COST = ("subplan_count", "uct_weight", "jumpiness", "early_stop", "pyramid_slope")  # the paper reports run time and search count
 
 
-def pyramid_last_row(preset: str, task: str, checkpoints_root=None, train_if_missing=False, slope: int = 1) -> int:
-    """Last row of the pyramid matrix of the checkpoint that plans `task`: K + slope (T - 1)."""
+def pyramid_last_row(preset: str, task: str, checkpoints_root=None, train_if_missing=False) -> int:
+    """Last row of the pyramid matrix (at the checkpoint's own slope) that plans `task`."""
     cfg = read_config(get_checkpoint(preset, task, checkpoints_root, train_if_missing))
-    frames = cfg["data"]["horizon"] // cfg["data"]["frame_stride"]
-    return cfg["schedule"]["sampling_steps"] + slope * (frames // cfg["data"]["frame_stack"] - 1)
+    tokens = cfg["data"]["horizon"] // cfg["data"]["frame_stride"] // cfg["data"]["frame_stack"]
+    sched = cfg["schedule"]
+    return scheduling_matrix("pyramid", tokens, sched["sampling_steps"], sched.get("pyramid_slope", 1)).shape[0] - 1
 
 
 def run_ablation(name: str, preset: str, mazes: list[str], task_ids: list[int], seeds: list[int], out_dir: Path,

@@ -53,7 +53,7 @@ def sample_quality_section(guidance_scales: dict[str, float], mazes: list[str], 
             own = [model.pyramid_slope]
             for slope in (pyramid_slopes or own) if model.native_schedule == "pyramid" else own:
                 suffix = "" if slope == model.pyramid_slope else f"_slope{slope}"
-                summary, plans = run_quality(ckpt, samples, scale, with_plans=True, pyramid_slope=slope,
+                summary, plans = run_quality(ckpt, samples, scale, with_plans=True, pyramid_slope=slope, model=model,
                                              figure=str(out_dir / f"samples_{preset}_{maze}{suffix}.png"))
                 summaries.append(summary)
                 rows += quality_rows(summary, plans)

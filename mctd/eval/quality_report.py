@@ -16,9 +16,10 @@ QUALITY_METRICS = ("valid", "wall_free", "guided_valid", "guided_reach", "start_
 
 def run_quality(checkpoint: Path, samples: int = 100, guidance_scale: float = 1.0,
                 figure: str | None = None, json_path: str | None = None, seed: int = 0,
-                with_plans: bool = False, pyramid_slope: int | None = None):
-    """Measure a checkpoint; return its summary dict (and the per-sample plans if asked)."""
-    model = PlanDenoiser.load(checkpoint)
+                with_plans: bool = False, pyramid_slope: int | None = None, model: PlanDenoiser | None = None):
+    """Measure a checkpoint; return its summary dict (and the per-sample plans if asked).
+    `model`: the checkpoint already loaded (callers measuring it several times)."""
+    model = model or PlanDenoiser.load(checkpoint)
     task = get_task(model.config["task"], frame_stride=model.frame_stride)
     pyramid_slope = model.pyramid_slope if pyramid_slope is None else pyramid_slope
     t0 = time.perf_counter()

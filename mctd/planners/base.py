@@ -13,8 +13,6 @@ import numpy as np
 import torch
 
 from mctd.diffusion.model import PlanDenoiser
-from mctd.diffusion.sampling import GUIDANCE_GRADIENTS
-from mctd.errors import choice
 from mctd.tasks.base import Task
 
 
@@ -50,13 +48,6 @@ class Planner(ABC):
         plan = cut_at_goal(task, out["plan"], start_np, goal_np)
         return PlanResult(plan=plan, nfe=self.model.nfe - nfe0, seconds=seconds, searches=out.get("searches", 1),
                           value=value, tree=out.get("tree"), info=out.get("info", {}))
-
-
-def checked_gradient(guidance_gradient: str) -> str:
-    """A planner's `guidance_gradient` argument, validated at construction (not mid-episode)."""
-    if guidance_gradient not in GUIDANCE_GRADIENTS:
-        raise choice("guidance_gradient", guidance_gradient, GUIDANCE_GRADIENTS)
-    return guidance_gradient
 
 
 def cut_at_goal(task: Task, plan: np.ndarray, start: np.ndarray, goal: np.ndarray) -> np.ndarray:

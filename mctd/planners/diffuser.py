@@ -13,8 +13,8 @@ from __future__ import annotations
 import torch
 
 from mctd.errors import ConfigError
-from mctd.diffusion.sampling import sample_plans
-from mctd.planners.base import Planner, checked_gradient
+from mctd.diffusion.sampling import check_guidance_gradient, sample_plans
+from mctd.planners.base import Planner
 from mctd.planners.guidance import goal_guidance
 
 RANDOM_SEARCH_SCALES = (0.01, 0.05, 0.1, 0.2, 0.3)
@@ -38,7 +38,7 @@ class Diffuser(Planner):
         self.guidance_scale, self.samples, self.batch = float(guidance_scale), int(samples), int(batch)
         self.scale_set = [float(s) for s in scale_set] if scale_set else None
         self.goal_inpainting, self.eta = bool(goal_inpainting), float(eta)
-        self.guidance_gradient = checked_gradient(guidance_gradient)
+        self.guidance_gradient = check_guidance_gradient(guidance_gradient)
 
     def _plan(self, task, start, goal, generator):
         if self.scale_set:

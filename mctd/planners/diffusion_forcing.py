@@ -6,9 +6,9 @@ from __future__ import annotations
 
 import torch
 
-from mctd.diffusion.sampling import sample_plans, scheduling_matrix
+from mctd.diffusion.sampling import check_guidance_gradient, sample_plans, scheduling_matrix
 from mctd.planners.guidance import goal_guidance
-from mctd.planners.base import Planner, checked_gradient
+from mctd.planners.base import Planner
 
 
 class DiffusionForcing(Planner):
@@ -24,7 +24,7 @@ class DiffusionForcing(Planner):
         self.guidance_scale, self.schedule = float(guidance_scale), schedule
         self.pyramid_slope = int(model.pyramid_slope if pyramid_slope is None else pyramid_slope)
         scheduling_matrix(schedule, model.plan_tokens, model.schedule.sampling_steps, self.pyramid_slope)  # validates
-        self.guidance_gradient = checked_gradient(guidance_gradient)
+        self.guidance_gradient = check_guidance_gradient(guidance_gradient)
 
     def _plan(self, task, start, goal, generator):
         guide = goal_guidance(task, self.model, start, goal) if self.guidance_scale else None

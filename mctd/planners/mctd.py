@@ -22,9 +22,9 @@ from collections import defaultdict
 import numpy as np
 import torch
 
-from mctd.diffusion.sampling import SCHEDULES, denoise, initial_noise, scheduling_matrix
+from mctd.diffusion.sampling import SCHEDULES, check_guidance_gradient, denoise, initial_noise, scheduling_matrix
 from mctd.errors import ConfigError, choice
-from mctd.planners.base import Planner, checked_gradient
+from mctd.planners.base import Planner
 from mctd.planners.guidance import goal_guidance
 from mctd.planners.tree import BACKUPS, Node, backpropagate, select_child
 
@@ -59,7 +59,7 @@ class MCTD(Planner):
                  parallel_selections: int = 1, guidance_gradient: str = "network",
                  pyramid_slope: int | None = None):
         super().__init__(model)
-        self.guidance_gradient = checked_gradient(guidance_gradient)
+        self.guidance_gradient = check_guidance_gradient(guidance_gradient)
         self.guidance_scales = [float(s) for s in guidance_scales]
         if not self.guidance_scales:
             raise ConfigError("guidance_scales is empty; MCTD needs at least one meta-action, e.g. [0, 0.1, 0.5, 1, 2]")
