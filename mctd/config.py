@@ -19,7 +19,7 @@ from mctd.diffusion.transformer import DenoiserConfig
 from mctd.diffusion.unet import UNetConfig
 
 PARAMS_DIR = Path(__file__).resolve().parent.parent / "params"
-PRESETS = ("small", "cpu", "cpu_pyramid", "paper", "diffuser_small", "diffuser_cpu", "diffuser_paper")
+PRESETS = ("small", "cpu", "cpu_pyramid", "cpu_unet", "paper", "diffuser_small", "diffuser_cpu", "diffuser_paper")
 
 
 @dataclass
@@ -163,6 +163,8 @@ def load_preset(name: str, overrides: dict | None = None) -> Preset:
     denoiser = build(UNetConfig if section.get("architecture") == "unet" else DenoiserConfig, "denoiser", section)
     if "token_dim" in denoiser:
         raise ConfigError("denoiser.token_dim is derived from data.frame_stack and the task; do not set it")
+    if "noise_levels" in denoiser:
+        raise ConfigError("denoiser.noise_levels is derived from train.noise_levels; set that instead")
     return Preset(name=name, denoiser=denoiser,
                   data=DataConfig(**build(DataConfig, "data", raw.get("data"))),
                   schedule=ScheduleConfig(**build(ScheduleConfig, "schedule", raw.get("schedule"))),

@@ -4,7 +4,10 @@ import numpy as np
 import pytest
 import torch
 
+from mctd.config import load_preset
 from mctd.diffusion.model import PlanDenoiser
+from mctd.diffusion.training import prepare
+from mctd.errors import ConfigError
 from mctd.diffusion.unet import TemporalUNet, UNetConfig
 from mctd.planners.diffuser import Diffuser
 from mctd.planners.registry import build_planner, model_preset
@@ -26,6 +29,33 @@ def test_paper_unet_size_and_single_noise_level():
     a = net(x, torch.full((1, 101), 100))
     b = net(x, torch.cat([torch.zeros(1, 1, dtype=torch.long), torch.full((1, 100), 100)], 1))
     assert torch.equal(a, b)  # only the plan tokens' (shared) level matters, not the context's label
+
+
+def test_per_token_unet_reads_every_token_level_and_equals_shared_at_one_level():
+    torch.manual_seed(0)
+    shared = TemporalUNet(UNetConfig(token_dim=2, channels=[8, 16, 32], time_embed_dim=16))
+    per_token = TemporalUNet(UNetConfig(token_dim=2, channels=[8, 16, 32], time_embed_dim=16, noise_levels="per_token"))
+    per_token.load_state_dict(shared.state_dict())  # same parameters: only how levels are read differs
+    x = torch.randn(2, 101, 2)
+    level = torch.full((2, 101), 300)
+    torch.testing.assert_close(per_token(x, level), shared(x, level))  # pooling equal embeddings: exact
+    first = level.clone()
+    first[:, :10] = 0  # the first ten frames nearly clean
+    diff = (per_token(x, first) - per_token(x, level)).abs().amax(-1)
+    assert diff[:, :10].min() > 0  # their own outputs respond to their own level
+    assert torch.equal(shared(x, first), shared(x, level))  # the shared U-Net reads the last token's only
+
+
+def test_unet_noise_levels_come_from_training_and_are_validated():
+    with pytest.raises(ConfigError, match="unknown denoiser.noise_levels 'frame'.*shared, per_token"):
+        UNetConfig(token_dim=2, noise_levels="frame")
+    with pytest.raises(ConfigError, match="derived from train.noise_levels"):
+        load_preset("cpu_unet", {"denoiser.noise_levels": "per_token"})
+    _, den, _ = prepare(load_preset("diffuser_small"), "pointmaze-medium", progress=False)
+    assert den.noise_levels == "shared"
+    _, den, cfg = prepare(load_preset("diffuser_small", {"train.noise_levels": "per_token"}), "pointmaze-medium",
+                          progress=False)
+    assert den.noise_levels == cfg["denoiser"]["noise_levels"] == "per_token"
 
 
 @pytest.fixture(scope="module")

@@ -109,8 +109,11 @@ def prepare(preset: Preset, task_name: str, dataset_root: Path | None = None, pr
     windows = PlanWindows(data["observations"], task.horizon, preset.data.frame_stride)
     stack = preset.data.frame_stack
     check_divisible(windows.frames, stack, f"planned frames (horizon {task.horizon} / frame_stride {preset.data.frame_stride})")
-    den = (UNetConfig if preset.denoiser.get("architecture") == "unet" else DenoiserConfig)(
-        token_dim=stack * task.state_dim, **preset.denoiser)
+    unet = preset.denoiser.get("architecture") == "unet"
+    derived = dict(token_dim=stack * task.state_dim)
+    if unet:  # the U-Net reads one level per sample or one per token, as it is trained
+        derived["noise_levels"] = preset.train.noise_levels
+    den = (UNetConfig if unet else DenoiserConfig)(**derived, **preset.denoiser)
     config = dict(
         task=task_name, preset=preset.name, step=0,
         denoiser=den.to_dict(), schedule=dataclasses.asdict(preset.schedule),

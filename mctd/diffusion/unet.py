@@ -2,9 +2,13 @@
 
 1-D convolutions over the whole trajectory: residual blocks (kernel 5, GroupNorm, Mish) with a
 diffusion-step embedding, downsampled between resolution levels; channels 32 / 128 / 256 (the
-paper's setting). The whole sequence shares one noise level: the network reads it from the last
-token (the context token 0 is the inpainted start). Sequences are padded to a multiple of the
-total downsampling factor and cropped back.
+paper's setting). Sequences are padded to a multiple of the total downsampling factor and cropped
+back. Two ways to read the noise level (`noise_levels`, derived from `train.noise_levels`):
+- "shared" (Diffuser): the whole sequence shares one level, read from the last token (the context
+  token 0 is the inpainted start); one embedding per sample, added at every position.
+- "per_token" (Diffusion Forcing on a convolutional backbone, our lever for token joining): every
+  frame has its own level; its embedding is added at its own position, average-pooled to each
+  coarser resolution, so the pyramid scheduling matrix applies unchanged (Sec. 3.2).
 """
 from __future__ import annotations
 
@@ -24,6 +28,13 @@ class UNetConfig:
     channels: list[int] = field(default_factory=lambda: [32, 128, 256])  # per resolution level (paper)
     kernel_size: int = 5                             # paper: 5
     time_embed_dim: int = 32                         # sinusoidal step embedding width
+    noise_levels: str = "shared"                     # "shared" (Diffuser) | "per_token" (Diffusion Forcing)
+
+    def __post_init__(self):
+        from mctd.errors import choice
+
+        if self.noise_levels not in ("shared", "per_token"):
+            raise choice("denoiser.noise_levels", self.noise_levels, ("shared", "per_token"))
 
     def to_dict(self):
         return asdict(self)
@@ -35,7 +46,8 @@ class ConvBlock(nn.Sequential):
 
 
 class ResidualBlock(nn.Module):
-    """Two conv blocks; the step embedding is added after the first; 1x1 conv on the skip path."""
+    """Two conv blocks; the step embedding (B, e) or per position (B, L, e) is added after the
+    first; 1x1 conv on the skip path."""
 
     def __init__(self, c_in: int, c_out: int, embed: int, k: int):
         super().__init__()
@@ -44,7 +56,9 @@ class ResidualBlock(nn.Module):
         self.skip = nn.Conv1d(c_in, c_out, 1) if c_in != c_out else nn.Identity()
 
     def forward(self, x, t):
-        return self.second(self.first(x) + self.time(t)[..., None]) + self.skip(x)
+        emb = self.time(t)
+        emb = emb.transpose(1, 2) if emb.dim() == 3 else emb[..., None]
+        return self.second(self.first(x) + emb) + self.skip(x)
 
 
 class TemporalUNet(nn.Module):
@@ -71,19 +85,32 @@ class TemporalUNet(nn.Module):
         self.factor = 2 ** (len(levels) - 1)
 
     def forward(self, x: torch.Tensor, step: torch.Tensor) -> torch.Tensor:
-        """x: (B, T, token_dim); step: (B, T) diffusion steps (the last token's is used) -> x0 (B, T, token_dim)."""
+        """x: (B, T, token_dim); step: (B, T) diffusion steps -> x0 (B, T, token_dim)."""
         n = x.shape[1]
         pad = (-n) % self.factor
         h = F.pad(x.transpose(1, 2), (0, pad), mode="replicate") if pad else x.transpose(1, 2)
-        t = self.time(sinusoidal(step[:, -1], self.cfg.time_embed_dim))
+        ts = self.level_embeddings(step, pad)
         skips = []
-        for res1, res2, down in self.downs:
-            h = res2(res1(h, t), t)
+        for i, (res1, res2, down) in enumerate(self.downs):
+            h = res2(res1(h, ts[i]), ts[i])
             skips.append(h)
             h = down(h)
         for block in self.mid:
-            h = block(h, t)
-        for res1, res2, up in self.ups:
+            h = block(h, ts[-1])
+        for i, (res1, res2, up) in enumerate(self.ups):
+            t = ts[len(self.downs) - 1 - i]
             h = up(res2(res1(torch.cat([h, skips.pop()], dim=1), t), t))
         h = self.final(h)  # the first level's skip is not re-used (Diffuser's layout)
         return h[:, :, :n].transpose(1, 2)
+
+    def level_embeddings(self, step: torch.Tensor, pad: int) -> list[torch.Tensor]:
+        """The step embedding at each resolution level, finest first: shared (B, e) for every
+        level, or per position (B, L / 2^i, e), padded like the sequence and average-pooled."""
+        e = self.cfg.time_embed_dim
+        if self.cfg.noise_levels == "shared":
+            return [self.time(sinusoidal(step[:, -1], e))] * len(self.downs)
+        step = F.pad(step[:, None].float(), (0, pad), mode="replicate")[:, 0] if pad else step
+        out = [self.time(sinusoidal(step, e)).transpose(1, 2)]
+        for _ in range(len(self.downs) - 1):
+            out.append(F.avg_pool1d(out[-1], 2))
+        return [x.transpose(1, 2) for x in out]
