@@ -6,7 +6,7 @@ import torch
 
 from mctd.config import load_preset
 from mctd.diffusion.model import PlanDenoiser
-from mctd.diffusion.training import prepare
+from mctd.diffusion.training import prepare, train
 from mctd.errors import ConfigError
 from mctd.diffusion.unet import TemporalUNet, UNetConfig
 from mctd.planners.diffuser import Diffuser
@@ -46,16 +46,32 @@ def test_per_token_unet_reads_every_token_level_and_equals_shared_at_one_level()
     assert torch.equal(shared(x, first), shared(x, level))  # the shared U-Net reads the last token's only
 
 
-def test_unet_noise_levels_come_from_training_and_are_validated():
+def test_unet_noise_levels_come_from_training_and_are_validated(data_root):
     with pytest.raises(ConfigError, match="unknown denoiser.noise_levels 'frame'.*shared, per_token"):
         UNetConfig(token_dim=2, noise_levels="frame")
     with pytest.raises(ConfigError, match="derived from train.noise_levels"):
         load_preset("cpu_unet", {"denoiser.noise_levels": "per_token"})
-    _, den, _ = prepare(load_preset("diffuser_small"), "pointmaze-medium", progress=False)
+    _, den, _ = prepare(load_preset("diffuser_small"), "pointmaze-medium", data_root, progress=False)
     assert den.noise_levels == "shared"
     _, den, cfg = prepare(load_preset("diffuser_small", {"train.noise_levels": "per_token"}), "pointmaze-medium",
-                          progress=False)
+                          data_root, progress=False)
     assert den.noise_levels == cfg["denoiser"]["noise_levels"] == "per_token"
+
+
+def test_diffusion_forcing_unet_trains_and_mctd_plans_frame_tokens(tmp_path, data_root):
+    """cpu_unet's recipe at toy size: per-token levels on the U-Net, one frame per token; MCTD's
+    pyramid then runs over every planned frame."""
+    preset = load_preset("diffuser_small", {"train.noise_levels": "per_token", "train.loss_weighting": "min_snr",
+                                            "train.pyramid_fraction": 0.5, "schedule.stabilization_step": 2})
+    train(preset, "pointmaze-medium", tmp_path / "df_unet", data_root, progress=False)
+    model = PlanDenoiser.load(tmp_path / "df_unet")
+    assert model.native_schedule == "pyramid" and model.plan_tokens == model.plan_frames == 100
+    task = get_task("pointmaze-medium", frame_stride=model.frame_stride)
+    planner, _, _ = build_planner("mctd", model, task, {"max_search": 3})
+    assert planner.matrix.shape == (10 + 99 + 1, 100)  # K + slope (T - 1) + 1 rows, one column per frame
+    start, goal = task.task_start_goal(1)
+    res = planner.plan(task, np.concatenate([start, np.zeros(2)]), goal, torch.Generator().manual_seed(0))
+    assert res.plan.shape[1] == 2 and 1 <= len(res.plan) <= 100 and res.searches == 3
 
 
 @pytest.fixture(scope="module")

@@ -68,7 +68,8 @@ def diffusion_forcing_loss(net, schedule: NoiseSchedule, x0: torch.Tensor, cfg, 
     else:
         step = torch.randint(0, T, (b, n), generator=generator)
         low = torch.rand(b, generator=generator) < cfg.context_noise_prob
-        step[:, 0] = torch.where(low, torch.randint(0, cfg.context_max_step, (b,), generator=generator), step[:, 0])
+        low_step = torch.randint(0, min(cfg.context_max_step, T), (b,), generator=generator)  # short schedules
+        step[:, 0] = torch.where(low, low_step, step[:, 0])
         cut = torch.randint(1, n + 1, (b, 1), generator=generator)
         padding = torch.arange(n)[None, :] >= cut
         step = torch.where(padding, torch.full_like(step, T - 1), step)
