@@ -38,6 +38,8 @@ class ScheduleConfig:
     stabilization_step: int = 10   # label of clean context tokens (paper: "stabilization level 10")
     pyramid_slope: int = 1         # level gap between adjacent tokens of the pyramid scheduling matrix:
                                    # the planners' default and the rows of pyramid-row training (release: 1)
+    partial_denoising_steps: int = 20  # schedule rows one MCTD expansion denoises, the tree planners' default
+                                       # (paper: 20); with the rows it sets the tree depth
 
 
 @dataclass

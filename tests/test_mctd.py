@@ -1,3 +1,5 @@
+from dataclasses import replace
+
 import numpy as np
 import pytest
 import torch
@@ -116,6 +118,19 @@ def test_pyramid_slope_deepens_the_tree(setup):
     assert steep.max_depth == -(-steep.last_row // 20) > flat.max_depth
     with pytest.raises(ConfigError, match="pyramid_slope must be >= 1"):
         build_planner("diffusion_forcing", model, task, {"pyramid_slope": 0})
+
+
+def test_partial_denoising_steps_default_to_the_models_and_are_reported(setup):
+    model, task = setup
+    assert model.partial_denoising_steps == 20  # absent from the config: the paper's
+    cfg = dict(model.config, schedule=dict(model.config["schedule"], partial_denoising_steps=7))
+    deep = replace(model, config=cfg)
+    for method in ("mctd", "greedy"):
+        planner, _, params = build_planner(method, deep, task)
+        assert planner.partial_denoising_steps == params["partial_denoising_steps"] == 7
+    planner, _, params = build_planner("mctd", deep, task, {"partial_denoising_steps": 20})
+    assert params["partial_denoising_steps"] == 20 and planner.max_depth == -(-planner.last_row // 20)
+    assert build_planner("mctd", deep, task)[0].max_depth == -(-planner.last_row // 7)
 
 
 def test_stored_episode_keys_leave_out_neutral_defaults():

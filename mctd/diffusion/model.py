@@ -48,6 +48,11 @@ class PlanDenoiser:
         return int((self.config or {}).get("schedule", {}).get("pyramid_slope", 1))
 
     @property
+    def partial_denoising_steps(self) -> int:
+        """Schedule rows per MCTD expansion the model was trained for (tree planners' default; paper: 20)."""
+        return int((self.config or {}).get("schedule", {}).get("partial_denoising_steps", 20))
+
+    @property
     def native_schedule(self) -> str:
         """The sampling schedule the model was trained for: "full_sequence" if every token shared
         one noise level in training (Diffuser), else "pyramid" (Diffusion Forcing)."""

@@ -21,7 +21,7 @@ class GreedySearch(Planner):
     name = "greedy"
 
     def __init__(self, model, children: int = 5, guidance_scales=POINTMAZE_GUIDANCE,
-                 partial_denoising_steps: int = 20, jumpy_interval: int = 10, eta: float = 1.0,
+                 partial_denoising_steps: int | None = None, jumpy_interval: int = 10, eta: float = 1.0,
                  schedule: str = "pyramid", guidance_gradient: str = "network", pyramid_slope: int | None = None):
         super().__init__(model)
         if int(children) < 1:
@@ -30,6 +30,7 @@ class GreedySearch(Planner):
         self.rows = MCTD(model, guidance_scales, partial_denoising_steps, jumpy_interval, schedule=schedule,
                          guidance_gradient=guidance_gradient, pyramid_slope=pyramid_slope)
         self.children, self.eta, self.pyramid_slope = int(children), float(eta), self.rows.pyramid_slope
+        self.partial_denoising_steps = self.rows.partial_denoising_steps
 
     def _plan(self, task, start, goal, generator):
         r = self.rows

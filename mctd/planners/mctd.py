@@ -35,7 +35,7 @@ GIANT_GUIDANCE = (0.5, 1.0, 2.0, 3.0, 4.0)       # paper, giant maze
 class MCTD(Planner):
     """Args (paper Appendix, "MCTD Hyperparameters"):
         guidance_scales: the meta-action set, one child per scale (release point maze: 0,.1,.5,1,2).
-        partial_denoising_steps: schedule rows one expansion advances (paper: 20).
+        partial_denoising_steps: schedule rows one expansion advances (None: the model's; paper 20).
         jumpy_interval: rows skipped per DDIM step in simulation, C (paper: 10).
         max_search: search iterations before giving up (paper: 500).
         uct_weight: exploration weight W (default sqrt 2).
@@ -53,7 +53,7 @@ class MCTD(Planner):
 
     name = "mctd"
 
-    def __init__(self, model, guidance_scales=POINTMAZE_GUIDANCE, partial_denoising_steps: int = 20,
+    def __init__(self, model, guidance_scales=POINTMAZE_GUIDANCE, partial_denoising_steps: int | None = None,
                  jumpy_interval: int = 10, max_search: int = 500, uct_weight: float = math.sqrt(2),
                  backup: str = "max", schedule: str = "pyramid", early_stop: bool = True,
                  parallel_selections: int = 1, guidance_gradient: str = "network",
@@ -67,6 +67,8 @@ class MCTD(Planner):
             raise choice("backup", backup, BACKUPS)
         if schedule not in SCHEDULES:
             raise choice("schedule", schedule, SCHEDULES)
+        if partial_denoising_steps is None:
+            partial_denoising_steps = model.partial_denoising_steps
         for name, v in (("partial_denoising_steps", partial_denoising_steps), ("jumpy_interval", jumpy_interval),
                         ("max_search", max_search), ("parallel_selections", parallel_selections)):
             if int(v) < 1:

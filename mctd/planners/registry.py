@@ -26,7 +26,8 @@ PARALLEL_SELECTIONS = 25  # P-MCTD selections per round (Fast-MCTD: up to 200 on
 REPLAN_HORIZON = 50
 # Parameters added after episodes were stored: at these values they are left out of the stored
 # parameter hash, so earlier episodes (which ran with them) still match. `build_planner` reports
-# pyramid_slope resolved (None = the model's), so a model trained for another slope never shares keys.
+# pyramid_slope and partial_denoising_steps resolved (None = the model's), so a model trained for
+# another slope or tree depth never shares keys.
 NEUTRAL_DEFAULTS = {"guidance_gradient": "network", "pyramid_slope": 1}
 
 
@@ -51,10 +52,10 @@ def default_params(method: str, task) -> dict:
                     guidance_gradient="network", open_loop_horizon=REPLAN_HORIZON)
     scales = GIANT_GUIDANCE if task.maze == "giant" else POINTMAZE_GUIDANCE
     if method == "greedy":
-        return dict(children=5, guidance_scales=list(scales), partial_denoising_steps=20, jumpy_interval=10,
+        return dict(children=5, guidance_scales=list(scales), partial_denoising_steps=None, jumpy_interval=10,
                     eta=1.0, schedule="pyramid", pyramid_slope=None, guidance_gradient="network",
                     open_loop_horizon=task.episode_steps)
-    return dict(guidance_scales=list(scales), partial_denoising_steps=20, jumpy_interval=10, max_search=500,
+    return dict(guidance_scales=list(scales), partial_denoising_steps=None, jumpy_interval=10, max_search=500,
                 uct_weight=2 ** 0.5, backup="max", schedule="pyramid", pyramid_slope=None, early_stop=True,
                 parallel_selections=PARALLEL_SELECTIONS if method == "parallel_mctd" else 1, guidance_gradient="network",
                 open_loop_horizon=REPLAN_HORIZON if method == "mctd_replanning" else task.episode_steps)
@@ -74,6 +75,7 @@ def build_planner(method: str, model, task, overrides: dict | None = None):
     cls = {"diffusion_forcing": DiffusionForcing, "greedy": GreedySearch}.get(
         method, Diffuser if method.startswith("diffuser") else MCTD)
     planner = cls(model, **kwargs)
-    if "pyramid_slope" in params:
-        params["pyramid_slope"] = planner.pyramid_slope
+    for key in ("pyramid_slope", "partial_denoising_steps"):  # None = the model's: report what ran
+        if key in params:
+            params[key] = getattr(planner, key)
     return planner, horizon, params
