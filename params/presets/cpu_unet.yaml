@@ -9,10 +9,16 @@
 #   (the best gap measured for the transformer's tokens).
 # - batch 32, lr 2e-4, EMA 0.995 (Diffuser's training settings, which fit our CPU), with a 500-step
 #   warm-up and cosine decay as in `cpu`; pyramid_fraction 0.5 as in `cpu_pyramid`.
+# - schedule.partial_denoising_steps 50 (MCTD's rows per expansion): 100 frame tokens make 150
+#   pyramid rows, so the paper's 20 rows build an 8-deep tree. MCTD stops early only at a fully
+#   denoised (terminal) node and tries every child before descending, so 500 searches never reach
+#   depth 5 (5 + 25 + 125 + 625 nodes): measured on medium task 1, 500 searches and 216 s at 20
+#   rows, the same at 30 (depth 5), solved after 28 searches at 50 (depth 3, the `cpu` tree's depth).
 # The noise schedule, stabilisation step and loss weighting stay the transformer's (min-SNR).
 denoiser: {architecture: unet, channels: [32, 128, 256], kernel_size: 5, time_embed_dim: 32}
 data: {frame_stride: 5, frame_stack: 1}
-schedule: {beta_schedule: linear, timesteps: 1000, sampling_steps: 50, stabilization_step: 10}
+schedule: {beta_schedule: linear, timesteps: 1000, sampling_steps: 50, stabilization_step: 10,
+           partial_denoising_steps: 50}
 train: {steps: 12000, batch_size: 32, lr: 2.0e-4, weight_decay: 1.0e-4, warmup_steps: 500,
         lr_decay: cosine, ema_decay: 0.995, pyramid_fraction: 0.5, checkpoint_every: 500, log_every: 100,
         threads: 1}
