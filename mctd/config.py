@@ -16,7 +16,7 @@ import yaml
 
 from mctd.errors import ConfigError, choice
 from mctd.diffusion.transformer import DenoiserConfig
-from mctd.diffusion.unet import UNetConfig
+from mctd.diffusion.unet import NOISE_LEVELS, UNetConfig
 
 PARAMS_DIR = Path(__file__).resolve().parent.parent / "params"
 PRESETS = ("small", "cpu", "cpu_pyramid", "cpu_unet", "paper", "diffuser_small", "diffuser_cpu", "diffuser_paper")
@@ -69,7 +69,7 @@ class TrainConfig:
     log_every: int = 100               # steps between loss log lines
 
     def __post_init__(self):
-        for name, valid in (("noise_levels", ("per_token", "shared")), ("loss_weighting", ("min_snr", "uniform")),
+        for name, valid in (("noise_levels", NOISE_LEVELS), ("loss_weighting", ("min_snr", "uniform")),
                             ("lr_decay", ("constant", "cosine"))):
             if getattr(self, name) not in valid:
                 raise choice(f"train.{name}", getattr(self, name), valid)

@@ -42,15 +42,25 @@ class PlanDenoiser:
     def plan_tokens(self) -> int:
         return check_divisible(self.plan_frames, self.frame_stack)
 
+    def _schedule_value(self, key: str) -> int:
+        """A planners' default from the checkpoint's schedule section; configs written before the
+        key existed get ScheduleConfig's default (the release's / paper's value)."""
+        import dataclasses
+
+        from mctd.config import ScheduleConfig
+
+        default = next(f.default for f in dataclasses.fields(ScheduleConfig) if f.name == key)
+        return int((self.config or {}).get("schedule", {}).get(key, default))
+
     @property
     def pyramid_slope(self) -> int:
         """The pyramid slope the model was trained for (planners' default; release: 1)."""
-        return int((self.config or {}).get("schedule", {}).get("pyramid_slope", 1))
+        return self._schedule_value("pyramid_slope")
 
     @property
     def partial_denoising_steps(self) -> int:
         """Schedule rows per MCTD expansion the model was trained for (tree planners' default; paper: 20)."""
-        return int((self.config or {}).get("schedule", {}).get("partial_denoising_steps", 20))
+        return self._schedule_value("partial_denoising_steps")
 
     @property
     def native_schedule(self) -> str:

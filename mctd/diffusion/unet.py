@@ -21,6 +21,9 @@ from torch import nn
 from mctd.diffusion.transformer import sinusoidal
 
 
+NOISE_LEVELS = ("shared", "per_token")  # one level per sample (Diffuser) or per token (Diffusion Forcing)
+
+
 @dataclass
 class UNetConfig:
     token_dim: int                                   # values per token (Diffuser: one state per token)
@@ -33,8 +36,8 @@ class UNetConfig:
     def __post_init__(self):
         from mctd.errors import choice
 
-        if self.noise_levels not in ("shared", "per_token"):
-            raise choice("denoiser.noise_levels", self.noise_levels, ("shared", "per_token"))
+        if self.noise_levels not in NOISE_LEVELS:
+            raise choice("denoiser.noise_levels", self.noise_levels, NOISE_LEVELS)
 
     def to_dict(self):
         return asdict(self)
