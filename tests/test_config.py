@@ -37,7 +37,7 @@ def test_presets_load_and_overrides_are_typed():
 
 
 def test_unknown_preset_key_and_section_name_choices():
-    with pytest.raises(ConfigError, match="unknown preset .gpu.; valid choices: small, cpu, cpu_pyramid, cpu_unet, paper"):
+    with pytest.raises(ConfigError, match="unknown preset .gpu.; valid choices: small, cpu, cpu_pyramid, cpu_unet, cpu_unet_long, paper"):
         load_preset("gpu")
     with pytest.raises(ConfigError, match="unknown train parameter 'stepz'.*steps"):
         load_preset("small", {"train.stepz": 3})

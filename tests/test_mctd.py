@@ -82,6 +82,12 @@ def test_early_stop_fires_on_a_goal_reaching_terminal_plan(setup):
     assert res.searches == len(planner.guidance_scales) * (planner.max_depth - 1) + 1
     never = MCTD(model, max_search=50).plan(task, obs, np.array([1e3, 1e3]), torch.Generator().manual_seed(0))
     assert not never.info["solved"] and never.searches > planner.max_depth
+    # The release's rule: the first goal-reaching simulation (the first expansion here) ends it.
+    first = MCTD(model, max_search=50, stop_on="simulation").plan(Always(), obs, goal, torch.Generator().manual_seed(0))
+    assert first.info["solved"] and first.searches == 1 and first.info["chosen"].depth == 1
+    np.testing.assert_array_equal(first.plan, first.info["chosen"].simulated)
+    with pytest.raises(ConfigError, match="unknown stop_on 'leaf'.*terminal.*simulation"):
+        MCTD(model, stop_on="leaf")
 
 
 def test_bad_planner_input_names_the_problem(setup):
@@ -141,6 +147,8 @@ def test_stored_episode_keys_leave_out_neutral_defaults():
     assert setting_hash(dict(old, guidance_gradient="x0"), "mctd") != setting_hash(old, "mctd")
     assert setting_hash(dict(old, pyramid_slope=1), "mctd") == setting_hash(old, "mctd")
     assert setting_hash(dict(old, pyramid_slope=5), "mctd") != setting_hash(old, "mctd")
+    assert setting_hash(dict(old, stop_on="terminal"), "mctd") == setting_hash(old, "mctd")
+    assert setting_hash(dict(old, stop_on="simulation"), "mctd") != setting_hash(old, "mctd")
 
 
 def test_diffusion_forcing_spends_one_pass(setup):

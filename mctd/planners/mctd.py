@@ -8,8 +8,8 @@ One search iteration:
 3. Simulation: jumpy DDIM (Sec. 3.3) every `jumpy_interval` rows, same scale, to a clean plan,
    scored by the task's plan evaluator r(x).
 4. Backpropagation: visits and values up the path (max backup: release; mean: Algorithm 1).
-Stops when a fully denoised (terminal) plan reaches the goal (`early_stop`) or after `max_search`
-iterations. With `parallel_selections` = P > 1 (Fast-MCTD's parallel MCTD), each round makes up to P
+Stops when a fully denoised (terminal) plan reaches the goal (`early_stop`; with `stop_on`
+"simulation", when any simulated plan does, as the release does) or after `max_search` iterations. With `parallel_selections` = P > 1 (Fast-MCTD's parallel MCTD), each round makes up to P
 selections against the frozen tree with virtual visits, expands and simulates all of them in one
 batched denoiser call, then backpropagates; P = 1 is exactly the sequential algorithm. Final plan: that solved plan, else the best goal-reaching simulated plan, else the
 non-warping simulated plan ending closest to the goal (release).
@@ -30,6 +30,7 @@ from mctd.planners.tree import BACKUPS, Node, backpropagate, select_child
 
 POINTMAZE_GUIDANCE = (0.0, 0.1, 0.5, 1.0, 2.0)   # release, point maze medium/large
 GIANT_GUIDANCE = (0.5, 1.0, 2.0, 3.0, 4.0)       # paper, giant maze
+STOP_RULES = ("terminal", "simulation")          # which goal-reaching plans end the search early
 
 
 class MCTD(Planner):
@@ -41,7 +42,9 @@ class MCTD(Planner):
         uct_weight: exploration weight W (default sqrt 2).
         backup: "max" (release, default) or "mean" (paper's Algorithm 1).
         schedule: "pyramid" (causal; default) or "full_sequence" (ablation: no causal denoising).
-        early_stop: stop as soon as a fully denoised plan reaches the goal without warping.
+        early_stop: stop as soon as a solved plan (see `stop_on`) reaches the goal without warping.
+        stop_on: which plans solve the search (STOP_RULES): "terminal" (a fully denoised node's plan)
+            or "simulation" (the jumpy simulation of any expanded node: the release's early stop).
         parallel_selections: selections per round against the frozen tree, expanded and simulated
             in one batched call (Fast-MCTD's parallel MCTD); 1 = the paper's sequential MCTD.
         guidance_gradient: "network" (release: backpropagate J through the denoiser) or "x0"
@@ -57,8 +60,11 @@ class MCTD(Planner):
                  jumpy_interval: int = 10, max_search: int = 500, uct_weight: float = math.sqrt(2),
                  backup: str = "max", schedule: str = "pyramid", early_stop: bool = True,
                  parallel_selections: int = 1, guidance_gradient: str = "network",
-                 pyramid_slope: int | None = None):
+                 pyramid_slope: int | None = None, stop_on: str = "terminal"):
         super().__init__(model)
+        if stop_on not in STOP_RULES:
+            raise choice("stop_on", stop_on, STOP_RULES)
+        self.stop_on = stop_on
         self.guidance_gradient = check_guidance_gradient(guidance_gradient)
         self.guidance_scales = [float(s) for s in guidance_scales]
         if not self.guidance_scales:
@@ -162,7 +168,8 @@ class MCTD(Planner):
                 child.simulated = self.model.tokens_to_plan(clean)[0].numpy()
                 reward = task.evaluate_plan(child.simulated, start_np, goal_np)
                 backpropagate(child, reward, self.backup)
-                if child.terminal and reward > 0 and (solved is None or reward > solved.reward):
+                counts = child.terminal or self.stop_on == "simulation"
+                if counts and reward > 0 and (solved is None or reward > solved.reward):
                     solved = child
             for node, action, _ in picks:
                 if action is None:  # UCT chose a finished plan: revisit its value, no denoising
