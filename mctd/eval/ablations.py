@@ -44,9 +44,11 @@ def ablation_variants(name: str, last_row: int) -> list[tuple[str, str, dict]]:
         "uct_weight": [(f"W={w:g}", "mctd", {"uct_weight": w}) for w in (0.0, math.sqrt(2), 3.0, 5.0, 10.0)],
         "jumpiness": [(f"C={c}", "mctd", {"jumpy_interval": c}) for c in (1, 5, 10, 20, 50)]
                      + [("one-shot", "mctd", {"jumpy_interval": ONE_SHOT})],
-        # Beyond the paper: stop at the first goal-reaching plan (Algorithm 1) or search the whole
-        # budget and return the best-valued plan.
-        "early_stop": [("early stop", "mctd", {}), ("no early stop", "mctd", {"early_stop": False})],
+        # Beyond the paper: stop at the first goal-reaching fully denoised plan (ours), at the first
+        # goal-reaching simulated plan of any node (the release), or search the whole budget and
+        # return the best-valued plan.
+        "early_stop": [("early stop", "mctd", {}), ("early stop on simulation", "mctd", {"stop_on": "simulation"}),
+                       ("no early stop", "mctd", {"early_stop": False})],
         # Beyond the paper: the pyramid's level gap between adjacent tokens. The release's slope 1
         # on 10-env-step tokens is slope 5 on the cpu preset's 50-env-step tokens (frame stride 5).
         "pyramid_slope": [(f"{label} s={k}", m, {"pyramid_slope": k} if k != 1 else {})
