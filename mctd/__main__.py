@@ -41,6 +41,10 @@ def main(argv=None) -> int:
     q.add_argument("--json", default=None, help="write the report as JSON here")
     q.add_argument("--pyramid-slope", type=int, default=None,
                    help="level gap between adjacent tokens (default: the checkpoint's; release: 1)")
+    q.add_argument("--eta", type=float, default=0.0,
+                   help="DDIM eta: 0 deterministic (release), 1 fully stochastic (Diffuser's planners)")
+    q.add_argument("--threads", type=int, default=1,
+                   help="torch CPU threads (1: batch-50 sampling gains little from more beside other jobs)")
     w = sub.add_parser("sweep", help="run (resuming) evaluation episodes into an episode store")
     w.add_argument("--preset", required=True)
     w.add_argument("--tasks", nargs="+", required=True, help="e.g. pointmaze-medium")
@@ -83,10 +87,13 @@ def main(argv=None) -> int:
             done = sum(r["success"] for r in records)
             print(f"{len(records)} episodes, {done:.0f} successes, in {args.store}")
         elif args.command == "quality":
+            import torch
+
             from mctd.eval.quality_report import run_quality
 
+            torch.set_num_threads(args.threads)
             report = run_quality(Path(args.checkpoint), args.samples, args.guidance_scale, args.figure, args.json,
-                                 pyramid_slope=args.pyramid_slope)
+                                 pyramid_slope=args.pyramid_slope, eta=args.eta)
             print(json.dumps(report, indent=2))
     except ConfigError as e:
         print(f"error: {e}", file=sys.stderr)

@@ -141,3 +141,16 @@ def test_quality_report_of_a_diffuser_checkpoint(diffuser_ckpt):
     assert plans["unguided"].shape == (4, 100, 2) and summary["preset"] == "diffuser_small"
     rows = quality_rows(summary, plans)
     assert {r["method"] for r in rows} == {"Diffuser sample"} and all(0 <= r["mean"] <= 1 for r in rows)
+
+
+def test_quality_eta_is_reported_and_changes_the_samples(diffuser_ckpt):
+    from mctd.eval.quality_report import quality_rows, run_quality
+
+    base, base_plans = run_quality(diffuser_ckpt, samples=2, with_plans=True)
+    again = run_quality(diffuser_ckpt, samples=2, with_plans=True)[1]
+    noisy, noisy_plans = run_quality(diffuser_ckpt, samples=2, with_plans=True, eta=1.0)
+    np.testing.assert_array_equal(base_plans["unguided"], again["unguided"])  # seeded
+    assert not np.allclose(base_plans["unguided"], noisy_plans["unguided"])   # eta 1 adds fresh noise per step
+    assert base["eta"] == 0.0 and noisy["eta"] == 1.0
+    assert "DDIM eta 1" in quality_rows(noisy, noisy_plans)[0]["setting"]
+    assert "eta" not in quality_rows(base, base_plans)[0]["setting"]

@@ -16,18 +16,19 @@ QUALITY_METRICS = ("valid", "wall_free", "guided_valid", "guided_reach", "start_
 
 def run_quality(checkpoint: Path, samples: int = 100, guidance_scale: float = 1.0,
                 figure: str | None = None, json_path: str | None = None, seed: int = 0,
-                with_plans: bool = False, pyramid_slope: int | None = None, model: PlanDenoiser | None = None):
+                with_plans: bool = False, pyramid_slope: int | None = None, model: PlanDenoiser | None = None,
+                eta: float = 0.0):
     """Measure a checkpoint; return its summary dict (and the per-sample plans if asked).
     `model`: the checkpoint already loaded (callers measuring it several times)."""
     model = model or PlanDenoiser.load(checkpoint)
     task = get_task(model.config["task"], frame_stride=model.frame_stride)
     pyramid_slope = model.pyramid_slope if pyramid_slope is None else pyramid_slope
     t0 = time.perf_counter()
-    report, plans = measure(task, model, samples, guidance_scale, seed, pyramid_slope=pyramid_slope)
+    report, plans = measure(task, model, samples, guidance_scale, seed, pyramid_slope=pyramid_slope, eta=eta)
     out = dict(dataclasses.asdict(report), checkpoint=str(checkpoint), preset=model.config["preset"],
                step=model.config["step"], train_seconds=model.config.get("train_seconds"),
                seconds=round(time.perf_counter() - t0, 1), warp_threshold=task.warp_threshold,
-               goal_radius=task.goal_radius, seed=seed, pyramid_slope=pyramid_slope)
+               goal_radius=task.goal_radius, seed=seed, pyramid_slope=pyramid_slope, eta=eta)
     if figure:
         from mctd.eval.plots import plot_samples
 
@@ -42,5 +43,7 @@ def quality_rows(summary: dict, plans: dict) -> list[dict]:
     setting = f"{summary['preset']} step {summary['step']}, guidance {summary['guidance_scale']:g}"
     if summary.get("pyramid_slope", 1) != 1:
         setting += f", pyramid slope {summary['pyramid_slope']}"
+    if summary.get("eta", 0.0):
+        setting += f", DDIM eta {summary['eta']:g}"
     family = "Diffuser" if summary["preset"].startswith("diffuser") else "Diffusion Forcing"
     return [row(summary["task"], f"{family} sample", setting, m, plans[m]) for m in QUALITY_METRICS]

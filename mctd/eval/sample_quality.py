@@ -54,9 +54,11 @@ def starts_goals(task: Task, samples: int):
 
 
 def measure(task: Task, model: PlanDenoiser, samples: int = 100, guidance_scale: float = 1.0,
-            seed: int = 0, batch: int = 50, pyramid_slope: int | None = None) -> tuple[QualityReport, dict]:
+            seed: int = 0, batch: int = 50, pyramid_slope: int | None = None,
+            eta: float = 0.0) -> tuple[QualityReport, dict]:
     """Draw `samples` unguided and `samples` guided plans (each with the schedule the model was
-    trained for; a pyramid with `pyramid_slope`, None: the model's); return the report and the plans."""
+    trained for; a pyramid with `pyramid_slope`, None: the model's; DDIM `eta`, release 0); return
+    the report and the plans."""
     start, goal = starts_goals(task, samples)
     plans = {"start": start.numpy(), "goal": goal.numpy()}
     for name, scale in (("unguided", 0.0), ("guided", guidance_scale)):
@@ -65,7 +67,7 @@ def measure(task: Task, model: PlanDenoiser, samples: int = 100, guidance_scale:
         for i in range(0, samples, batch):
             s, g = start[i:i + batch], goal[i:i + batch]
             guide = goal_guidance(task, model, s, g) if scale else None
-            out.append(sample_plans(model, s, guide, scale, model.native_schedule, generator=gen,
+            out.append(sample_plans(model, s, guide, scale, model.native_schedule, eta=eta, generator=gen,
                                     pyramid_slope=pyramid_slope))
         plans[name] = torch.cat(out).numpy()
     st = plans["start"]
