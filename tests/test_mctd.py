@@ -149,6 +149,20 @@ def test_stored_episode_keys_leave_out_neutral_defaults():
     assert setting_hash(dict(old, pyramid_slope=5), "mctd") != setting_hash(old, "mctd")
     assert setting_hash(dict(old, stop_on="terminal"), "mctd") == setting_hash(old, "mctd")
     assert setting_hash(dict(old, stop_on="simulation"), "mctd") != setting_hash(old, "mctd")
+    assert setting_hash(dict(old, eta=0.0), "mctd") == setting_hash(old, "mctd")
+    assert setting_hash(dict(old, eta=1.0), "mctd") != setting_hash(old, "mctd")
+
+
+def test_eta_adds_noise_to_every_tree_denoise_at_the_same_cost(setup):
+    model, task = setup
+    obs, goal = obs_goal(task)
+    runs = [MCTD(model, max_search=4, early_stop=False, eta=eta).plan(task, obs, goal, torch.Generator().manual_seed(2))
+            for eta in (0.0, 1.0)]
+    assert runs[0].nfe == runs[1].nfe and runs[0].searches == runs[1].searches == 4
+    assert not np.allclose(runs[0].plan, runs[1].plan)
+    df = [build_planner("diffusion_forcing", model, task, {"eta": eta})[0].plan(task, obs, goal, torch.Generator().manual_seed(2))
+          for eta in (0.0, 1.0)]
+    assert not np.allclose(df[0].plan, df[1].plan)
 
 
 def test_diffusion_forcing_spends_one_pass(setup):

@@ -45,6 +45,7 @@ class MCTD(Planner):
         early_stop: stop as soon as a solved plan (see `stop_on`) reaches the goal without warping.
         stop_on: which plans solve the search (STOP_RULES): "terminal" (a fully denoised node's plan)
             or "simulation" (the jumpy simulation of any expanded node: the release's early stop).
+        eta: DDIM eta of expansion and simulation (release 0: deterministic given the noise).
         parallel_selections: selections per round against the frozen tree, expanded and simulated
             in one batched call (Fast-MCTD's parallel MCTD); 1 = the paper's sequential MCTD.
         guidance_gradient: "network" (release: backpropagate J through the denoiser) or "x0"
@@ -60,11 +61,11 @@ class MCTD(Planner):
                  jumpy_interval: int = 10, max_search: int = 500, uct_weight: float = math.sqrt(2),
                  backup: str = "max", schedule: str = "pyramid", early_stop: bool = True,
                  parallel_selections: int = 1, guidance_gradient: str = "network",
-                 pyramid_slope: int | None = None, stop_on: str = "terminal"):
+                 pyramid_slope: int | None = None, stop_on: str = "terminal", eta: float = 0.0):
         super().__init__(model)
         if stop_on not in STOP_RULES:
             raise choice("stop_on", stop_on, STOP_RULES)
-        self.stop_on = stop_on
+        self.stop_on, self.eta = stop_on, float(eta)
         self.guidance_gradient = check_guidance_gradient(guidance_gradient)
         self.guidance_scales = [float(s) for s in guidance_scales]
         if not self.guidance_scales:
@@ -139,9 +140,9 @@ class MCTD(Planner):
         context = ctx.expand(len(picks), -1, -1)
         guidance = guide if bool((scales != 0).any()) else None
         partial = denoise(self.model, tokens, context, self.matrix, row_from, row_to, guidance, scales,
-                          generator=generator, guidance_gradient=self.guidance_gradient)
+                          eta=self.eta, generator=generator, guidance_gradient=self.guidance_gradient)
         clean = denoise(self.model, partial, context, self.matrix, row_to, self.last_row, guidance, scales,
-                        row_stride=self.jumpy_interval, generator=generator,
+                        row_stride=self.jumpy_interval, eta=self.eta, generator=generator,
                         guidance_gradient=self.guidance_gradient)
         return [(picks[i][0], partial[i:i + 1], clean[i:i + 1], int(row_to[i])) for i in range(len(picks))]
 

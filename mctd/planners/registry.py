@@ -28,7 +28,7 @@ REPLAN_HORIZON = 50
 # parameter hash, so earlier episodes (which ran with them) still match. `build_planner` reports
 # pyramid_slope and partial_denoising_steps resolved (None = the model's), so a model trained for
 # another slope or tree depth never shares keys.
-NEUTRAL_DEFAULTS = {"guidance_gradient": "network", "pyramid_slope": 1, "stop_on": "terminal"}
+NEUTRAL_DEFAULTS = {"guidance_gradient": "network", "pyramid_slope": 1, "stop_on": "terminal", "eta": 0.0}
 
 
 def model_preset(method: str, preset: str) -> str:
@@ -49,14 +49,14 @@ def default_params(method: str, task) -> dict:
                     open_loop_horizon=REPLAN_HORIZON if replan else task.episode_steps)
     if method == "diffusion_forcing":
         return dict(guidance_scale=3.0 if task.maze == "medium" else 2.0, schedule="pyramid", pyramid_slope=None,
-                    guidance_gradient="network", open_loop_horizon=REPLAN_HORIZON)
+                    guidance_gradient="network", eta=0.0, open_loop_horizon=REPLAN_HORIZON)
     scales = GIANT_GUIDANCE if task.maze == "giant" else POINTMAZE_GUIDANCE
     if method == "greedy":
         return dict(children=5, guidance_scales=list(scales), partial_denoising_steps=None, jumpy_interval=10,
                     eta=1.0, schedule="pyramid", pyramid_slope=None, guidance_gradient="network",
                     open_loop_horizon=task.episode_steps)
     return dict(guidance_scales=list(scales), partial_denoising_steps=None, jumpy_interval=10, max_search=500,
-                uct_weight=2 ** 0.5, backup="max", schedule="pyramid", pyramid_slope=None, early_stop=True, stop_on="terminal",
+                uct_weight=2 ** 0.5, backup="max", schedule="pyramid", pyramid_slope=None, early_stop=True, stop_on="terminal", eta=0.0,
                 parallel_selections=PARALLEL_SELECTIONS if method == "parallel_mctd" else 1, guidance_gradient="network",
                 open_loop_horizon=REPLAN_HORIZON if method == "mctd_replanning" else task.episode_steps)
 
