@@ -53,6 +53,11 @@ def ablation_variants(name: str, last_row: int) -> list[tuple[str, str, dict]]:
         # on 10-env-step tokens is slope 5 on the cpu preset's 50-env-step tokens (frame stride 5).
         "pyramid_slope": [(f"{label} s={k}", m, {"pyramid_slope": k} if k != 1 else {})
                           for label, m in (("DF", "diffusion_forcing"), ("MCTD", "mctd")) for k in (1, 5)],
+        # Beyond the paper: DDIM eta (release 0) with both early-stop rules; eta 1 draws fresh
+        # noise at every step, which removes part of a denoiser's accumulated error (00_denoiser).
+        "ddim_eta": [(f"{label}, eta={eta:g}", "mctd", dict(stop, **({"eta": eta} if eta else {})))
+                     for label, stop in (("early stop", {}), ("early stop on simulation", {"stop_on": "simulation"}))
+                     for eta in (0.0, 1.0)],
     }
     if name not in tables:
         raise choice("ablation", name, tables)
@@ -60,14 +65,14 @@ def ablation_variants(name: str, last_row: int) -> list[tuple[str, str, dict]]:
 
 
 ABLATIONS = ("greedy_search", "meta_action_sets", "subplan_count", "causal_denoising", "uct_weight", "jumpiness",
-             "early_stop", "pyramid_slope")
+             "early_stop", "pyramid_slope", "ddim_eta")
 def check_ablations(names: list[str]) -> None:
     for name in names:
         if name not in ABLATIONS:
             raise choice("ablation", name, ABLATIONS)
 
 
-WITH_COST = ("subplan_count", "uct_weight", "jumpiness", "early_stop", "pyramid_slope")  # the paper reports run time and search count
+WITH_COST = ("subplan_count", "uct_weight", "jumpiness", "early_stop", "pyramid_slope", "ddim_eta")  # the paper reports run time and search count
 
 
 def pyramid_last_row(preset: str, task: str, checkpoints_root=None, train_if_missing=False) -> int:
