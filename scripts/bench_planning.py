@@ -20,7 +20,7 @@ import numpy as np
 import torch
 
 import mctd.planners.mctd as mctd_module
-from mctd.eval.benchmark import BENCHMARK_METHODS, X0_GUIDANCE_METHODS, planning_benchmark
+from mctd.eval.benchmark import BENCHMARK_METHODS, BENCHMARK_VARIANTS, planning_benchmark
 from mctd.eval.sweep import load_model_and_task
 from mctd.planners.registry import build_planner
 
@@ -55,6 +55,15 @@ def overhead_shares(model, task, n, max_search) -> list[float]:
     return shares
 
 
+def pick_variants(names: list[str]) -> dict:
+    """BENCHMARK_VARIANTS entries by name (their suffix without " + ")."""
+    by_name = {k.strip(" +"): k for k in BENCHMARK_VARIANTS}
+    for name in names:
+        if name not in by_name:
+            raise SystemExit(f"unknown variant {name!r}; valid choices: {', '.join(by_name)}")
+    return {by_name[n]: BENCHMARK_VARIANTS[by_name[n]] for n in names}
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--presets", nargs="+", default=["cpu"], help="model presets (Diffuser methods use diffuser_<preset>)")
@@ -62,8 +71,9 @@ def main():
     ap.add_argument("--methods", nargs="+", default=list(BENCHMARK_METHODS))
     ap.add_argument("--task-ids", nargs="+", type=int, default=[1, 2, 3, 4, 5])
     ap.add_argument("--seeds", nargs="+", type=int, default=[0, 1])
-    ap.add_argument("--x0-guidance", nargs="*", default=list(X0_GUIDANCE_METHODS),
-                    help="methods also run with the x0 guidance gradient (none: pass the flag alone)")
+    ap.add_argument("--variants", nargs="*", default=[k.strip(" +") for k in BENCHMARK_VARIANTS],
+                    help="twin planners to add (none: pass the flag alone); choices: "
+                         + "; ".join(k.strip(" +") for k in BENCHMARK_VARIANTS))
     ap.add_argument("--max-search", type=int, default=500)
     ap.add_argument("--overhead-plans", type=int, default=5, help="plans for the outside-the-denoiser share (0: skip)")
     ap.add_argument("--threads", type=int, default=1)
@@ -77,7 +87,7 @@ def main():
         print(f"{args.presets[0]} preset, {task.name}: share of sequential MCTD's planning time outside the "
               f"denoiser: median {100 * statistics.median(shares):.3f}% (max {100 * max(shares):.3f}%)")
     planning_benchmark(args.presets, args.mazes, args.methods, args.task_ids, args.seeds, Path(args.out),
-                       args.max_search, args.checkpoints, args.threads, args.x0_guidance)
+                       args.max_search, args.checkpoints, args.threads, pick_variants(args.variants))
 
 
 if __name__ == "__main__":

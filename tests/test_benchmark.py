@@ -1,6 +1,6 @@
 import csv
 
-from mctd.eval.benchmark import planner_label, planning_benchmark
+from mctd.eval.benchmark import BENCHMARK_VARIANTS, planner_label, planning_benchmark
 
 
 def test_sparse_planners_are_labelled_as_fast_mctd_family():
@@ -21,10 +21,13 @@ def test_benchmark_runs_every_planner_on_the_same_episodes(tmp_path, small_ckpt,
     assert abs(get[(fast, "nfe_ratio")]["mean"] - ratio) < 1e-9
     per_nfe = get[(fast, "time_ratio")]["mean"] / get[(fast, "nfe_ratio")]["mean"]
     assert abs(get[(fast, "seconds_per_nfe_ratio")]["mean"] - per_nfe) < 1e-9
-    # x0-guidance twins of both MCTD planners, on the same episodes; Diffuser has none by default.
+    # Twins of both MCTD planners (x0 guidance, the release's early stop, eta 1) on the same
+    # episodes; Diffuser has none by default.
     for label in (mctd, fast):
-        assert get[(label + " + x0 guidance", "success")]["n"] == 2
+        for suffix in BENCHMARK_VARIANTS:
+            assert get[(label + suffix, "success")]["n"] == 2
     assert get[(mctd + " + x0 guidance", "time_ratio")]["mean"] > 0
+    assert {k[0] for k in get} == {label + suffix for label in (mctd, fast) for suffix in ("", *BENCHMARK_VARIANTS)}
     with open(tmp_path / "planning_benchmark.csv") as f:
         metrics = {r["metric"] for r in csv.DictReader(f)}
     assert {"success", "planning_seconds", "nfe"} <= metrics

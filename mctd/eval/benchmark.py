@@ -26,9 +26,16 @@ from mctd.planners.registry import LABELS, build_planner, model_preset
 
 SPARSE_LABELS = {"mctd": "Sparse MCTD", "parallel_mctd": "Fast-MCTD"}  # Fast-MCTD = sparse + parallel
 BENCHMARK_METHODS = ("mctd", "parallel_mctd", "diffusion_forcing", "diffuser")
-# Methods also benchmarked with the x0 guidance gradient (no backward pass through the denoiser).
-X0_GUIDANCE_METHODS = ("mctd", "parallel_mctd")
-X0_SUFFIX = " + x0 guidance"
+# Twins of the tree planners on the same episodes: label suffix -> (methods, planner overrides).
+# x0 guidance: no backward pass through the denoiser (`sampling.GUIDANCE_GRADIENTS`); early stop on
+# simulation: the release's rule, the first goal-reaching simulated plan ends the search
+# (`MCTD.stop_on`); eta 1: stochastic DDIM (05_ablations, "DDIM eta").
+TREE_METHODS = ("mctd", "parallel_mctd")
+BENCHMARK_VARIANTS = {
+    " + x0 guidance": (TREE_METHODS, {"guidance_gradient": "x0"}),
+    " + stop on simulation": (TREE_METHODS, {"stop_on": "simulation"}),
+    " + stop on simulation, eta 1": (TREE_METHODS, {"stop_on": "simulation", "eta": 1.0}),
+}
 
 
 def planner_label(method: str, frame_stride: int) -> str:
@@ -39,15 +46,17 @@ def planner_label(method: str, frame_stride: int) -> str:
 
 def planning_benchmark(presets: list[str], mazes: list[str], methods: list[str], task_ids: list[int],
                        seeds: list[int], out_dir: Path, max_search: int = 500, checkpoints_root: Path | None = None,
-                       threads: int = 1, x0_guidance: list[str] | tuple = X0_GUIDANCE_METHODS) -> list[dict]:
+                       threads: int = 1, variants: dict | None = None) -> list[dict]:
     """Run the benchmark, print it, write `planning_benchmark.csv/.md` + provenance; return tidy rows.
 
     Metrics per (maze, planner): success (mean/std over episodes), planning_seconds and nfe per
     episode (mean/std), their medians, `time_ratio` / `nfe_ratio` (median / MCTD's median) and
     `seconds_per_nfe_ratio` = time_ratio / nfe_ratio (the share of a speed-up that batching buys;
-    the rest is fewer network evaluations). Each method in `x0_guidance` runs a second time with
-    `guidance_gradient="x0"`, labelled with X0_SUFFIX.
+    the rest is fewer network evaluations). `variants` (default BENCHMARK_VARIANTS; {} for none):
+    {label suffix: (methods, overrides)}, each listed method runs once more per entry with those
+    planner overrides, labelled with the suffix.
     """
+    variants = BENCHMARK_VARIANTS if variants is None else variants
     torch.set_num_threads(threads)
     t0, out_dir, rows, skipped = time.perf_counter(), Path(out_dir), [], []
     for maze in mazes:
@@ -62,10 +71,10 @@ def planning_benchmark(presets: list[str], mazes: list[str], methods: list[str],
                 model, task = load_model_and_task(mp, task_name, checkpoints_root)
                 over = {"max_search": max_search} if "mctd" in method else {}
                 label = planner_label(method, model.frame_stride) + (f" [{preset}]" if len(presets) > 1 else "")
-                for gradient in ("network", "x0") if method in x0_guidance else ("network",):
-                    planner, horizon, _ = build_planner(method, model, task, dict(over, guidance_gradient=gradient))
-                    planners.append((label + (X0_SUFFIX if gradient == "x0" else ""), method, mp, task, planner,
-                                     horizon))
+                twins = [("", {})] + [(suffix, extra) for suffix, (ms, extra) in variants.items() if method in ms]
+                for suffix, extra in twins:
+                    planner, horizon, _ = build_planner(method, model, task, dict(over, **extra))
+                    planners.append((label + suffix, method, mp, task, planner, horizon))
                 env = env or task.make_env()
         if not planners:
             continue
@@ -82,7 +91,8 @@ def planning_benchmark(presets: list[str], mazes: list[str], methods: list[str],
     write_table(rows, out_dir, "planning_benchmark", percent=("success",))
     write_provenance(out_dir / "planning_benchmark.provenance.json",
                      dict(presets=presets, mazes=mazes, methods=methods, task_ids=task_ids, seeds=seeds,
-                          max_search=max_search, threads=threads, x0_guidance=list(x0_guidance)),
+                          max_search=max_search, threads=threads,
+                          variants={k: dict(methods=list(ms), overrides=o) for k, (ms, o) in variants.items()}),
                      time.perf_counter() - t0,
                      missing_checkpoints=sorted(set(skipped)))
     return rows
