@@ -9,10 +9,12 @@ One search iteration:
    scored by the task's plan evaluator r(x).
 4. Backpropagation: visits and values up the path (max backup: release; mean: Algorithm 1).
 Stops when a fully denoised (terminal) plan reaches the goal (`early_stop`; with `stop_on`
-"simulation", when any simulated plan does, as the release does) or after `max_search` iterations. With `parallel_selections` = P > 1 (Fast-MCTD's parallel MCTD), each round makes up to P
-selections against the frozen tree with virtual visits, expands and simulates all of them in one
-batched denoiser call, then backpropagates; P = 1 is exactly the sequential algorithm. Final plan: that solved plan, else the best goal-reaching simulated plan, else the
-non-warping simulated plan ending closest to the goal (release).
+"simulation", when any simulated plan does, as the release does) or after `max_search` iterations.
+With `parallel_selections` = P > 1 (Fast-MCTD's parallel MCTD), each round makes up to P selections
+against the frozen tree with virtual visits, expands and simulates all of them in one batched
+denoiser call, then backpropagates; P = 1 is exactly the sequential algorithm. Final plan: that
+solved plan, else the best goal-reaching simulated plan, else the non-warping simulated plan ending
+closest to the goal (release).
 """
 from __future__ import annotations
 
@@ -169,8 +171,8 @@ class MCTD(Planner):
                 child.simulated = self.model.tokens_to_plan(clean)[0].numpy()
                 reward = task.evaluate_plan(child.simulated, start_np, goal_np)
                 backpropagate(child, reward, self.backup)
-                counts = child.terminal or self.stop_on == "simulation"
-                if counts and reward > 0 and (solved is None or reward > solved.reward):
+                solves = child.terminal or self.stop_on == "simulation"
+                if solves and reward > 0 and (solved is None or reward > solved.reward):
                     solved = child
             for node, action, _ in picks:
                 if action is None:  # UCT chose a finished plan: revisit its value, no denoising
