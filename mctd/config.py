@@ -1,7 +1,8 @@
 """Presets (params/presets/*.yaml) and typed parameter parsing.
 
 A preset has four sections whose keys are the fields of the dataclasses below (and
-`DenoiserConfig`); every key is documented where its dataclass defines it. Values given as strings
+`DenoiserConfig`); every key is documented where its dataclass defines it. A preset may name a
+`base:` preset and set only the keys it changes. Values given as strings
 (papermill passes strings) are parsed to the field's type; unknown keys, sections or presets raise
 ConfigError naming the valid choices.
 """
@@ -148,11 +149,29 @@ def build(cls, name: str, values: dict):
     return out
 
 
+def read_preset(name: str, _children: tuple[str, ...] = ()) -> dict:
+    """The sections of params/presets/<name>.yaml, with `base: <preset>` resolved.
+
+    A preset that names a base starts from the base's sections (recursively) and replaces only the
+    keys it sets, so a variant preset writes down just what it changes.
+    """
+    if name not in PRESETS:
+        raise choice("preset" if not _children else f"base of preset {_children[-1]!r}:", name, PRESETS)
+    if name in _children:
+        raise ConfigError(f"preset bases form a cycle: {' -> '.join(_children + (name,))}")
+    raw = yaml.safe_load((PARAMS_DIR / "presets" / f"{name}.yaml").read_text()) or {}
+    base = raw.pop("base", None)
+    if base is None:
+        return raw
+    merged = read_preset(str(base), _children + (name,))
+    for section, values in raw.items():
+        merged.setdefault(section, {}).update(values or {})
+    return merged
+
+
 def load_preset(name: str, overrides: dict | None = None) -> Preset:
     """Read params/presets/<name>.yaml; `overrides` = {"train.steps": 10, ...} replace values."""
-    if name not in PRESETS:
-        raise choice("preset", name, PRESETS)
-    raw = yaml.safe_load((PARAMS_DIR / "presets" / f"{name}.yaml").read_text()) or {}
+    raw = read_preset(name)
     for dotted, value in (overrides or {}).items():
         section, _, key = dotted.partition(".")
         if section not in SECTIONS:

@@ -1,5 +1,8 @@
 import pytest
 
+import dataclasses
+
+import mctd.config
 from mctd.config import load_preset, parse_bool, parse_value
 from mctd.errors import ConfigError
 from mctd.tasks import get_task
@@ -34,6 +37,28 @@ def test_presets_load_and_overrides_are_typed():
     steep = load_preset("cpu_pyramid")
     assert steep.schedule.pyramid_slope == 5 and steep.train.init_from == "cpu" and steep.train.pyramid_fraction == 0.5
     assert load_preset("cpu").schedule.pyramid_slope == 1  # the release's pyramid
+
+
+def test_base_preset_is_inherited_key_by_key():
+    long, base = load_preset("cpu_unet_long"), load_preset("cpu_unet")
+    assert long.denoiser == base.denoiser and long.data == base.data and long.schedule == base.schedule
+    changed = {k for k, v in dataclasses.asdict(long.train).items() if dataclasses.asdict(base.train)[k] != v}
+    assert changed == {"steps", "init_from"} and long.train.steps == 24000
+    assert load_preset("diffuser_cpu").schedule.timesteps == load_preset("diffuser_paper").schedule.timesteps == 256
+    assert load_preset("diffuser_cpu").schedule.sampling_steps == 50
+
+
+def test_bad_and_cyclic_bases_are_named(tmp_path, monkeypatch):
+    (tmp_path / "presets").mkdir()
+    (tmp_path / "presets" / "a.yaml").write_text("base: b\ntrain: {steps: 3}\n")
+    (tmp_path / "presets" / "b.yaml").write_text("base: a\n")
+    (tmp_path / "presets" / "c.yaml").write_text("base: gpu\n")
+    monkeypatch.setattr(mctd.config, "PARAMS_DIR", tmp_path)
+    monkeypatch.setattr(mctd.config, "PRESETS", ("a", "b", "c"))
+    with pytest.raises(ConfigError, match="cycle: a -> b -> a"):
+        load_preset("a")
+    with pytest.raises(ConfigError, match="unknown base of preset 'c': 'gpu'; valid choices: a, b, c"):
+        load_preset("c")
 
 
 def test_unknown_preset_key_and_section_name_choices():

@@ -11,9 +11,7 @@
 #   cosine schedule is stretched to 18000 steps.
 # Planning with MCTD it is no better than `cpu` sampled at slope 5 (medium 68 vs 76 %, large 68 vs
 # 64 %; README, Table 1): the better unguided samples did not carry over to solved episodes.
-denoiser: {d_model: 128, layers: 4, heads: 4, feedforward: 512, level_embed_dim: 64}
-data: {frame_stride: 5, frame_stack: 10}
-schedule: {beta_schedule: linear, timesteps: 1000, sampling_steps: 50, stabilization_step: 10, pyramid_slope: 5}
-train: {steps: 18000, batch_size: 256, lr: 5.0e-4, weight_decay: 1.0e-4, warmup_steps: 1000,
-        lr_decay: cosine, ema_decay: 0.999, checkpoint_every: 500, log_every: 100, threads: 1,
-        pyramid_fraction: 0.5, init_from: cpu}
+# Everything else is cpu's (params/presets/cpu.yaml says why each value differs from the paper's).
+base: cpu
+schedule: {pyramid_slope: 5}
+train: {steps: 18000, pyramid_fraction: 0.5, init_from: cpu}
