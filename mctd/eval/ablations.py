@@ -66,6 +66,8 @@ def ablation_variants(name: str, last_row: int) -> list[tuple[str, str, dict]]:
 
 ABLATIONS = ("greedy_search", "meta_action_sets", "subplan_count", "causal_denoising", "uct_weight", "jumpiness",
              "early_stop", "pyramid_slope", "ddim_eta")
+
+
 def check_ablations(names: list[str]) -> None:
     for name in names:
         if name not in ABLATIONS:
