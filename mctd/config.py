@@ -170,7 +170,8 @@ def read_preset(name: str, _children: tuple[str, ...] = ()) -> dict:
 
 
 def load_preset(name: str, overrides: dict | None = None) -> Preset:
-    """Read params/presets/<name>.yaml; `overrides` = {"train.steps": 10, ...} replace values."""
+    """Read params/presets/<name>.yaml (its `base:` resolved by `read_preset`); `overrides` =
+    {"train.steps": 10, ...} replace values."""
     raw = read_preset(name)
     for dotted, value in (overrides or {}).items():
         section, _, key = dotted.partition(".")

@@ -1,6 +1,6 @@
-import pytest
-
 import dataclasses
+
+import pytest
 
 import mctd.config
 from mctd.config import load_preset, parse_bool, parse_value
