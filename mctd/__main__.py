@@ -43,6 +43,9 @@ def main(argv=None) -> int:
                    help="level gap between adjacent tokens (default: the checkpoint's; release: 1)")
     q.add_argument("--eta", type=float, default=0.0,
                    help="DDIM eta: 0 deterministic (release), 1 fully stochastic (Diffuser's planners)")
+    q.add_argument("--sampling-steps", type=int, default=None,
+                   help="DDIM sampling steps K (default: the checkpoint's schedule.sampling_steps)")
+    q.add_argument("--seed", type=int, default=0, help="seed of the sampling noise (starts are the tasks')")
     q.add_argument("--threads", type=int, default=1,
                    help="torch CPU threads (1: batch-50 sampling gains little from more beside other jobs)")
     w = sub.add_parser("sweep", help="run (resuming) evaluation episodes into an episode store")
@@ -93,7 +96,8 @@ def main(argv=None) -> int:
 
             torch.set_num_threads(args.threads)
             report = run_quality(Path(args.checkpoint), args.samples, args.guidance_scale, args.figure, args.json,
-                                 pyramid_slope=args.pyramid_slope, eta=args.eta)
+                                 pyramid_slope=args.pyramid_slope, eta=args.eta,
+                                 sampling_steps=args.sampling_steps, seed=args.seed)
             print(json.dumps(report, indent=2))
     except ConfigError as e:
         print(f"error: {e}", file=sys.stderr)

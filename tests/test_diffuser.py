@@ -154,3 +154,17 @@ def test_quality_eta_is_reported_and_changes_the_samples(diffuser_ckpt):
     assert base["eta"] == 0.0 and noisy["eta"] == 1.0
     assert "DDIM eta 1" in quality_rows(noisy, noisy_plans)[0]["setting"]
     assert "eta" not in quality_rows(base, base_plans)[0]["setting"]
+
+
+def test_quality_sampling_steps_and_seed_are_reported_and_used(diffuser_ckpt):
+    from mctd.eval.quality_report import quality_rows, run_quality
+
+    base, base_plans = run_quality(diffuser_ckpt, samples=2, with_plans=True, eta=1.0)
+    fewer, fewer_plans = run_quality(diffuser_ckpt, samples=2, with_plans=True, eta=1.0, sampling_steps=3)
+    reseeded = run_quality(diffuser_ckpt, samples=2, with_plans=True, eta=1.0, seed=1)[1]
+    assert base["sampling_steps"] is None and fewer["sampling_steps"] == 3
+    assert not np.allclose(base_plans["unguided"], fewer_plans["unguided"])
+    assert not np.allclose(base_plans["unguided"], reseeded["unguided"])      # new noise, same starts
+    np.testing.assert_array_equal(base_plans["start"], reseeded["start"])
+    assert "3 DDIM steps" in quality_rows(fewer, fewer_plans)[0]["setting"]
+    assert "DDIM steps" not in quality_rows(base, base_plans)[0]["setting"]
