@@ -20,7 +20,7 @@ from mctd.diffusion.transformer import DenoiserConfig
 from mctd.diffusion.unet import NOISE_LEVELS, UNetConfig
 
 PARAMS_DIR = Path(__file__).resolve().parent.parent / "params"
-PRESETS = ("small", "cpu", "cpu_pyramid", "cpu_unet", "cpu_unet_long", "paper", "diffuser_small", "diffuser_cpu", "diffuser_paper")
+PRESETS = ("small", "cpu", "cpu_pyramid", "cpu_unet", "cpu_unet_long", "cpu_unet_fine", "paper", "diffuser_small", "diffuser_cpu", "diffuser_paper")
 
 
 @dataclass

@@ -31,6 +31,23 @@ def test_paper_unet_size_and_single_noise_level():
     assert torch.equal(a, b)  # only the plan tokens' (shared) level matters, not the context's label
 
 
+def test_full_resolution_skip_is_an_extra_block_and_old_configs_load_unchanged():
+    torch.manual_seed(0)
+    small = dict(token_dim=2, channels=[8, 16, 32], time_embed_dim=16, noise_levels="per_token")
+    plain, fine = TemporalUNet(UNetConfig(**small)), TemporalUNet(UNetConfig(**small, full_resolution_skip=True))
+    extra = {k for k in fine.state_dict()} - {k for k in plain.state_dict()}
+    assert extra and all(k.startswith("fine.") for k in extra)  # Diffuser's layout is untouched
+    assert set(plain.state_dict()) == set(TemporalUNet(UNetConfig(token_dim=2, channels=[8, 16, 32],
+                                                                   time_embed_dim=16)).state_dict())
+    x, level = torch.randn(2, 101, 2), torch.randint(0, 1000, (2, 101))
+    assert fine(x, level).shape == (2, 101, 2)
+    # Only the new path reads the finest skip: perturbing its block changes the output.
+    before = fine(x, level)
+    with torch.no_grad():
+        fine.fine.first[0].weight.add_(1.0)
+    assert not torch.allclose(fine(x, level), before)
+
+
 def test_per_token_unet_reads_every_token_level_and_equals_shared_at_one_level():
     torch.manual_seed(0)
     shared = TemporalUNet(UNetConfig(token_dim=2, channels=[8, 16, 32], time_embed_dim=16))

@@ -3,7 +3,7 @@
 1-D convolutions over the whole trajectory: residual blocks (kernel 5, GroupNorm, Mish) with a
 diffusion-step embedding, downsampled between resolution levels; channels 32 / 128 / 256 (the
 paper's setting). Sequences are padded to a multiple of the total downsampling factor and cropped
-back. Two ways to read the noise level (`noise_levels`, derived from `train.noise_levels`):
+back. As in Diffuser, the finest level's skip is not read back unless `full_resolution_skip`. Two ways to read the noise level (`noise_levels`, derived from `train.noise_levels`):
 - "shared" (Diffuser): the whole sequence shares one level, read from the last token (the context
   token 0 is the inpainted start); one embedding per sample, added at every position.
 - "per_token" (Diffusion Forcing on a convolutional backbone, our lever for token joining): every
@@ -32,6 +32,9 @@ class UNetConfig:
     kernel_size: int = 5                             # paper: 5
     time_embed_dim: int = 32                         # sinusoidal step embedding width
     noise_levels: str = "shared"                     # "shared" (Diffuser) | "per_token" (Diffusion Forcing)
+    full_resolution_skip: bool = False               # Diffuser drops the finest level's skip (False); True
+                                                     # adds a residual block that reads it, so each frame's
+                                                     # output sees its own input (and the start's) directly
 
     def __post_init__(self):
         from mctd.errors import choice
@@ -83,6 +86,8 @@ class TemporalUNet(nn.Module):
         for a, b in reversed(levels[1:]):
             self.ups.append(nn.ModuleList([ResidualBlock(2 * b, a, e, k), ResidualBlock(a, a, e, k),
                                            nn.ConvTranspose1d(a, a, 4, 2, 1)]))
+        c0 = cfg.channels[0]
+        self.fine = ResidualBlock(2 * c0, c0, e, k) if cfg.full_resolution_skip else None
         self.final = nn.Sequential(ConvBlock(cfg.channels[0], cfg.channels[0], k),
                                    nn.Conv1d(cfg.channels[0], cfg.token_dim, 1))
         self.factor = 2 ** (len(levels) - 1)
@@ -103,7 +108,9 @@ class TemporalUNet(nn.Module):
         for i, (res1, res2, up) in enumerate(self.ups):
             t = ts[len(self.downs) - 1 - i]
             h = up(res2(res1(torch.cat([h, skips.pop()], dim=1), t), t))
-        h = self.final(h)  # the first level's skip is not re-used (Diffuser's layout)
+        if self.fine is not None:  # the first level's skip, which Diffuser's layout leaves unused
+            h = self.fine(torch.cat([h, skips.pop()], dim=1), ts[0])
+        h = self.final(h)
         return h[:, :, :n].transpose(1, 2)
 
     def level_embeddings(self, step: torch.Tensor, pad: int) -> list[torch.Tensor]:
