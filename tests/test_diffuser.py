@@ -41,7 +41,7 @@ def test_full_resolution_skip_is_an_extra_block_and_old_configs_load_unchanged()
                                                                    time_embed_dim=16)).state_dict())
     x, level = torch.randn(2, 101, 2), torch.randint(0, 1000, (2, 101))
     assert fine(x, level).shape == (2, 101, 2)
-    # Only the new path reads the finest skip: perturbing its block changes the output.
+    # The new block sits on the output path: perturbing it changes the output.
     before = fine(x, level)
     with torch.no_grad():
         fine.fine.first[0].weight.add_(1.0)

@@ -3,7 +3,8 @@
 1-D convolutions over the whole trajectory: residual blocks (kernel 5, GroupNorm, Mish) with a
 diffusion-step embedding, downsampled between resolution levels; channels 32 / 128 / 256 (the
 paper's setting). Sequences are padded to a multiple of the total downsampling factor and cropped
-back. As in Diffuser, the finest level's skip is not read back unless `full_resolution_skip`. Two ways to read the noise level (`noise_levels`, derived from `train.noise_levels`):
+back. As in Diffuser, the finest level's skip is not read back unless `full_resolution_skip`.
+Two ways to read the noise level (`noise_levels`, derived from `train.noise_levels`):
 - "shared" (Diffuser): the whole sequence shares one level, read from the last token (the context
   token 0 is the inpainted start); one embedding per sample, added at every position.
 - "per_token" (Diffusion Forcing on a convolutional backbone, our lever for token joining): every
@@ -88,8 +89,7 @@ class TemporalUNet(nn.Module):
                                            nn.ConvTranspose1d(a, a, 4, 2, 1)]))
         c0 = cfg.channels[0]
         self.fine = ResidualBlock(2 * c0, c0, e, k) if cfg.full_resolution_skip else None
-        self.final = nn.Sequential(ConvBlock(cfg.channels[0], cfg.channels[0], k),
-                                   nn.Conv1d(cfg.channels[0], cfg.token_dim, 1))
+        self.final = nn.Sequential(ConvBlock(c0, c0, k), nn.Conv1d(c0, cfg.token_dim, 1))
         self.factor = 2 ** (len(levels) - 1)
 
     def forward(self, x: torch.Tensor, step: torch.Tensor) -> torch.Tensor:
