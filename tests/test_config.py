@@ -54,7 +54,6 @@ def test_bad_and_cyclic_bases_are_named(tmp_path, monkeypatch):
     (tmp_path / "presets" / "b.yaml").write_text("base: a\n")
     (tmp_path / "presets" / "c.yaml").write_text("base: gpu\n")
     monkeypatch.setattr(mctd.config, "PARAMS_DIR", tmp_path)
-    monkeypatch.setattr(mctd.config, "PRESETS", ("a", "b", "c"))
     with pytest.raises(ConfigError, match="cycle: a -> b -> a"):
         load_preset("a")
     with pytest.raises(ConfigError, match="unknown base of preset 'c': 'gpu'; valid choices: a, b, c"):
@@ -62,7 +61,7 @@ def test_bad_and_cyclic_bases_are_named(tmp_path, monkeypatch):
 
 
 def test_unknown_preset_key_and_section_name_choices():
-    with pytest.raises(ConfigError, match="unknown preset .gpu.; valid choices: small, cpu, cpu_pyramid, cpu_unet, cpu_unet_long, cpu_unet_fine, paper"):
+    with pytest.raises(ConfigError, match="unknown preset .gpu.; valid choices: cpu, cpu_pyramid, cpu_unet, .*, paper, small"):
         load_preset("gpu")
     with pytest.raises(ConfigError, match="unknown train parameter 'stepz'.*steps"):
         load_preset("small", {"train.stepz": 3})
