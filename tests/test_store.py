@@ -66,3 +66,14 @@ def test_sweep_skips_a_method_without_a_checkpoint_and_names_it(tmp_path, sweep_
     assert "'diffuser_small' checkpoint for pointmaze-medium: Diffuser skipped" in capsys.readouterr().out
     assert missing_models("small", ["pointmaze-medium"], ["diffuser", "mctd"], sweep_args["checkpoints_root"]) == [
         "diffuser_small/pointmaze-medium"]
+
+
+def test_checkpoint_steps_name_the_checkpoint_each_model_planned_with(tmp_path, sweep_args, small_ckpt):
+    from mctd.diffusion.checkpoint import read_config
+    from mctd.eval.sweep import checkpoint_steps
+
+    records = run_sweep(EpisodeStore(tmp_path / "episodes.jsonl"), **sweep_args)
+    step = read_config(small_ckpt)["step"]
+    assert checkpoint_steps(records) == {"small/pointmaze-medium": [step]}
+    older = [dict(r, params=dict(r["params"], checkpoint_step=1)) for r in records[:1]]
+    assert checkpoint_steps(records + older) == {"small/pointmaze-medium": [1, step]}  # a mixed table lists both

@@ -16,7 +16,7 @@ from mctd.errors import choice
 from mctd.eval.paper_numbers import paper_rows
 from mctd.eval.provenance import write_provenance
 from mctd.eval.store import EpisodeStore
-from mctd.eval.sweep import cost_rows, run_sweep, success_rows
+from mctd.eval.sweep import checkpoint_steps, cost_rows, run_sweep, success_rows
 from mctd.eval.tables import write_table
 
 META_ACTION_SETS = {  # paper Sec. 5.6.2: exploration-biased (1) .. exploitation-biased (4), extremes (5)
@@ -114,6 +114,6 @@ def run_ablation(name: str, preset: str, mazes: list[str], task_ids: list[int], 
     write_provenance(out_dir / f"{name}.provenance.json",
                      dict(ablation=name, preset=preset, mazes=mazes, task_ids=task_ids, seeds=seeds,
                           max_search=max_search, run_missing=run_missing), time.perf_counter() - t0,
-                     episodes=len(records),
+                     episodes=len(records), checkpoint_steps=checkpoint_steps(records),
                      missing_checkpoints=missing)
     return rows

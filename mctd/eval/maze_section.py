@@ -12,7 +12,7 @@ from mctd.errors import choice
 from mctd.eval.paper_numbers import paper_rows
 from mctd.eval.provenance import write_provenance
 from mctd.eval.store import EpisodeStore
-from mctd.eval.sweep import cost_rows, load_model_and_task, missing_models, run_sweep, success_rows
+from mctd.eval.sweep import checkpoint_steps, cost_rows, load_model_and_task, missing_models, run_sweep, success_rows
 from mctd.eval.tables import write_table
 from mctd.planners.registry import LABELS, build_planner
 
@@ -52,7 +52,7 @@ def maze_table(table: str, preset: str, mazes: list[str], task_ids: list[int], s
     write_provenance(out_dir / f"{table}.provenance.json",
                      dict(table=table, preset=preset, mazes=mazes, methods=methods, task_ids=task_ids, seeds=seeds,
                           overrides=overrides or {}, run_missing=run_missing), time.perf_counter() - t0,
-                     episodes=len(records),
+                     episodes=len(records), checkpoint_steps=checkpoint_steps(records),
                      missing_checkpoints=[] if train_if_missing else missing_models(preset, tasks, methods,
                                                                                      checkpoints_root))
     return rows

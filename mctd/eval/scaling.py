@@ -19,7 +19,7 @@ from mctd.errors import choice
 from mctd.eval.plots import save_figure
 from mctd.eval.provenance import write_provenance
 from mctd.eval.store import EpisodeStore
-from mctd.eval.sweep import run_sweep, seed_success
+from mctd.eval.sweep import checkpoint_steps, run_sweep, seed_success
 from mctd.eval.tables import row, write_table
 
 
@@ -56,12 +56,13 @@ def scaling_section(preset: str, mazes: list[str], budgets: dict[str, list[int]]
     out_dir = Path(out_dir)
     store = EpisodeStore(out_dir / "episodes.jsonl")
     tasks, missing = split_available(preset, mazes, checkpoints_root, train_if_missing)
-    rows = []
+    rows, all_records = [], []
     for task in tasks:
         maze = task.split("-")[1]
         records = run_sweep(store, preset, [task], [], task_ids, seeds, checkpoints_root=checkpoints_root,
                             train_if_missing=train_if_missing, progress=progress, variants=budget_variants(budgets),
                             run_missing=run_missing)
+        all_records += records
         by_label = defaultdict(list)
         for r in records:
             by_label[r["label"]].append(r)
@@ -74,7 +75,8 @@ def scaling_section(preset: str, mazes: list[str], budgets: dict[str, list[int]]
         plot_scaling(rows, task, out_dir / f"scaling_{maze}.png")
     write_table(rows, out_dir, "scaling", percent=("success",))
     write_provenance(out_dir / "provenance.json", dict(preset=preset, mazes=mazes, budgets=budgets, task_ids=task_ids,
-                     seeds=seeds, run_missing=run_missing), time.perf_counter() - t0, missing_checkpoints=missing)
+                     seeds=seeds, run_missing=run_missing), time.perf_counter() - t0, missing_checkpoints=missing,
+                     checkpoint_steps=checkpoint_steps(all_records))
     return rows
 
 

@@ -90,6 +90,15 @@ def missing_models(preset: str, tasks: list[str], methods: list[str], root: Path
     return [f"{p}/{t}" for p, t in need if not has_checkpoint(p, t, root)]
 
 
+def checkpoint_steps(records: list[dict]) -> dict[str, list[int]]:
+    """'<model preset>/<task>' -> the training steps of the checkpoints its episodes planned with
+    (for provenance: a table built while a model was still training says so)."""
+    steps = defaultdict(set)
+    for r in records:
+        steps[f"{r['params']['preset']}/{r['task']}"].add(r["params"]["checkpoint_step"])
+    return {k: sorted(v) for k, v in sorted(steps.items())}
+
+
 def success_rows(records: list[dict], setting: str) -> list[dict]:
     """Table-1 style: per (task, method), success averaged over task ids for each seed, then the mean
     and *population* std over seeds (the paper's "98 +- 6" = 9 seeds at 100%, one at 80%)."""
