@@ -63,6 +63,8 @@ def test_scaling_budgets_map_each_planner_to_its_knob():
                                          ("diffuser_random_search", {"samples": 5}), ("diffusion_forcing", {})]
     steep = budget_variants({"MCTD (pyramid slope 5)": [25]})[0]
     assert steep == ("MCTD (pyramid slope 5) | max_search=25", "mctd", {"pyramid_slope": 5, "max_search": 25})
+    stochastic = budget_variants({"MCTD (DDIM eta 1)": [25]})[0]
+    assert stochastic == ("MCTD (DDIM eta 1) | max_search=25", "mctd", {"eta": 1.0, "max_search": 25})
     with pytest.raises(ConfigError, match="'Greedy'.*MCTD"):
         budget_variants({"Greedy": [1]})
 

@@ -27,7 +27,9 @@ from mctd.eval.tables import row, write_table
 BUDGETS = {"MCTD": ("mctd", "max_search", {}), "Diffuser": ("diffuser", "sampling_steps", {}),
            "Diffuser-Random Search": ("diffuser_random_search", "samples", {}),
            # beyond the paper: the steeper pyramid of the sparse cpu model (05_ablations, "pyramid slope")
-           "MCTD (pyramid slope 5)": ("mctd", "max_search", {"pyramid_slope": 5})}
+           "MCTD (pyramid slope 5)": ("mctd", "max_search", {"pyramid_slope": 5}),
+           # beyond the paper: stochastic DDIM, the largest lever measured (05_ablations, "DDIM eta")
+           "MCTD (DDIM eta 1)": ("mctd", "max_search", {"eta": 1.0})}
 SEP = " | "  # variant labels are "<planner> | <budget knob>=<value>"
 
 
