@@ -78,8 +78,8 @@ class TrainConfig:
                             ("lr_decay", ("constant", "cosine"))):
             if getattr(self, name) not in valid:
                 raise choice(f"train.{name}", getattr(self, name), valid)
-        if self.init_from is not None and self.init_from not in preset_names():
-            raise choice("train.init_from", self.init_from, preset_names())
+        if self.init_from is not None and self.init_from not in (names := preset_names()):
+            raise choice("train.init_from", self.init_from, names)
         if not 0.0 <= self.pyramid_fraction <= 1.0:
             raise ConfigError(f"train.pyramid_fraction must be in [0, 1], got {self.pyramid_fraction!r}")
 
@@ -159,8 +159,8 @@ def read_preset(name: str, _children: tuple[str, ...] = ()) -> dict:
     A preset that names a base starts from the base's sections (recursively) and replaces only the
     keys it sets, so a variant preset writes down just what it changes.
     """
-    if name not in preset_names():
-        raise choice("preset" if not _children else f"base of preset {_children[-1]!r}:", name, preset_names())
+    if name not in (names := preset_names()):
+        raise choice("preset" if not _children else f"base of preset {_children[-1]!r}:", name, names)
     if name in _children:
         raise ConfigError(f"preset bases form a cycle: {' -> '.join(_children + (name,))}")
     raw = yaml.safe_load((PARAMS_DIR / "presets" / f"{name}.yaml").read_text()) or {}
