@@ -200,6 +200,31 @@ def test_x0_guidance_gradient_is_exact_for_the_posterior_mean_and_skips_the_back
         sample_plans(model, start, guide, 0.05, schedule, guidance_gradient="jacobian")
 
 
+def test_gradient_every_reuses_the_last_guidance_gradient_between_backward_passes():
+    model = posterior_mean_model()
+    goal = torch.tensor([[3.0, -2.0]])
+
+    def guide(frames, idx):
+        return ((frames - goal) ** 2).sum(dim=(1, 2))
+
+    matrix = scheduling_matrix("full_sequence", model.plan_tokens, model.schedule.sampling_steps)
+    steps = matrix.shape[0] - 1
+    x = initial_noise(model, 2, torch.Generator().manual_seed(0))
+    ctx = model.start_token(torch.zeros(2, 2))
+    out = {}
+    for n in (1, 2, 3):
+        model.net.grad_calls = 0
+        out[n] = denoise(model, x, ctx, matrix, 0, steps, guide, 0.05, gradient_every=n)
+        assert model.net.grad_calls == -(-steps // n)            # one backward pass per n steps
+    unguided = denoise(model, x, ctx, matrix, 0, steps)
+    assert torch.equal(out[1], denoise(model, x, ctx, matrix, 0, steps, guide, 0.05))
+    effect = (out[1] - unguided).norm()
+    for n in (2, 3):
+        assert 0 < (out[n] - out[1]).norm() < 0.5 * effect     # a stale gradient, still the same pull
+    with pytest.raises(ValueError, match="gradient_every must be >= 1.*0"):
+        denoise(model, x, ctx, matrix, 0, steps, guide, 0.05, gradient_every=0)
+
+
 def test_pyramid_training_levels_are_rows_of_the_scheduling_matrix():
     from mctd.diffusion.schedule import NoiseSchedule
     from mctd.diffusion.training import pyramid_steps

@@ -98,6 +98,8 @@ def test_bad_planner_input_names_the_problem(setup):
         build_planner("beam", model, task)
     with pytest.raises(ConfigError, match="unknown mctd parameter 'depth'.*max_search"):
         build_planner("mctd", model, task, {"depth": 3})
+    with pytest.raises(ConfigError, match="gradient_every must be >= 1, got 0"):
+        build_planner("parallel_mctd", model, task, {"gradient_every": 0})
     for method in ("mctd", "diffusion_forcing", "greedy"):
         with pytest.raises(ConfigError, match="unknown guidance_gradient 'adjoint'.*network.*x0"):
             build_planner(method, model, task, {"guidance_gradient": "adjoint"})
@@ -151,6 +153,8 @@ def test_stored_episode_keys_leave_out_neutral_defaults():
     assert setting_hash(dict(old, stop_on="simulation"), "mctd") != setting_hash(old, "mctd")
     assert setting_hash(dict(old, eta=0.0), "mctd") == setting_hash(old, "mctd")
     assert setting_hash(dict(old, eta=1.0), "mctd") != setting_hash(old, "mctd")
+    assert setting_hash(dict(old, gradient_every=1), "mctd") == setting_hash(old, "mctd")
+    assert setting_hash(dict(old, gradient_every=3), "mctd") != setting_hash(old, "mctd")
 
 
 def test_eta_adds_noise_to_every_tree_denoise_at_the_same_cost(setup):

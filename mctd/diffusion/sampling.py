@@ -58,7 +58,7 @@ def denoise(model: PlanDenoiser, tokens: torch.Tensor, context: torch.Tensor, ma
             row_from, row_to, guidance: Guidance | None = None,
             guidance_scale: torch.Tensor | float = 0.0, row_stride: int = 1, eta: float = 0.0,
             generator: torch.Generator | None = None, inpaint_last: torch.Tensor | None = None,
-            guidance_gradient: str = "network") -> torch.Tensor:
+            guidance_gradient: str = "network", gradient_every: int = 1) -> torch.Tensor:
     """Move normalised plan tokens (B, T, K) from `matrix[row_from]` to `matrix[row_to]`.
 
     `inpaint_last` (B or 1, D): the plan's final state is held at this value before every network
@@ -69,11 +69,13 @@ def denoise(model: PlanDenoiser, tokens: torch.Tensor, context: torch.Tensor, ma
     evaluates the network only on those. Classifier guidance (Sec. 3.2; release):
     eps' = eps + sqrt(1 - abar_next) * scale * dJ/dx_t with J evaluated on the x0 prediction, so
     each sample's scale is its meta-action; `guidance_gradient` picks how dJ/dx_t is computed
-    (GUIDANCE_GRADIENTS). `context` (B, 1, K) is the clean start token.
+    (GUIDANCE_GRADIENTS); `gradient_every` = n > 1 computes it on every n-th DDIM step of this call
+    only and reuses each sample's last dJ/dx_t in between (a cheaper guidance gradient: one backward
+    pass per n steps). `context` (B, 1, K) is the clean start token.
     """
     check_guidance_gradient(guidance_gradient)
-    if row_stride < 1:
-        raise ValueError(f"row_stride must be >= 1, got {row_stride}")
+    if row_stride < 1 or gradient_every < 1:
+        raise ValueError(f"row_stride and gradient_every must be >= 1, got {row_stride}, {gradient_every}")
     b = tokens.shape[0]
     scale = torch.as_tensor(guidance_scale, dtype=torch.float32).expand(b).reshape(b)
     m = torch.as_tensor(row_from, dtype=torch.long).expand(b).clone()
@@ -87,6 +89,7 @@ def denoise(model: PlanDenoiser, tokens: torch.Tensor, context: torch.Tensor, ma
         return t
 
     x = inpaint(x)
+    last_grad, step = torch.zeros_like(x), 0
     while bool((m < to).any()):
         idx = (m < to).nonzero().squeeze(1)
         nxt = torch.minimum(m[idx] + row_stride, to[idx])
@@ -95,7 +98,8 @@ def denoise(model: PlanDenoiser, tokens: torch.Tensor, context: torch.Tensor, ma
         index = torch.cat([torch.zeros(len(idx), 1, dtype=torch.long), lv_from], dim=1)
         sc = scale[idx]
         guided = guidance is not None and bool((sc != 0).any())
-        through_network = guided and guidance_gradient == "network"
+        fresh = step % gradient_every == 0  # else reuse each sample's last gradient
+        through_network = guided and fresh and guidance_gradient == "network"
         with torch.set_grad_enabled(through_network):
             x_in = x[idx].detach().requires_grad_(through_network)
             x0 = model.predict_x0(torch.cat([context[idx], x_in], dim=1), index)[:, 1:]
@@ -103,19 +107,23 @@ def denoise(model: PlanDenoiser, tokens: torch.Tensor, context: torch.Tensor, ma
             if through_network:
                 j = guidance(model.to_frames(x0), idx)
                 (grad,) = torch.autograd.grad((j * sc).sum(), x_in)
-        if guided and not through_network:
+        if guided and not fresh:
+            grad = last_grad[idx]
+        elif guided and not through_network:
             with torch.enable_grad():
                 x0_leaf = x0.detach().requires_grad_(True)
                 j = guidance(model.to_frames(x0_leaf), idx)
                 (grad_x0,) = torch.autograd.grad((j * sc).sum(), x0_leaf)
             grad = sched.alpha_bar(step_from)[..., None].sqrt() * grad_x0
         if guided:
+            last_grad[idx] = grad.detach()
             a_next = sched.alpha_bar(step_to)[..., None]
             eps = eps + (1 - a_next).sqrt() * grad
             x0 = sched.x0_from_eps(x_in, eps, step_from)
         x[idx] = sched.ddim_step(x_in.detach(), x0.detach(), eps.detach(), step_from, step_to, eta, generator)
         x = inpaint(x)
         m[idx] = nxt
+        step += 1
     return x
 
 

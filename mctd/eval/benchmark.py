@@ -35,6 +35,8 @@ BENCHMARK_VARIANTS = {
     " + x0 guidance": (TREE_METHODS, {"guidance_gradient": "x0"}),
     " + stop on simulation": (TREE_METHODS, {"stop_on": "simulation"}),
     " + stop on simulation, eta 1": (TREE_METHODS, {"stop_on": "simulation", "eta": 1.0}),
+    " + stop on simulation, eta 1, x0 guidance": (TREE_METHODS, {"stop_on": "simulation", "eta": 1.0,
+                                                                 "guidance_gradient": "x0"}),
 }
 
 

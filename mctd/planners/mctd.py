@@ -52,6 +52,8 @@ class MCTD(Planner):
             in one batched call (Fast-MCTD's parallel MCTD); 1 = the paper's sequential MCTD.
         guidance_gradient: "network" (release: backpropagate J through the denoiser) or "x0"
             (sqrt(abar) dJ/dx0, no backward pass; `sampling.GUIDANCE_GRADIENTS`).
+        gradient_every: compute the guidance gradient on every n-th DDIM step of an expansion or
+            simulation and reuse each plan's last one in between (`sampling.denoise`; 1 = release).
         pyramid_slope: levels between adjacent tokens in the pyramid (`sampling.scheduling_matrix`;
             None: the model's, release 1); it sets the rows, hence with partial_denoising_steps the
             tree depth.
@@ -63,7 +65,8 @@ class MCTD(Planner):
                  jumpy_interval: int = 10, max_search: int = 500, uct_weight: float = math.sqrt(2),
                  backup: str = "max", schedule: str = "pyramid", early_stop: bool = True,
                  parallel_selections: int = 1, guidance_gradient: str = "network",
-                 pyramid_slope: int | None = None, stop_on: str = "terminal", eta: float = 0.0):
+                 pyramid_slope: int | None = None, stop_on: str = "terminal", eta: float = 0.0,
+                 gradient_every: int = 1):
         super().__init__(model)
         if stop_on not in STOP_RULES:
             raise choice("stop_on", stop_on, STOP_RULES)
@@ -79,13 +82,14 @@ class MCTD(Planner):
         if partial_denoising_steps is None:
             partial_denoising_steps = model.partial_denoising_steps
         for name, v in (("partial_denoising_steps", partial_denoising_steps), ("jumpy_interval", jumpy_interval),
-                        ("max_search", max_search), ("parallel_selections", parallel_selections)):
+                        ("max_search", max_search), ("parallel_selections", parallel_selections),
+                        ("gradient_every", gradient_every)):
             if int(v) < 1:
                 raise ConfigError(f"{name} must be >= 1, got {v!r}")
         self.partial_denoising_steps, self.jumpy_interval = int(partial_denoising_steps), int(jumpy_interval)
         self.max_search, self.uct_weight = int(max_search), float(uct_weight)
         self.backup, self.schedule, self.early_stop = backup, schedule, bool(early_stop)
-        self.parallel_selections = int(parallel_selections)
+        self.parallel_selections, self.gradient_every = int(parallel_selections), int(gradient_every)
         self.pyramid_slope = int(model.pyramid_slope if pyramid_slope is None else pyramid_slope)
         self.matrix = scheduling_matrix(schedule, model.plan_tokens, model.schedule.sampling_steps, self.pyramid_slope)
         self.last_row = self.matrix.shape[0] - 1
@@ -141,11 +145,11 @@ class MCTD(Planner):
         tokens = torch.cat([t for _, _, t in picks])
         context = ctx.expand(len(picks), -1, -1)
         guidance = guide if bool((scales != 0).any()) else None
-        partial = denoise(self.model, tokens, context, self.matrix, row_from, row_to, guidance, scales,
-                          eta=self.eta, generator=generator, guidance_gradient=self.guidance_gradient)
+        how = dict(eta=self.eta, generator=generator, guidance_gradient=self.guidance_gradient,
+                   gradient_every=self.gradient_every)
+        partial = denoise(self.model, tokens, context, self.matrix, row_from, row_to, guidance, scales, **how)
         clean = denoise(self.model, partial, context, self.matrix, row_to, self.last_row, guidance, scales,
-                        row_stride=self.jumpy_interval, eta=self.eta, generator=generator,
-                        guidance_gradient=self.guidance_gradient)
+                        row_stride=self.jumpy_interval, **how)
         return [(picks[i][0], partial[i:i + 1], clean[i:i + 1], int(row_to[i])) for i in range(len(picks))]
 
     def _plan(self, task, start, goal, generator):

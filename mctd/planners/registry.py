@@ -28,7 +28,8 @@ REPLAN_HORIZON = 50
 # parameter hash, so earlier episodes (which ran with them) still match. `build_planner` reports
 # pyramid_slope and partial_denoising_steps resolved (None = the model's), so a model trained for
 # another slope or tree depth never shares keys.
-NEUTRAL_DEFAULTS = {"guidance_gradient": "network", "pyramid_slope": 1, "stop_on": "terminal", "eta": 0.0}
+NEUTRAL_DEFAULTS = {"guidance_gradient": "network", "pyramid_slope": 1, "stop_on": "terminal", "eta": 0.0,
+                    "gradient_every": 1}
 
 
 def model_preset(method: str, preset: str) -> str:
@@ -59,7 +60,7 @@ def default_params(method: str, task) -> dict:
                 uct_weight=2 ** 0.5, backup="max", schedule="pyramid", pyramid_slope=None, early_stop=True,
                 stop_on="terminal", eta=0.0,
                 parallel_selections=PARALLEL_SELECTIONS if method == "parallel_mctd" else 1, guidance_gradient="network",
-                open_loop_horizon=REPLAN_HORIZON if method == "mctd_replanning" else task.episode_steps)
+                gradient_every=1, open_loop_horizon=REPLAN_HORIZON if method == "mctd_replanning" else task.episode_steps)
 
 
 def build_planner(method: str, model, task, overrides: dict | None = None):
