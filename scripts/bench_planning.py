@@ -8,6 +8,7 @@
    each to sequential MCTD; written to <out>/planning_benchmark.csv (+ .md, provenance).
 
 Usage: python scripts/bench_planning.py [--presets cpu] [--mazes medium large giant] [--seeds 0 1]
+       [--variants NAME ...] [--twin NAME KEY=VALUE ... (more twins: repeat --twin)]
 """
 from __future__ import annotations
 
@@ -20,7 +21,8 @@ import numpy as np
 import torch
 
 import mctd.planners.mctd as mctd_module
-from mctd.eval.benchmark import BENCHMARK_METHODS, BENCHMARK_VARIANTS, planning_benchmark
+from mctd.eval.benchmark import BENCHMARK_METHODS, BENCHMARK_VARIANTS, planning_benchmark, twin_variants
+from mctd.errors import ConfigError
 from mctd.eval.sweep import load_model_and_task
 from mctd.planners.registry import build_planner
 
@@ -74,6 +76,8 @@ def main():
     ap.add_argument("--variants", nargs="*", default=[k.strip(" +") for k in BENCHMARK_VARIANTS],
                     help="twin planners to add (none: pass the flag alone); choices: "
                          + "; ".join(k.strip(" +") for k in BENCHMARK_VARIANTS))
+    ap.add_argument("--twin", nargs="+", action="append", metavar="NAME KEY=VALUE",
+                    help="an ad-hoc twin of the tree planners: its label and planner parameters")
     ap.add_argument("--max-search", type=int, default=500)
     ap.add_argument("--overhead-plans", type=int, default=5, help="plans for the outside-the-denoiser share (0: skip)")
     ap.add_argument("--threads", type=int, default=1)
@@ -81,13 +85,17 @@ def main():
     ap.add_argument("--out", default="figures/04_scaling")
     args = ap.parse_args()
     torch.set_num_threads(args.threads)
+    try:
+        variants = {**pick_variants(args.variants), **twin_variants(args.twin)}
+    except ConfigError as e:
+        raise SystemExit(str(e)) from None
     if args.overhead_plans:
         model, task = load_model_and_task(args.presets[0], f"pointmaze-{args.mazes[0]}", args.checkpoints)
         shares = overhead_shares(model, task, args.overhead_plans, min(args.max_search, 100))
         print(f"{args.presets[0]} preset, {task.name}: share of sequential MCTD's planning time outside the "
               f"denoiser: median {100 * statistics.median(shares):.3f}% (max {100 * max(shares):.3f}%)")
     planning_benchmark(args.presets, args.mazes, args.methods, args.task_ids, args.seeds, Path(args.out),
-                       args.max_search, args.checkpoints, args.threads, pick_variants(args.variants))
+                       args.max_search, args.checkpoints, args.threads, variants)
 
 
 if __name__ == "__main__":

@@ -1,6 +1,9 @@
 import csv
 
-from mctd.eval.benchmark import BENCHMARK_VARIANTS, planner_label, planning_benchmark
+import pytest
+
+from mctd.errors import ConfigError
+from mctd.eval.benchmark import BENCHMARK_VARIANTS, TREE_METHODS, planner_label, planning_benchmark, twin_variants
 
 
 def test_sparse_planners_are_labelled_as_fast_mctd_family():
@@ -32,3 +35,12 @@ def test_benchmark_runs_every_planner_on_the_same_episodes(tmp_path, small_ckpt,
         metrics = {r["metric"] for r in csv.DictReader(f)}
     assert {"success", "planning_seconds", "nfe"} <= metrics
     assert (tmp_path / "planning_benchmark.provenance.json").exists()
+
+
+def test_twin_variants_read_typed_planner_parameters_and_name_bad_input():
+    twins = twin_variants([["gradient every 3", "stop_on=simulation", "eta=1", "gradient_every=3"]])
+    assert twins == {" + gradient every 3": (TREE_METHODS, {"stop_on": "simulation", "eta": 1, "gradient_every": 3})}
+    with pytest.raises(ConfigError, match="twin 'g3': expected key=value, got 'gradient_every'"):
+        twin_variants([["g3", "gradient_every"]])
+    with pytest.raises(ConfigError, match="twin 'g3': give at least one"):
+        twin_variants([["g3"]])

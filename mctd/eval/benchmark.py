@@ -16,8 +16,10 @@ from pathlib import Path
 
 import numpy as np
 import torch
+import yaml
 
 from mctd.checkpoints import has_checkpoint
+from mctd.errors import ConfigError
 from mctd.eval.episodes import run_episode
 from mctd.eval.provenance import write_provenance
 from mctd.eval.sweep import load_model_and_task
@@ -29,7 +31,9 @@ BENCHMARK_METHODS = ("mctd", "parallel_mctd", "diffusion_forcing", "diffuser")
 # Twins of the tree planners on the same episodes: label suffix -> (methods, planner overrides).
 # x0 guidance: no backward pass through the denoiser (`sampling.GUIDANCE_GRADIENTS`); early stop on
 # simulation: the release's rule, the first goal-reaching simulated plan ends the search
-# (`MCTD.stop_on`); eta 1: stochastic DDIM (05_ablations, "DDIM eta").
+# (`MCTD.stop_on`); eta 1: stochastic DDIM (05_ablations, "DDIM eta"); gradient every 10: one
+# backward pass per 10 DDIM steps of a denoise call, the last dJ/dx_t reused in between
+# (`MCTD.gradient_every`; on giant 10 was the fastest of 2 / 3 / 5 / 10 / 20 at the same success).
 TREE_METHODS = ("mctd", "parallel_mctd")
 BENCHMARK_VARIANTS = {
     " + x0 guidance": (TREE_METHODS, {"guidance_gradient": "x0"}),
@@ -37,7 +41,26 @@ BENCHMARK_VARIANTS = {
     " + stop on simulation, eta 1": (TREE_METHODS, {"stop_on": "simulation", "eta": 1.0}),
     " + stop on simulation, eta 1, x0 guidance": (TREE_METHODS, {"stop_on": "simulation", "eta": 1.0,
                                                                  "guidance_gradient": "x0"}),
+    " + stop on simulation, eta 1, gradient every 10": (TREE_METHODS, {"stop_on": "simulation", "eta": 1.0,
+                                                                       "gradient_every": 10}),
 }
+
+
+def twin_variants(specs: list[list[str]] | None) -> dict:
+    """Ad-hoc twins of the tree planners, [[label, "key=value", ...], ...] (values read as YAML),
+    in the form of BENCHMARK_VARIANTS; a bad key is named when its planner is built."""
+    out = {}
+    for label, *pairs in specs or []:
+        overrides = {}
+        for pair in pairs:
+            key, sep, value = pair.partition("=")
+            if not sep or not key:
+                raise ConfigError(f"twin {label!r}: expected key=value, got {pair!r}")
+            overrides[key] = yaml.safe_load(value)
+        if not overrides:
+            raise ConfigError(f"twin {label!r}: give at least one key=value planner parameter")
+        out[f" + {label}"] = (TREE_METHODS, overrides)
+    return out
 
 
 def planner_label(method: str, frame_stride: int) -> str:
