@@ -147,11 +147,16 @@ def _rows(task_name: str, planners, results: dict) -> list[dict]:
 
 
 def print_benchmark(rows: list[dict]) -> None:
+    """One line per (maze, planner); ratios print as "-" where the run has no sequential MCTD."""
     get = {(r["task"], r["method"], r["metric"]): r["mean"] for r in rows}
-    print(f"{'task':<18} {'planner':<28} {'success':>8} {'median s':>9} {'median NFE':>11} {'time/MCTD':>10} "
-          f"{'NFE/MCTD':>9} {'s per NFE/MCTD':>15}")
+    print(f"{'task':<18} {'planner':<28} {'success':>8} {'median s':>9} {'median NFE':>11} {'ms/NFE':>7} "
+          f"{'time/MCTD':>10} {'NFE/MCTD':>9} {'s per NFE/MCTD':>15}")
     for task, method in dict.fromkeys((r["task"], r["method"]) for r in rows):
         g = lambda m: get.get((task, method, m), np.nan)  # noqa: E731
+
+        def ratio(metric, width):
+            return f"{g(metric):>{width - 1}.2f}x" if (task, method, metric) in get else f"{'-':>{width}}"
+        per_nfe = 1e3 * g("planning_seconds_median") / g("nfe_median") if g("nfe_median") else np.nan
         print(f"{task:<18} {method:<28} {100 * g('success'):>7.0f}% {g('planning_seconds_median'):>9.2f} "
-              f"{g('nfe_median'):>11.0f} {g('time_ratio'):>9.2f}x {g('nfe_ratio'):>8.2f}x "
-              f"{g('seconds_per_nfe_ratio'):>14.2f}x")
+              f"{g('nfe_median'):>11.0f} {per_nfe:>7.2f} {ratio('time_ratio', 10)} {ratio('nfe_ratio', 9)} "
+              f"{ratio('seconds_per_nfe_ratio', 15)}")
