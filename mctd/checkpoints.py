@@ -22,25 +22,30 @@ def has_checkpoint(preset: str, task: str, root: Path | None = None) -> bool:
 
 def get_checkpoint(preset: str, task: str, root: Path | None = None, train_if_missing: bool = False,
                    dataset_root: Path | None = None, progress: bool = False) -> Path:
-    """The checkpoint directory for (preset, task); trains it first if missing and allowed."""
+    """The checkpoint directory for (preset, task); with `train_if_missing`, trains it first if it
+    is missing, resumes it if it stopped short of the preset's steps (given its resume state), and
+    retrains it only if it was trained with another recipe (an older version of the preset)."""
     directory = checkpoint_dir(preset, task, root)
     if (directory / "config.json").exists():
-        if not train_if_missing or _matches_preset(directory, preset):
-            return directory
-        import shutil
+        recipe, finished = _matches_preset(directory, preset)
+        resumable = (directory / "train_state.pt").exists()
+        if not train_if_missing or (recipe and (finished or not resumable)):
+            return directory  # an unfinished run without its resume state is kept as it is
+        if not recipe:
+            import shutil
 
-        shutil.rmtree(directory)  # a locally trained checkpoint of an older preset: retrain it
+            shutil.rmtree(directory)  # a locally trained checkpoint of an older preset: retrain it
     if not train_if_missing:
         raise ConfigError(f"no {preset!r} checkpoint for {task!r} at {directory}; train it with "
                           f"`python -m mctd train --preset {preset} --task {task} --out {directory}`")
     from mctd.diffusion.training import train
 
-    train(load_preset(preset), task, directory, dataset_root, progress=progress)
+    train(load_preset(preset), task, directory, dataset_root, progress=progress)  # resumes a stopped run
     return directory
 
 
-def _matches_preset(directory: Path, preset: str) -> bool:
-    """Whether a checkpoint was trained with the preset as it is now (model, schedule, data, steps)."""
+def _matches_preset(directory: Path, preset: str) -> tuple[bool, bool]:
+    """(trained with the preset's recipe as it is now: model, schedule, data, training; reached its steps)."""
     import dataclasses
     import json
 
@@ -48,9 +53,10 @@ def _matches_preset(directory: Path, preset: str) -> bool:
     p = load_preset(preset)
     data = {k: cfg["data"].get(k) for k in dataclasses.asdict(p.data)}
     train = {k: cfg["train"].get(k, v) for k, v in dataclasses.asdict(p.train).items()}
-    return (data == dataclasses.asdict(p.data) and cfg["schedule"] == dataclasses.asdict(p.schedule)
-            and all(cfg["denoiser"].get(k) == v for k, v in p.denoiser.items())
-            and train == dataclasses.asdict(p.train) and cfg["step"] >= p.train.steps)
+    recipe = (data == dataclasses.asdict(p.data) and cfg["schedule"] == dataclasses.asdict(p.schedule)
+              and all(cfg["denoiser"].get(k) == v for k, v in p.denoiser.items())
+              and train == dataclasses.asdict(p.train))
+    return recipe, cfg["step"] >= p.train.steps
 
 
 def split_available(preset: str, mazes: list[str], root: Path | None = None,
