@@ -10,13 +10,9 @@ from mctd.errors import ConfigError
 
 
 def _overrides(pairs):
-    out = {}
-    for pair in pairs or []:
-        key, sep, value = pair.partition("=")
-        if not sep:
-            raise ConfigError(f"--set expects section.key=value, got {pair!r}")
-        out[key] = value
-    return out
+    from mctd.config import key_values
+
+    return key_values(pairs, "--set expects section.key=value")
 
 
 def main(argv=None) -> int:

@@ -108,6 +108,17 @@ def parse_bool(name: str, value) -> bool:
     raise ConfigError(f"{name} = {value!r} is not a boolean; use true or false")
 
 
+def key_values(pairs, expected: str) -> dict[str, str]:
+    """"key=value" strings -> {key: value string}; `expected` opens the error for a malformed pair."""
+    out = {}
+    for pair in pairs or []:
+        key, sep, value = pair.partition("=")
+        if not sep or not key:
+            raise ConfigError(f"{expected}, got {pair!r}")
+        out[key] = value
+    return out
+
+
 def parse_value(name: str, value, kind):
     """Coerce `value` to the annotated type `kind` (bool, int, float, str, X | None, list)."""
     origin = typing.get_origin(kind)

@@ -21,8 +21,8 @@ import numpy as np
 import torch
 
 import mctd.planners.mctd as mctd_module
-from mctd.eval.benchmark import BENCHMARK_METHODS, BENCHMARK_VARIANTS, planning_benchmark, twin_variants
 from mctd.errors import ConfigError
+from mctd.eval.benchmark import BENCHMARK_METHODS, BENCHMARK_VARIANTS, planning_benchmark, twin_variants
 from mctd.eval.sweep import load_model_and_task
 from mctd.planners.registry import build_planner
 

@@ -89,7 +89,8 @@ def denoise(model: PlanDenoiser, tokens: torch.Tensor, context: torch.Tensor, ma
         return t
 
     x = inpaint(x)
-    last_grad, step = torch.zeros_like(x), 0
+    reuse = guidance is not None and gradient_every > 1
+    last_grad, step = torch.zeros_like(x) if reuse else None, 0  # each sample's last dJ/dx_t
     while bool((m < to).any()):
         idx = (m < to).nonzero().squeeze(1)
         nxt = torch.minimum(m[idx] + row_stride, to[idx])
@@ -116,7 +117,8 @@ def denoise(model: PlanDenoiser, tokens: torch.Tensor, context: torch.Tensor, ma
                 (grad_x0,) = torch.autograd.grad((j * sc).sum(), x0_leaf)
             grad = sched.alpha_bar(step_from)[..., None].sqrt() * grad_x0
         if guided:
-            last_grad[idx] = grad.detach()
+            if reuse:
+                last_grad[idx] = grad.detach()
             a_next = sched.alpha_bar(step_to)[..., None]
             eps = eps + (1 - a_next).sqrt() * grad
             x0 = sched.x0_from_eps(x_in, eps, step_from)

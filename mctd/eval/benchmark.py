@@ -19,6 +19,7 @@ import torch
 import yaml
 
 from mctd.checkpoints import has_checkpoint
+from mctd.config import key_values
 from mctd.errors import ConfigError
 from mctd.eval.episodes import run_episode
 from mctd.eval.provenance import write_provenance
@@ -51,12 +52,7 @@ def twin_variants(specs: list[list[str]] | None) -> dict:
     in the form of BENCHMARK_VARIANTS; a bad key is named when its planner is built."""
     out = {}
     for label, *pairs in specs or []:
-        overrides = {}
-        for pair in pairs:
-            key, sep, value = pair.partition("=")
-            if not sep or not key:
-                raise ConfigError(f"twin {label!r}: expected key=value, got {pair!r}")
-            overrides[key] = yaml.safe_load(value)
+        overrides = {k: yaml.safe_load(v) for k, v in key_values(pairs, f"twin {label!r}: expected key=value").items()}
         if not overrides:
             raise ConfigError(f"twin {label!r}: give at least one key=value planner parameter")
         out[f" + {label}"] = (TREE_METHODS, overrides)
