@@ -155,6 +155,26 @@ def test_stored_episode_keys_leave_out_neutral_defaults():
     assert setting_hash(dict(old, eta=1.0), "mctd") != setting_hash(old, "mctd")
     assert setting_hash(dict(old, gradient_every=1), "mctd") == setting_hash(old, "mctd")
     assert setting_hash(dict(old, gradient_every=3), "mctd") != setting_hash(old, "mctd")
+    assert setting_hash(dict(old, sampling_steps=None), "parallel_mctd") == setting_hash(old, "parallel_mctd")
+    assert setting_hash(dict(old, sampling_steps=25), "mctd") != setting_hash(old, "mctd")
+    # Diffuser stored its sampling_steps from the start: there None stays in the key.
+    assert setting_hash(dict(old, sampling_steps=None), "diffuser") != setting_hash(old, "diffuser")
+
+
+def test_fewer_sampling_steps_shorten_the_pyramid_and_the_search(setup):
+    model, task = setup
+    k, t = model.schedule.sampling_steps, model.plan_tokens
+    few, _, params = build_planner("mctd", model, task, {"sampling_steps": 4, "partial_denoising_steps": 3,
+                                                         "early_stop": False, "max_search": 1})
+    assert few.last_row == 4 + t - 1 and few.max_depth == -(-(4 + t - 1) // 3) and params["sampling_steps"] == 4
+    assert model.schedule.sampling_steps == k  # the shared checkpoint model is left as it was
+    obs, goal = obs_goal(task)
+    res = few.plan(task, obs, goal, torch.Generator().manual_seed(0))
+    # One search: the root child's 3 rows of partial denoising, then a jumpy simulation of the
+    # remaining rows (interval 10) to the last row.
+    assert res.nfe == 3 + -(-(few.last_row - 3) // 10)
+    with pytest.raises(ConfigError, match="sampling_steps"):
+        build_planner("mctd", model, task, {"sampling_steps": 0})
 
 
 def test_eta_adds_noise_to_every_tree_denoise_at_the_same_cost(setup):

@@ -14,7 +14,7 @@ from mctd.errors import ConfigError
 from mctd.eval.episodes import parameter_hash, run_episode
 from mctd.eval.store import EpisodeStore, record_key
 from mctd.eval.tables import row
-from mctd.planners.registry import LABELS, NEUTRAL_DEFAULTS, build_planner, model_preset
+from mctd.planners.registry import LABELS, NEUTRAL_DEFAULTS, NEUTRAL_DEFAULTS_OF, build_planner, model_preset
 from mctd.tasks import get_task
 
 
@@ -33,8 +33,9 @@ def method_variants(methods: list[str], overrides: dict | None = None) -> list[t
 def setting_hash(setting: dict, method: str) -> str:
     """The stored parameter hash of a method's setting; parameters at their NEUTRAL_DEFAULTS are
     left out, so episodes stored before those parameters existed keep their keys."""
+    neutral = dict(NEUTRAL_DEFAULTS, **NEUTRAL_DEFAULTS_OF.get(method, {}))
     return parameter_hash({k: v for k, v in dict(setting, method=method).items()
-                           if k not in NEUTRAL_DEFAULTS or NEUTRAL_DEFAULTS[k] != v})
+                           if k not in neutral or neutral[k] != v})
 
 
 def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[str], task_ids: list[int],

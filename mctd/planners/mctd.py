@@ -57,6 +57,9 @@ class MCTD(Planner):
         pyramid_slope: levels between adjacent tokens in the pyramid (`sampling.scheduling_matrix`;
             None: the model's, release 1); it sets the rows, hence with partial_denoising_steps the
             tree depth.
+        sampling_steps: DDIM steps K from noise to clean per token (None: the checkpoint's, 50;
+            `PlanDenoiser.with_sampling_steps`); fewer steps mean fewer rows, so with
+            partial_denoising_steps the tree depth and the NFE per node.
     """
 
     name = "mctd"
@@ -66,8 +69,9 @@ class MCTD(Planner):
                  backup: str = "max", schedule: str = "pyramid", early_stop: bool = True,
                  parallel_selections: int = 1, guidance_gradient: str = "network",
                  pyramid_slope: int | None = None, stop_on: str = "terminal", eta: float = 0.0,
-                 gradient_every: int = 1):
-        super().__init__(model)
+                 gradient_every: int = 1, sampling_steps: int | None = None):
+        super().__init__(model if sampling_steps is None else model.with_sampling_steps(sampling_steps))
+        model = self.model
         if stop_on not in STOP_RULES:
             raise choice("stop_on", stop_on, STOP_RULES)
         self.stop_on, self.eta = stop_on, float(eta)

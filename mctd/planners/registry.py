@@ -30,6 +30,9 @@ REPLAN_HORIZON = 50
 # another slope or tree depth never shares keys.
 NEUTRAL_DEFAULTS = {"guidance_gradient": "network", "pyramid_slope": 1, "stop_on": "terminal", "eta": 0.0,
                     "gradient_every": 1}
+# ... and those of one family only (Diffuser's `sampling_steps` was stored from the start).
+NEUTRAL_DEFAULTS_OF = {"mctd": {"sampling_steps": None}, "mctd_replanning": {"sampling_steps": None},
+                       "parallel_mctd": {"sampling_steps": None}}
 
 
 def model_preset(method: str, preset: str) -> str:
@@ -60,7 +63,7 @@ def default_params(method: str, task) -> dict:
                 uct_weight=2 ** 0.5, backup="max", schedule="pyramid", pyramid_slope=None, early_stop=True,
                 stop_on="terminal", eta=0.0,
                 parallel_selections=PARALLEL_SELECTIONS if method == "parallel_mctd" else 1, guidance_gradient="network",
-                gradient_every=1, open_loop_horizon=REPLAN_HORIZON if method == "mctd_replanning" else task.episode_steps)
+                gradient_every=1, sampling_steps=None, open_loop_horizon=REPLAN_HORIZON if method == "mctd_replanning" else task.episode_steps)
 
 
 def build_planner(method: str, model, task, overrides: dict | None = None):
