@@ -24,13 +24,15 @@ def test_benchmark_runs_every_planner_on_the_same_episodes(tmp_path, small_ckpt,
     assert abs(get[(fast, "nfe_ratio")]["mean"] - ratio) < 1e-9
     per_nfe = get[(fast, "time_ratio")]["mean"] / get[(fast, "nfe_ratio")]["mean"]
     assert abs(get[(fast, "seconds_per_nfe_ratio")]["mean"] - per_nfe) < 1e-9
-    # Twins of both MCTD planners (x0 guidance, the release's early stop, eta 1) on the same
-    # episodes; Diffuser has none by default.
-    for label in (mctd, fast):
-        for suffix in BENCHMARK_VARIANTS:
-            assert get[(label + suffix, "success")]["n"] == 2
+    # Twins of the MCTD planners their entries name (x0 guidance, the release's early stop, eta 1 on
+    # both; 15 selections per round on Fast-MCTD only) on the same episodes; Diffuser has none.
+    twins = {(label, suffix) for method, label in (("mctd", mctd), ("parallel_mctd", fast))
+             for suffix, (methods, _) in BENCHMARK_VARIANTS.items() if method in methods}
+    assert (mctd, " + stop on simulation, eta 1, gradient every 10, 15 selections per round") not in twins
+    for label, suffix in twins:
+        assert get[(label + suffix, "success")]["n"] == 2
     assert get[(mctd + " + x0 guidance", "time_ratio")]["mean"] > 0
-    assert {k[0] for k in get} == {label + suffix for label in (mctd, fast) for suffix in ("", *BENCHMARK_VARIANTS)}
+    assert {k[0] for k in get} == {mctd, fast} | {label + suffix for label, suffix in twins}
     with open(tmp_path / "planning_benchmark.csv") as f:
         metrics = {r["metric"] for r in csv.DictReader(f)}
     assert {"success", "planning_seconds", "nfe"} <= metrics

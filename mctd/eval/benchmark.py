@@ -34,7 +34,8 @@ BENCHMARK_METHODS = ("mctd", "parallel_mctd", "diffusion_forcing", "diffuser")
 # simulation: the release's rule, the first goal-reaching simulated plan ends the search
 # (`MCTD.stop_on`); eta 1: stochastic DDIM (05_ablations, "DDIM eta"); gradient every 10: one
 # backward pass per 10 DDIM steps of a denoise call, the last dJ/dx_t reused in between
-# (`MCTD.gradient_every`; on giant 10 was the fastest of 2 / 3 / 5 / 10 / 20 at the same success).
+# (`MCTD.gradient_every`; on giant 10 was the fastest of 2 / 3 / 5 / 10 / 20 at the same success);
+# 15 selections per round (Fast-MCTD only): the fastest of P = 5 / 10 / 15 / 25 on giant (README).
 TREE_METHODS = ("mctd", "parallel_mctd")
 BENCHMARK_VARIANTS = {
     " + x0 guidance": (TREE_METHODS, {"guidance_gradient": "x0"}),
@@ -44,6 +45,8 @@ BENCHMARK_VARIANTS = {
                                                                  "guidance_gradient": "x0"}),
     " + stop on simulation, eta 1, gradient every 10": (TREE_METHODS, {"stop_on": "simulation", "eta": 1.0,
                                                                        "gradient_every": 10}),
+    " + stop on simulation, eta 1, gradient every 10, 15 selections per round": (
+        ("parallel_mctd",), {"stop_on": "simulation", "eta": 1.0, "gradient_every": 10, "parallel_selections": 15}),
 }
 
 
