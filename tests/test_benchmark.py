@@ -1,9 +1,11 @@
 import csv
+import json
 
 import pytest
 
 from mctd.errors import ConfigError
-from mctd.eval.benchmark import BENCHMARK_VARIANTS, TREE_METHODS, planner_label, planning_benchmark, twin_variants
+from mctd.eval.benchmark import (BENCHMARK_VARIANTS, TREE_METHODS, paired_faster, planner_label, planning_benchmark,
+                                 twin_variants)
 
 
 def test_sparse_planners_are_labelled_as_fast_mctd_family():
@@ -37,6 +39,17 @@ def test_benchmark_runs_every_planner_on_the_same_episodes(tmp_path, small_ckpt,
         metrics = {r["metric"] for r in csv.DictReader(f)}
     assert {"success", "planning_seconds", "nfe"} <= metrics
     assert (tmp_path / "planning_benchmark.provenance.json").exists()
+    episodes = json.loads((tmp_path / "planning_benchmark_episodes.json").read_text())
+    labels = {k[0] for k in get}
+    assert len(episodes) == 2 * len(labels) and {e["planner"] for e in episodes} == labels
+    assert {(e["task_id"], e["seed"]) for e in episodes} == {(1, 0), (1, 1)}
+
+
+def test_paired_faster_counts_episodes_won_against_the_same_diffuser_episode():
+    ep = lambda planner, seed, s: dict(task="t", planner=planner, task_id=1, seed=seed, planning_seconds=s)  # noqa: E731
+    episodes = [ep("Diffuser (k=5)", 0, 1.0), ep("Fast", 0, 0.5), ep("Diffuser (k=5)", 1, 1.0), ep("Fast", 1, 2.0),
+                ep("Fast", 2, 0.1)]  # seed 2 has no Diffuser episode: not compared
+    assert paired_faster(episodes) == {("t", "Fast"): (1, 2)}
 
 
 def test_twin_variants_read_typed_planner_parameters_and_name_bad_input():

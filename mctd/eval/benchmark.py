@@ -25,6 +25,7 @@ from mctd.eval.episodes import run_episode
 from mctd.eval.provenance import write_provenance
 from mctd.eval.sweep import load_model_and_task
 from mctd.eval.tables import row, write_table
+from mctd.io import write_json
 from mctd.planners.registry import LABELS, build_planner, model_preset
 
 SPARSE_LABELS = {"mctd": "Sparse MCTD", "parallel_mctd": "Fast-MCTD"}  # Fast-MCTD = sparse + parallel
@@ -82,7 +83,7 @@ def planning_benchmark(presets: list[str], mazes: list[str], methods: list[str],
     """
     variants = BENCHMARK_VARIANTS if variants is None else variants
     torch.set_num_threads(threads)
-    t0, out_dir, rows, skipped = time.perf_counter(), Path(out_dir), [], []
+    t0, out_dir, rows, skipped, episodes = time.perf_counter(), Path(out_dir), [], [], []
     for maze in mazes:
         task_name = f"pointmaze-{maze}"
         planners, env = [], None
@@ -106,13 +107,18 @@ def planning_benchmark(presets: list[str], mazes: list[str], methods: list[str],
         for seed in seeds:
             for task_id in task_ids:
                 for label, _, _, task, planner, horizon in planners:
-                    results[label].append(run_episode(task, planner, task_id, seed, horizon, env=env))
+                    rec = run_episode(task, planner, task_id, seed, horizon, env=env)
+                    results[label].append(rec)
+                    episodes.append(dict(task=task_name, planner=label, task_id=task_id, seed=seed,
+                                         **{k: rec[k] for k in ("success", "planning_seconds", "nfe")}))
         env.close()
         rows += _rows(task_name, planners, results)
     if skipped:
         print(f"no checkpoint, skipped: {', '.join(sorted(set(skipped)))}")
     print_benchmark(rows)
+    print_paired(episodes)
     write_table(rows, out_dir, "planning_benchmark", percent=("success",))
+    write_json(out_dir / "planning_benchmark_episodes.json", episodes)
     write_provenance(out_dir / "planning_benchmark.provenance.json",
                      dict(presets=presets, mazes=mazes, methods=methods, task_ids=task_ids, seeds=seeds,
                           max_search=max_search, threads=threads,
@@ -143,6 +149,25 @@ def _rows(task_name: str, planners, results: dict) -> list[dict]:
             if nfe_ratio:  # time_ratio = nfe_ratio x seconds-per-NFE ratio; the last is what batching buys
                 add("seconds_per_nfe_ratio", [time_ratio / nfe_ratio])
     return out
+
+
+def paired_faster(episodes: list[dict], reference: str = "Diffuser") -> dict:
+    """{(task, planner): (episodes where it planned faster than the task's `reference` planner
+    (label starting so) on the same (task id, seed), episodes compared)} for every other planner."""
+    ref = {(e["task"], e["task_id"], e["seed"]): e["planning_seconds"] for e in episodes
+           if e["planner"].startswith(reference)}
+    out = {}
+    for e in episodes:
+        key = (e["task"], e["task_id"], e["seed"])
+        if key in ref and not e["planner"].startswith(reference):
+            won, n = out.get((e["task"], e["planner"]), (0, 0))
+            out[(e["task"], e["planner"])] = (won + (e["planning_seconds"] < ref[key]), n + 1)
+    return out
+
+
+def print_paired(episodes: list[dict]) -> None:
+    for (task, planner), (won, n) in paired_faster(episodes).items():
+        print(f"{task:<18} {planner:<28} planned faster than Diffuser in {won} of {n} episodes")
 
 
 def print_benchmark(rows: list[dict]) -> None:
