@@ -3,7 +3,8 @@
 # (valid at DDIM eta 1: 42 % at 12k, 76 % at 24k; figures/00_denoiser/probes/
 # cpu_unet_large_step12000_eta1 and cpu_unet_long_large_step24000_eta1), 4 points under the
 # foundation gate (>= 80 %). Result on large: 84 % valid at eta 1, the gate met
-# (figures/00_denoiser/probes/cpu_unet_36k_large_step36000_eta1).
+# (figures/00_denoiser/probes/cpu_unet_36k_large_step36000_eta1). On giant 22 % (from 20 % at 24k
+# steps; figures/00_denoiser/probes/cpu_unet_36k_giant_step36000_eta1): the gate stays far.
 # - train.init_from cpu_unet_long, steps 36000: continues that run (weights, optimiser, EMA, RNG);
 #   the cosine schedule is stretched to 36000 steps, so the learning rate rises from 10 % to 33 % of
 #   its peak at step 24000 and decays again (a second warm restart).
