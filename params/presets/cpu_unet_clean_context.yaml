@@ -9,6 +9,8 @@
 # - train.init_from cpu_unet_36k, steps 40000: continues that run (weights, optimiser, EMA, RNG) at
 #   the end of its cosine schedule (12 % of the peak learning rate), so 4000 more steps of the old
 #   recipe alone would change little (24k -> 36k steps moved giant's valid plans 20 -> 22 %).
+# Result on giant (figures/00_denoiser/probes/cpu_unet_clean_context_giant_step*): valid at eta 1
+# 22 -> 43 % after 2000 steps, 46 % after 4000 (start warp 56 -> 32 %); at eta 0 16 -> 34 %.
 # Everything else is cpu_unet's (params/presets/cpu_unet.yaml says why each value differs from the
 # paper's).
 base: cpu_unet_36k
