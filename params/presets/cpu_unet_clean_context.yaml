@@ -1,4 +1,4 @@
-# cpu_unet_clean_context: a probe on giant. The cpu_unet_36k checkpoint trained on for 4000 steps
+# cpu_unet_clean_context: a probe (giant, then large). The cpu_unet_36k checkpoint trained on for 4000 steps
 # with the context token always nearly clean (levels [0, 20)) instead of the release's mix (half
 # the time [0, 250), half the time any level in [0, 1000)).
 # Why: on every maze the plans' first frame lands about 0.16 normalisation std from the start
@@ -11,6 +11,7 @@
 #   recipe alone would change little (24k -> 36k steps moved giant's valid plans 20 -> 22 %).
 # Result on giant (figures/00_denoiser/probes/cpu_unet_clean_context_giant_step*): valid at eta 1
 # 22 -> 43 % after 2000 steps, 46 % after 4000 (start warp 56 -> 32 %); at eta 0 16 -> 34 %.
+# On large: 84 -> 97 % at eta 1, 72 -> 85 % at eta 0.
 # Everything else is cpu_unet's (params/presets/cpu_unet.yaml says why each value differs from the
 # paper's).
 base: cpu_unet_36k
