@@ -103,16 +103,15 @@ def planning_benchmark(presets: list[str], mazes: list[str], methods: list[str],
                 env = env or task.make_env()
         if not planners:
             continue
-        results = {label: [] for label, *_ in planners}
+        first = len(episodes)
         for seed in seeds:
             for task_id in task_ids:
                 for label, _, _, task, planner, horizon in planners:
                     rec = run_episode(task, planner, task_id, seed, horizon, env=env)
-                    results[label].append(rec)
                     episodes.append(dict(task=task_name, planner=label, task_id=task_id, seed=seed,
                                          **{k: rec[k] for k in ("success", "planning_seconds", "nfe")}))
         env.close()
-        rows += _rows(task_name, planners, results)
+        rows += _rows(task_name, planners, episodes[first:])
     if skipped:
         print(f"no checkpoint, skipped: {', '.join(sorted(set(skipped)))}")
     print_benchmark(rows)
@@ -128,7 +127,9 @@ def planning_benchmark(presets: list[str], mazes: list[str], methods: list[str],
     return rows
 
 
-def _rows(task_name: str, planners, results: dict) -> list[dict]:
+def _rows(task_name: str, planners, episodes: list[dict]) -> list[dict]:
+    """Tidy rows of one maze from its per-episode records (as written to the episodes file)."""
+    results = {label: [e for e in episodes if e["planner"] == label] for label, *_ in planners}
     medians = {label: (statistics.median(r["planning_seconds"] for r in results[label]),
                        statistics.median(r["nfe"] for r in results[label])) for label, *_ in planners}
     base = next((medians[label] for label, method, *_ in planners if method == "mctd"), None)

@@ -31,8 +31,7 @@ REPLAN_HORIZON = 50
 NEUTRAL_DEFAULTS = {"guidance_gradient": "network", "pyramid_slope": 1, "stop_on": "terminal", "eta": 0.0,
                     "gradient_every": 1}
 # ... and those of one family only (Diffuser's `sampling_steps` was stored from the start).
-NEUTRAL_DEFAULTS_OF = {"mctd": {"sampling_steps": None}, "mctd_replanning": {"sampling_steps": None},
-                       "parallel_mctd": {"sampling_steps": None}}
+NEUTRAL_DEFAULTS_OF = {m: {"sampling_steps": None} for m in ("mctd", "mctd_replanning", "parallel_mctd")}
 
 
 def model_preset(method: str, preset: str) -> str:
