@@ -8,7 +8,7 @@
    each to sequential MCTD; written to <out>/planning_benchmark.csv (+ .md, provenance).
 
 Usage: python scripts/bench_planning.py [--presets cpu] [--mazes medium large giant] [--seeds 0 1]
-       [--variants NAME ...] [--twin NAME KEY=VALUE ... (more twins: repeat --twin)]
+       [--variants NAME ...] [--no-plain] [--twin NAME KEY=VALUE ... (more twins: repeat --twin)]
 """
 from __future__ import annotations
 
@@ -78,6 +78,8 @@ def main():
                          + "; ".join(k.strip(" +") for k in BENCHMARK_VARIANTS))
     ap.add_argument("--twin", nargs="+", action="append", metavar="NAME KEY=VALUE",
                     help="an ad-hoc twin of the tree planners: its label and planner parameters")
+    ap.add_argument("--no-plain", action="store_true",
+                    help="skip the default-configuration run of the planners that have --variants twins")
     ap.add_argument("--max-search", type=int, default=500)
     ap.add_argument("--overhead-plans", type=int, default=5, help="plans for the outside-the-denoiser share (0: skip)")
     ap.add_argument("--threads", type=int, default=1)
@@ -95,7 +97,7 @@ def main():
         print(f"{args.presets[0]} preset, {task.name}: share of sequential MCTD's planning time outside the "
               f"denoiser: median {100 * statistics.median(shares):.3f}% (max {100 * max(shares):.3f}%)")
     planning_benchmark(args.presets, args.mazes, args.methods, args.task_ids, args.seeds, Path(args.out),
-                       args.max_search, args.checkpoints, args.threads, variants)
+                       args.max_search, args.checkpoints, args.threads, variants, plain=not args.no_plain)
 
 
 if __name__ == "__main__":

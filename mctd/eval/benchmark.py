@@ -71,7 +71,7 @@ def planner_label(method: str, frame_stride: int) -> str:
 
 def planning_benchmark(presets: list[str], mazes: list[str], methods: list[str], task_ids: list[int],
                        seeds: list[int], out_dir: Path, max_search: int = 500, checkpoints_root: Path | None = None,
-                       threads: int = 1, variants: dict | None = None) -> list[dict]:
+                       threads: int = 1, variants: dict | None = None, plain: bool = True) -> list[dict]:
     """Run the benchmark, print it, write `planning_benchmark.csv/.md` + provenance; return tidy rows.
 
     Metrics per (maze, planner): success (mean/std over episodes), planning_seconds and nfe per
@@ -79,7 +79,8 @@ def planning_benchmark(presets: list[str], mazes: list[str], methods: list[str],
     `seconds_per_nfe_ratio` = time_ratio / nfe_ratio (the share of a speed-up that batching buys;
     the rest is fewer network evaluations). `variants` (default BENCHMARK_VARIANTS; {} for none):
     {label suffix: (methods, overrides)}, each listed method runs once more per entry with those
-    planner overrides, labelled with the suffix.
+    planner overrides, labelled with the suffix. `plain` False drops the default-configuration run of
+    every method that has a variant (a method without one always runs as configured).
     """
     variants = BENCHMARK_VARIANTS if variants is None else variants
     torch.set_num_threads(threads)
@@ -96,7 +97,8 @@ def planning_benchmark(presets: list[str], mazes: list[str], methods: list[str],
                 model, task = load_model_and_task(mp, task_name, checkpoints_root)
                 over = {"max_search": max_search} if "mctd" in method else {}
                 label = planner_label(method, model.frame_stride) + (f" [{preset}]" if len(presets) > 1 else "")
-                twins = [("", {})] + [(suffix, extra) for suffix, (ms, extra) in variants.items() if method in ms]
+                twins = [(suffix, extra) for suffix, (ms, extra) in variants.items() if method in ms]
+                twins = [("", {})] * (plain or not twins) + twins
                 for suffix, extra in twins:
                     planner, horizon, _ = build_planner(method, model, task, dict(over, **extra))
                     planners.append((label + suffix, method, mp, task, planner, horizon))
@@ -120,7 +122,7 @@ def planning_benchmark(presets: list[str], mazes: list[str], methods: list[str],
     write_json(out_dir / "planning_benchmark_episodes.json", episodes)
     write_provenance(out_dir / "planning_benchmark.provenance.json",
                      dict(presets=presets, mazes=mazes, methods=methods, task_ids=task_ids, seeds=seeds,
-                          max_search=max_search, threads=threads,
+                          max_search=max_search, threads=threads, plain=plain,
                           variants={k: dict(methods=list(ms), overrides=o) for k, (ms, o) in variants.items()}),
                      time.perf_counter() - t0,
                      missing_checkpoints=sorted(set(skipped)))
