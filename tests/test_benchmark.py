@@ -46,10 +46,13 @@ def test_benchmark_runs_every_planner_on_the_same_episodes(tmp_path, small_ckpt,
 
 
 def test_paired_faster_counts_episodes_won_against_the_same_diffuser_episode():
-    ep = lambda planner, seed, s: dict(task="t", planner=planner, task_id=1, seed=seed, planning_seconds=s)  # noqa: E731
-    episodes = [ep("Diffuser (k=5)", 0, 1.0), ep("Fast", 0, 0.5), ep("Diffuser (k=5)", 1, 1.0), ep("Fast", 1, 2.0),
-                ep("Fast", 2, 0.1)]  # seed 2 has no Diffuser episode: not compared
-    assert paired_faster(episodes) == {("t", "Fast"): (1, 2)}
+    def ep(planner, seed, s, method="parallel_mctd"):
+        return dict(task="t", planner=planner, method=method, task_id=1, seed=seed, planning_seconds=s)
+    episodes = [ep("Diffuser (k=5)", 0, 1.0, "diffuser"), ep("Fast", 0, 0.5), ep("Diffuser (k=5)", 1, 1.0, "diffuser"),
+                ep("Fast", 1, 2.0), ep("Fast", 2, 0.1), ep("Diffuser-like label", 0, 0.1)]
+    # Seed 2 has no Diffuser episode: not compared. The reference is found by method, not label: the
+    # Diffuser-like label is one more planner compared (and faster), not a second reference.
+    assert paired_faster(episodes) == {("t", "Fast"): (1, 2), ("t", "Diffuser-like label"): (1, 1)}
 
 
 def test_twin_variants_read_typed_planner_parameters_and_name_bad_input():

@@ -108,9 +108,9 @@ def planning_benchmark(presets: list[str], mazes: list[str], methods: list[str],
         first = len(episodes)
         for seed in seeds:
             for task_id in task_ids:
-                for label, _, _, task, planner, horizon in planners:
+                for label, method, _, task, planner, horizon in planners:
                     rec = run_episode(task, planner, task_id, seed, horizon, env=env)
-                    episodes.append(dict(task=task_name, planner=label, task_id=task_id, seed=seed,
+                    episodes.append(dict(task=task_name, planner=label, method=method, task_id=task_id, seed=seed,
                                          **{k: rec[k] for k in ("success", "planning_seconds", "nfe")}))
         env.close()
         rows += _rows(task_name, planners, episodes[first:])
@@ -154,15 +154,15 @@ def _rows(task_name: str, planners, episodes: list[dict]) -> list[dict]:
     return out
 
 
-def paired_faster(episodes: list[dict], reference: str = "Diffuser") -> dict:
-    """{(task, planner): (episodes where it planned faster than the task's `reference` planner
-    (label starting so) on the same (task id, seed), episodes compared)} for every other planner."""
+def paired_faster(episodes: list[dict], reference: str = "diffuser") -> dict:
+    """{(task, planner): (episodes where it planned faster than the task's `reference` method on the
+    same (task id, seed), episodes compared)} for every planner of another method."""
     ref = {(e["task"], e["task_id"], e["seed"]): e["planning_seconds"] for e in episodes
-           if e["planner"].startswith(reference)}
+           if e["method"] == reference}
     out = {}
     for e in episodes:
         key = (e["task"], e["task_id"], e["seed"])
-        if key in ref and not e["planner"].startswith(reference):
+        if key in ref and e["method"] != reference:
             won, n = out.get((e["task"], e["planner"]), (0, 0))
             out[(e["task"], e["planner"])] = (won + (e["planning_seconds"] < ref[key]), n + 1)
     return out
