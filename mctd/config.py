@@ -174,7 +174,7 @@ def read_preset(name: str, _children: tuple[str, ...] = ()) -> dict:
         raise choice("preset" if not _children else f"base of preset {_children[-1]!r}:", name, names)
     if name in _children:
         raise ConfigError(f"preset bases form a cycle: {' -> '.join(_children + (name,))}")
-    raw = yaml.safe_load((PARAMS_DIR / "presets" / f"{name}.yaml").read_text()) or {}
+    raw = _preset_file(name)
     base = raw.pop("base", None)
     if base is None:
         return raw
@@ -182,6 +182,19 @@ def read_preset(name: str, _children: tuple[str, ...] = ()) -> dict:
     for section, values in raw.items():
         merged.setdefault(section, {}).update(values or {})
     return merged
+
+
+def _preset_file(name: str) -> dict:
+    return yaml.safe_load((PARAMS_DIR / "presets" / f"{name}.yaml").read_text()) or {}
+
+
+def preset_lineage(name: str) -> tuple[str, ...]:
+    """`name`, its base, that preset's base, ... (the presets `read_preset` merges, nearest first)."""
+    read_preset(name)  # a bad name or a cycle of bases is reported here
+    out = (name,)
+    while base := _preset_file(out[-1]).get("base"):
+        out += (str(base),)
+    return out
 
 
 def load_preset(name: str, overrides: dict | None = None) -> Preset:

@@ -130,6 +130,9 @@ def test_nfe_accounting_of_each_diffuser_baseline(setup):
         assert res.nfe == samples * k, method
     assert build_planner("diffuser_replanning", model, task)[1] == 50
     assert model_preset("diffuser", "cpu") == "diffuser_cpu" and model_preset("mctd", "cpu") == "cpu"
+    # A variant of cpu plans Diffuser with cpu's twin; a lineage without one names its own.
+    assert model_preset("diffuser", "cpu_clean_context") == "diffuser_cpu"
+    assert model_preset("diffuser_replanning", "cpu_unet_long") == "diffuser_cpu_unet_long"
 
 
 def test_more_denoising_steps_is_a_budget_knob(setup):

@@ -5,6 +5,7 @@ MCTD plans once (open loop = the whole episode); MCTD-Replanning replans every 5
 """
 from __future__ import annotations
 
+from mctd.config import preset_lineage, preset_names
 from mctd.errors import ConfigError, choice
 from mctd.planners.diffuser import RANDOM_SEARCH_SCALES, Diffuser
 from mctd.planners.diffusion_forcing import DiffusionForcing
@@ -35,10 +36,14 @@ NEUTRAL_DEFAULTS_OF = {m: {"sampling_steps": None} for m in ("mctd", "mctd_repla
 
 
 def model_preset(method: str, preset: str) -> str:
-    """The denoiser preset a method plans with: Diffuser methods use the U-Net twin of `preset`."""
-    if method.startswith("diffuser") and not preset.startswith("diffuser_"):
-        return f"diffuser_{preset}"
-    return preset
+    """The denoiser preset a method plans with: Diffuser methods use the U-Net twin of `preset`,
+    diffuser_<p> for the nearest p in its lineage (itself, its base, ...) that has one, so a variant
+    of `cpu` (e.g. cpu_clean_context) is compared with diffuser_cpu; else diffuser_<preset>."""
+    if not method.startswith("diffuser") or preset.startswith("diffuser_"):
+        return preset
+    names = preset_names()
+    twins = [f"diffuser_{p}" for p in preset_lineage(preset) if f"diffuser_{p}" in names]
+    return twins[0] if twins else f"diffuser_{preset}"
 
 
 def default_params(method: str, task) -> dict:
