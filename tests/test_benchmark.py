@@ -66,8 +66,12 @@ def test_twin_variants_read_typed_planner_parameters_and_name_bad_input():
 
 def test_benchmark_without_plain_runs_only_the_twins_of_planners_that_have_them(tmp_path, small_ckpt):
     variants = {" + eta 1": (("parallel_mctd",), {"eta": 1.0})}
-    rows = planning_benchmark(["small"], ["medium"], ["mctd", "parallel_mctd"], [1], [0], tmp_path, max_search=3,
-                              checkpoints_root=small_ckpt.parent.parent, variants=variants, plain=False)
+    # A preset named twice (as two presets sharing one model would) plans once per (method, model).
+    rows = planning_benchmark(["small", "small"], ["medium"], ["mctd", "parallel_mctd"], [1], [0], tmp_path,
+                              max_search=3, checkpoints_root=small_ckpt.parent.parent, variants=variants, plain=False)
     # Sparse MCTD has no twin here, so it runs as configured (and stays the ratios' reference).
-    assert {r["method"] for r in rows} == {"Sparse MCTD (k=5)", "Fast-MCTD (k=5) + eta 1"}
-    assert next(r for r in rows if r["metric"] == "time_ratio" and r["method"] == "Sparse MCTD (k=5)")["mean"] == 1.0
+    mctd, fast = "Sparse MCTD (k=5) [small]", "Fast-MCTD (k=5) [small] + eta 1"
+    assert {r["method"] for r in rows} == {mctd, fast}
+    assert next(r for r in rows if r["metric"] == "time_ratio" and r["method"] == mctd)["mean"] == 1.0
+    episodes = json.loads((tmp_path / "planning_benchmark_episodes.json").read_text())
+    assert sorted(e["planner"] for e in episodes) == sorted([mctd, fast])

@@ -87,10 +87,13 @@ def planning_benchmark(presets: list[str], mazes: list[str], methods: list[str],
     t0, out_dir, rows, skipped, episodes = time.perf_counter(), Path(out_dir), [], [], []
     for maze in mazes:
         task_name = f"pointmaze-{maze}"
-        planners, env = [], None
+        planners, env, added = [], None, set()
         for preset in presets:
             for method in methods:
                 mp = model_preset(method, preset)
+                if (method, mp) in added:  # e.g. Diffuser: one twin serves every preset of a lineage
+                    continue
+                added.add((method, mp))
                 if not has_checkpoint(mp, task_name, checkpoints_root):
                     skipped.append(f"{mp}/{task_name}")
                     continue
