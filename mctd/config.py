@@ -164,37 +164,38 @@ def build(cls, name: str, values: dict):
     return out
 
 
-def read_preset(name: str, _children: tuple[str, ...] = ()) -> dict:
+def _lineage(name: str) -> list[tuple[str, dict]]:
+    """[(preset, its file's sections without `base`)] for `name`, its base, that preset's base, ...
+    (nearest first); an unknown preset or a cycle of bases is named."""
+    names, out = preset_names(), []
+    while name is not None:
+        if name not in names:
+            raise choice(f"base of preset {out[-1][0]!r}:" if out else "preset", name, names)
+        if name in (seen := [n for n, _ in out]):
+            raise ConfigError(f"preset bases form a cycle: {' -> '.join(seen + [name])}")
+        raw = yaml.safe_load((PARAMS_DIR / "presets" / f"{name}.yaml").read_text()) or {}
+        base = raw.pop("base", None)
+        out.append((name, raw))
+        name = None if base is None else str(base)
+    return out
+
+
+def read_preset(name: str) -> dict:
     """The sections of params/presets/<name>.yaml, with `base: <preset>` resolved.
 
     A preset that names a base starts from the base's sections (recursively) and replaces only the
     keys it sets, so a variant preset writes down just what it changes.
     """
-    if name not in (names := preset_names()):
-        raise choice("preset" if not _children else f"base of preset {_children[-1]!r}:", name, names)
-    if name in _children:
-        raise ConfigError(f"preset bases form a cycle: {' -> '.join(_children + (name,))}")
-    raw = _preset_file(name)
-    base = raw.pop("base", None)
-    if base is None:
-        return raw
-    merged = read_preset(str(base), _children + (name,))
-    for section, values in raw.items():
-        merged.setdefault(section, {}).update(values or {})
+    merged: dict = {}
+    for _, raw in reversed(_lineage(name)):
+        for section, values in raw.items():
+            merged.setdefault(section, {}).update(values or {})
     return merged
-
-
-def _preset_file(name: str) -> dict:
-    return yaml.safe_load((PARAMS_DIR / "presets" / f"{name}.yaml").read_text()) or {}
 
 
 def preset_lineage(name: str) -> tuple[str, ...]:
     """`name`, its base, that preset's base, ... (the presets `read_preset` merges, nearest first)."""
-    read_preset(name)  # a bad name or a cycle of bases is reported here
-    out = (name,)
-    while base := _preset_file(out[-1]).get("base"):
-        out += (str(base),)
-    return out
+    return tuple(n for n, _ in _lineage(name))
 
 
 def load_preset(name: str, overrides: dict | None = None) -> Preset:

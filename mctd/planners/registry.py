@@ -42,8 +42,7 @@ def model_preset(method: str, preset: str) -> str:
     if not method.startswith("diffuser") or preset.startswith("diffuser_"):
         return preset
     names = preset_names()
-    twins = [f"diffuser_{p}" for p in preset_lineage(preset) if f"diffuser_{p}" in names]
-    return twins[0] if twins else f"diffuser_{preset}"
+    return next((f"diffuser_{p}" for p in preset_lineage(preset) if f"diffuser_{p}" in names), f"diffuser_{preset}")
 
 
 def default_params(method: str, task) -> dict:
