@@ -1,4 +1,4 @@
-"""Command line: `python -m mctd {generate,train,quality} ...` (see `python -m mctd -h`)."""
+"""Command line: `python -m mctd {generate,train,quality,sweep,convert} ...` (see `python -m mctd -h`)."""
 from __future__ import annotations
 
 import argparse
@@ -54,6 +54,9 @@ def main(argv=None) -> int:
     w.add_argument("--set", action="append", metavar="METHOD.KEY=VALUE", help="override a planner parameter")
     w.add_argument("--checkpoints", default=None,
                    help="checkpoint root holding <preset>/<task>/ (default: the committed checkpoints/)")
+    c = sub.add_parser("convert", help="rewrite a checkpoint's weights at another precision (to commit it)")
+    c.add_argument("checkpoint")
+    c.add_argument("--dtype", default="float16", help="float16 (half the size) or float32")
     args = parser.parse_args(argv)
     try:
         if args.command == "generate":
@@ -85,6 +88,11 @@ def main(argv=None) -> int:
                                 checkpoints_root=Path(args.checkpoints) if args.checkpoints else None)
             done = sum(r["success"] for r in records)
             print(f"{len(records)} episodes, {done:.0f} successes, in {args.store}")
+        elif args.command == "convert":
+            from mctd.diffusion.checkpoint import convert_weights
+
+            size = convert_weights(Path(args.checkpoint), args.dtype)
+            print(f"{args.checkpoint}/model.safetensors: {args.dtype}, {size / 2**20:.1f} MiB")
         elif args.command == "quality":
             import torch
 

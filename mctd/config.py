@@ -67,7 +67,9 @@ class TrainConfig:
     padding_weight: float = 0.05       # loss weight of tokens past the random cut point (release)
     snr_clip: float = 5.0              # min-SNR loss weight clip gamma (release: 5)
     init_from: str | None = None       # preset whose checkpoint of the same task starts this run (its weights,
-                                       # optimiser, EMA, RNG and step): training continued with new settings
+                                       # optimiser, EMA, RNG and step): training continued with new settings;
+                                       # where it has only shipped weights (no train_state.pt), a warm start
+                                       # from those with a fresh optimiser
     seed: int = 0                      # seeds model init, window sampling and noise
     threads: int = 2                   # torch CPU threads
     checkpoint_every: int = 1000       # steps between checkpoints (training resumes from the last)

@@ -265,11 +265,35 @@ def test_init_from_continues_another_checkpoint_like_a_resume(tmp_path, data_roo
     cont, ref = log(tmp_path / "small_more" / "pointmaze-medium"), log(tmp_path / "whole")
     assert cfg["step"] == 30 and [x["step"] for x in cont] == list(range(1, 31))  # the source's 20 lines + 10 new
     assert cont[25]["loss"] == pytest.approx(ref[25]["loss"], rel=1e-5)          # = one uninterrupted run
-    with pytest.raises(ConfigError, match="train.init_from = 'diffuser_paper': no resume state at"):
+    with pytest.raises(ConfigError, match="train.init_from = .diffuser_paper.: no resume state or weights at"):
         train(load_preset("small", {"train.init_from": "diffuser_paper"}), "pointmaze-medium", tmp_path / "x" / "t",
               data_root, progress=False)
     with pytest.raises(ConfigError, match="unknown train.init_from 'cpu2'.*cpu_pyramid"):
         load_preset("small", {"train.init_from": "cpu2"})
+
+
+def test_init_from_shipped_weights_only_is_a_warm_start(tmp_path, data_root):
+    from mctd.diffusion.checkpoint import read_weights
+
+    ema = {"train.ema_decay": 0.9}
+    base = load_preset("small", {"train.steps": 20, "train.checkpoint_every": 20, "train.log_every": 1, **ema})
+    more = load_preset("small", {"train.steps": 25, "train.checkpoint_every": 5, "train.log_every": 1,
+                                 "train.init_from": "small", **ema})
+    src = tmp_path / "small" / "pointmaze-medium"
+    train(base, "pointmaze-medium", src, data_root, progress=False)
+    (src / "train_state.pt").unlink()                        # as committed: weights + config + log only
+    shipped = read_weights(src)
+    out = tmp_path / "small_more" / "pointmaze-medium"
+    train(more, "pointmaze-medium", out, data_root, progress=False, max_steps=20)   # no step taken
+    state = torch.load(out / "train_state.pt", weights_only=False)
+    assert state["step"] == 20
+    for k, v in shipped.items():                             # raw and EMA weights both start as the shipped EMA
+        assert torch.equal(state["net"][k], v) and torch.equal(state["ema"][k], v)
+    cfg = train(more, "pointmaze-medium", out, data_root, progress=False)
+    steps = [json.loads(x)["step"] for x in (out / "train_log.jsonl").read_text().splitlines()]
+    assert cfg["step"] == 25 and steps == list(range(1, 26))  # the source's log goes on
+    trained = read_weights(out)
+    assert any(not torch.equal(trained[k], v) for k, v in shipped.items())  # 5 fresh-optimiser steps moved it
 
 
 def test_planners_default_to_the_models_pyramid_slope(small_ckpt):

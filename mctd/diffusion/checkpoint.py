@@ -17,6 +17,7 @@ from mctd.errors import ConfigError
 from mctd.io import atomic_path, commit, write_json
 
 CONFIG_KEYS = ("denoiser", "schedule", "data", "normalisation", "train", "step")
+WEIGHT_DTYPES = {"float32": torch.float32, "float16": torch.float16}
 
 
 def save(directory: Path, model: torch.nn.Module, config: dict) -> None:
@@ -44,15 +45,42 @@ def read_config(directory: Path) -> dict:
     return config
 
 
-def load_weights(directory: Path, model: torch.nn.Module) -> None:
+def read_weights(directory: Path) -> dict[str, torch.Tensor]:
     path = Path(directory) / "model.safetensors"
     if not path.exists():
         raise ConfigError(f"checkpoint {directory} has no model.safetensors")
     try:
-        state = load_file(str(path))
+        return load_file(str(path))
     except (SafetensorError, OSError, ValueError) as e:
         raise ConfigError(f"checkpoint weights {path} are truncated or corrupt ({e})") from None
+
+
+def load_weights(directory: Path, model: torch.nn.Module) -> None:
+    path = Path(directory) / "model.safetensors"
+    state = read_weights(directory)
     try:
         model.load_state_dict(state)
     except RuntimeError as e:
         raise ConfigError(f"checkpoint weights {path} do not fit the model in config.json: {e}") from None
+
+
+def convert_weights(directory: Path, dtype: str) -> int:
+    """Rewrite the checkpoint's `model.safetensors` at `dtype` (atomically) and return its size in bytes.
+
+    float16 halves what a committed checkpoint costs; the weights load into the float32 network as
+    they are, so measure the converted checkpoint, which is the one shipped. `config.json` records
+    the dtype as `weights_dtype`.
+    """
+    if dtype not in WEIGHT_DTYPES:
+        raise ConfigError(f"unknown weights dtype {dtype!r}; choose one of {sorted(WEIGHT_DTYPES)}")
+    directory = Path(directory)
+    config = read_config(directory)
+    state = {k: v.to(WEIGHT_DTYPES[dtype]).contiguous() for k, v in read_weights(directory).items()}
+    tmp = atomic_path(directory / "model.safetensors")
+    try:
+        save_file(state, str(tmp))
+        commit(tmp, directory / "model.safetensors")
+    finally:
+        tmp.unlink(missing_ok=True)
+    write_json(directory / "config.json", dict(config, weights_dtype=dtype))
+    return (directory / "model.safetensors").stat().st_size

@@ -125,26 +125,35 @@ def prepare(preset: Preset, task_name: str, dataset_root: Path | None = None, pr
     return windows, den, config
 
 
-def initial_state(cfg, task_name: str, out_dir: Path) -> Path | None:
-    """The resume state a fresh run starts from: `init_from`'s checkpoint of the same task (its
-    training log is copied so the new log covers every step), or None (a fresh initialisation).
+def initial_state(cfg, task_name: str, out_dir: Path) -> dict | None:
+    """The state a fresh run starts from: `init_from`'s checkpoint of the same task (its training log
+    is copied so the new log covers every step), or None (a fresh initialisation).
 
     That checkpoint is looked up beside `out_dir` first (<root>/<init_from>/<task> for an `out_dir`
-    of <root>/<preset>/<task>), then among the committed checkpoints.
+    of <root>/<preset>/<task>), then among the committed checkpoints. Its resume state
+    (`train_state.pt`) continues the run exactly; a checkpoint with only its shipped weights (the
+    committed U-Nets carry no resume state) gives a warm start: those (EMA) weights as both raw and
+    EMA weights, a fresh optimiser, RNGs seeded by (seed, step), and the step count going on.
     """
     if not cfg.init_from:
         return None
-    source = out_dir.parent.parent / cfg.init_from / task_name
-    if not (source / "train_state.pt").exists():
-        source = checkpoint_dir(cfg.init_from, task_name)
-    if not (source / "train_state.pt").exists():
-        raise ConfigError(f"train.init_from = {cfg.init_from!r}: no resume state at {source / 'train_state.pt'}; "
+    candidates = [out_dir.parent.parent / cfg.init_from / task_name, checkpoint_dir(cfg.init_from, task_name)]
+    source = next((d for d in candidates if (d / "train_state.pt").exists()), None)
+    if source is None:
+        source = next((d for d in candidates if (d / "model.safetensors").exists()), None)
+    if source is None:
+        raise ConfigError(f"train.init_from = {cfg.init_from!r}: no resume state or weights at {candidates[-1]}; "
                           f"train that checkpoint first (python -m mctd train --preset {cfg.init_from} --task {task_name})")
     if (source / "train_log.jsonl").exists():
         tmp = atomic_path(out_dir / "train_log.jsonl")
         tmp.write_text((source / "train_log.jsonl").read_text())
         commit(tmp, out_dir / "train_log.jsonl")
-    return source / "train_state.pt"
+    if (source / "train_state.pt").exists():
+        return torch.load(source / "train_state.pt", weights_only=False)
+    config = checkpoint.read_config(source)
+    weights = checkpoint.read_weights(source)
+    return dict(net=weights, ema=weights, opt=None, torch_rng=None, numpy_rng=None, step=config["step"],
+                elapsed=config.get("train_seconds", 0.0), config=config)
 
 
 def train(preset: Preset, task_name: str, out_dir: Path, dataset_root: Path | None = None,
@@ -169,19 +178,24 @@ def train(preset: Preset, task_name: str, out_dir: Path, dataset_root: Path | No
     rng = np.random.default_rng(cfg.seed)
     step, elapsed = 0, 0.0
     state_path = out_dir / "train_state.pt"
-    source = state_path if state_path.exists() else initial_state(cfg, task_name, out_dir)
-    if source is not None:
-        state = torch.load(source, weights_only=False)
+    resuming = state_path.exists()
+    state = torch.load(state_path, weights_only=False) if resuming else initial_state(cfg, task_name, out_dir)
+    if state is not None:
+        source = state_path if resuming else f"train.init_from {cfg.init_from!r}"
         if (network_config(state["config"]["denoiser"]) != network_config(config["denoiser"])
                 or state["config"]["data"] != config["data"]):
             raise ValueError(f"{source} was trained with another model or data config; use a new directory")
         net.load_state_dict(state["net"])
-        opt.load_state_dict(state["opt"])
         if ema is not None:
             ema.load_state_dict(state["ema"])
-        gen.set_state(state["torch_rng"])
-        rng.bit_generator.state = state["numpy_rng"]
         step, elapsed = state["step"], state["elapsed"]
+        if state["opt"] is None:  # a warm start from shipped weights
+            gen.manual_seed(cfg.seed * 1_000_003 + step)
+            rng = np.random.default_rng([cfg.seed, step])
+        else:
+            opt.load_state_dict(state["opt"])
+            gen.set_state(state["torch_rng"])
+            rng.bit_generator.state = state["numpy_rng"]
     stop = min(cfg.steps, max_steps) if max_steps is not None else cfg.steps
     log_path = out_dir / "train_log.jsonl"
     if log_path.exists():  # drop log lines written after the checkpoint we resume from
