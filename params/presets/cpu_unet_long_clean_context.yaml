@@ -13,6 +13,10 @@
 # - threads 2: one run on both cores trains 1.8x faster than on one (3.6 vs 2.0 steps/s, giant,
 #   measured 2026-12-15), so 22000 steps fit in ~100 minutes.
 # - context_noise_prob 1, context_max_step 20: cpu_unet_clean_context's preset says why.
+# Result on giant (figures/00_denoiser/probes/cpu_unet_long_clean_context_giant_step*): valid at DDIM
+# eta 1 43 % at 34000 steps, 66 % at 46000 (start warp 12 %, wall-free 74 %), 53 % at eta 0; the
+# best giant model so far, committed as float16 weights (`python -m mctd convert`), which score as
+# the float32 ones. Still 14 points under the foundation gate (>= 80 %).
 # Everything else is cpu_unet's (params/presets/cpu_unet.yaml says why each value differs from the
 # paper's).
 base: cpu_unet_long
