@@ -21,14 +21,17 @@ WEIGHT_DTYPES = {"float32": torch.float32, "float16": torch.float16}
 
 
 def save(directory: Path, model: torch.nn.Module, config: dict) -> None:
-    directory = Path(directory)
+    _write_weights(Path(directory), {k: v.detach() for k, v in model.state_dict().items()})
+    write_json(Path(directory) / "config.json", config)
+
+
+def _write_weights(directory: Path, state: dict[str, torch.Tensor]) -> None:
     tmp = atomic_path(directory / "model.safetensors")
     try:
-        save_file({k: v.detach().contiguous() for k, v in model.state_dict().items()}, str(tmp))
+        save_file({k: v.contiguous() for k, v in state.items()}, str(tmp))
         commit(tmp, directory / "model.safetensors")
     finally:
         tmp.unlink(missing_ok=True)
-    write_json(directory / "config.json", config)
 
 
 def read_config(directory: Path) -> dict:
@@ -75,12 +78,6 @@ def convert_weights(directory: Path, dtype: str) -> int:
         raise ConfigError(f"unknown weights dtype {dtype!r}; choose one of {sorted(WEIGHT_DTYPES)}")
     directory = Path(directory)
     config = read_config(directory)
-    state = {k: v.to(WEIGHT_DTYPES[dtype]).contiguous() for k, v in read_weights(directory).items()}
-    tmp = atomic_path(directory / "model.safetensors")
-    try:
-        save_file(state, str(tmp))
-        commit(tmp, directory / "model.safetensors")
-    finally:
-        tmp.unlink(missing_ok=True)
+    _write_weights(directory, {k: v.to(WEIGHT_DTYPES[dtype]) for k, v in read_weights(directory).items()})
     write_json(directory / "config.json", dict(config, weights_dtype=dtype))
     return (directory / "model.safetensors").stat().st_size

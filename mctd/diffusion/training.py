@@ -133,23 +133,22 @@ def initial_state(cfg, task_name: str, out_dir: Path) -> dict | None:
     of <root>/<preset>/<task>), then among the committed checkpoints. Its resume state
     (`train_state.pt`) continues the run exactly; a checkpoint with only its shipped weights (the
     committed U-Nets carry no resume state) gives a warm start: those (EMA) weights as both raw and
-    EMA weights, a fresh optimiser, RNGs seeded by (seed, step), and the step count going on.
+    EMA weights, a fresh optimiser, RNGs seeded from (seed, step), and the step count going on.
     """
     if not cfg.init_from:
         return None
     candidates = [out_dir.parent.parent / cfg.init_from / task_name, checkpoint_dir(cfg.init_from, task_name)]
-    source = next((d for d in candidates if (d / "train_state.pt").exists()), None)
-    if source is None:
-        source = next((d for d in candidates if (d / "model.safetensors").exists()), None)
-    if source is None:
+    found = next((d / f for f in ("train_state.pt", "model.safetensors") for d in candidates if (d / f).exists()), None)
+    if found is None:
         raise ConfigError(f"train.init_from = {cfg.init_from!r}: no resume state or weights at {candidates[-1]}; "
                           f"train that checkpoint first (python -m mctd train --preset {cfg.init_from} --task {task_name})")
+    source = found.parent
     if (source / "train_log.jsonl").exists():
         tmp = atomic_path(out_dir / "train_log.jsonl")
         tmp.write_text((source / "train_log.jsonl").read_text())
         commit(tmp, out_dir / "train_log.jsonl")
-    if (source / "train_state.pt").exists():
-        return torch.load(source / "train_state.pt", weights_only=False)
+    if found.name == "train_state.pt":
+        return torch.load(found, weights_only=False)
     config = checkpoint.read_config(source)
     weights = checkpoint.read_weights(source)
     return dict(net=weights, ema=weights, opt=None, torch_rng=None, numpy_rng=None, step=config["step"],
@@ -190,8 +189,8 @@ def train(preset: Preset, task_name: str, out_dir: Path, dataset_root: Path | No
             ema.load_state_dict(state["ema"])
         step, elapsed = state["step"], state["elapsed"]
         if state["opt"] is None:  # a warm start from shipped weights
-            gen.manual_seed(cfg.seed * 1_000_003 + step)
             rng = np.random.default_rng([cfg.seed, step])
+            gen.manual_seed(int(rng.integers(2**62)))
         else:
             opt.load_state_dict(state["opt"])
             gen.set_state(state["torch_rng"])
