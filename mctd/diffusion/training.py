@@ -133,7 +133,7 @@ def initial_state(cfg, task_name: str, out_dir: Path) -> dict | None:
     of <root>/<preset>/<task>), then among the committed checkpoints. Its resume state
     (`train_state.pt`) continues the run exactly; a checkpoint with only its shipped weights (the
     committed U-Nets carry no resume state) gives a warm start: those (EMA) weights as both raw and
-    EMA weights, a fresh optimiser, RNGs seeded from (seed, step), and the step count going on.
+    EMA weights, a fresh optimiser, RNGs seeded by (seed, step), and the step count going on.
     """
     if not cfg.init_from:
         return None
@@ -189,8 +189,8 @@ def train(preset: Preset, task_name: str, out_dir: Path, dataset_root: Path | No
             ema.load_state_dict(state["ema"])
         step, elapsed = state["step"], state["elapsed"]
         if state["opt"] is None:  # a warm start from shipped weights
+            gen.manual_seed(cfg.seed * 1_000_003 + step)
             rng = np.random.default_rng([cfg.seed, step])
-            gen.manual_seed(int(rng.integers(2**62)))
         else:
             opt.load_state_dict(state["opt"])
             gen.set_state(state["torch_rng"])
