@@ -21,8 +21,9 @@ WEIGHT_DTYPES = {"float32": torch.float32, "float16": torch.float16}
 
 
 def save(directory: Path, model: torch.nn.Module, config: dict) -> None:
-    _write_weights(Path(directory), {k: v.detach() for k, v in model.state_dict().items()})
-    write_json(Path(directory) / "config.json", config)
+    directory = Path(directory)
+    _write_weights(directory, {k: v.detach() for k, v in model.state_dict().items()})
+    write_json(directory / "config.json", config)
 
 
 def _write_weights(directory: Path, state: dict[str, torch.Tensor]) -> None:
