@@ -161,6 +161,9 @@ def test_quality_report_of_a_diffuser_checkpoint(diffuser_ckpt):
     assert plans["unguided"].shape == (4, 100, 2) and summary["preset"] == "diffuser_small"
     rows = quality_rows(summary, plans)
     assert {r["method"] for r in rows} == {"Diffuser sample"} and all(0 <= r["mean"] <= 1 for r in rows)
+    # one sample per task id 1..4: the per-task breakdown is each sample's outcome
+    assert sorted(summary["per_task"]) == ["1", "2", "3", "4"]
+    assert [summary["per_task"][str(i)]["valid"] for i in (1, 2, 3, 4)] == plans["valid"].tolist()
 
 
 def test_quality_eta_is_reported_and_changes_the_samples(diffuser_ckpt):

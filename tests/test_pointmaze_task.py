@@ -121,3 +121,14 @@ def test_warp_locations_separate_start_token_boundary_and_inside_jumps():
     out = warp_locations(plans, np.zeros((4, 2)), threshold=2.0, frame_stack=2)
     assert {k: v.tolist() for k, v in out.items()} == dict(start_warp=[0, 1, 0, 0], boundary_warp=[0, 0, 1, 0],
                                                           inside_warp=[0, 0, 0, 1])
+
+
+def test_per_task_breakdown_averages_each_task_ids_samples():
+    from mctd.eval.sample_quality import per_task, sample_task_ids
+
+    ids = sample_task_ids(get_task("pointmaze-medium"), 7)
+    assert ids.tolist() == [1, 2, 3, 4, 5, 1, 2]
+    out = per_task(ids, dict(valid=[1, 0, 1, 0, 1, 0, 0], guided_reach=[True, True, False, False, True, True, True]))
+    assert out["1"] == dict(samples=2, valid=0.5, guided_reach=1.0)
+    assert out["2"] == dict(samples=2, valid=0.0, guided_reach=1.0)
+    assert out["4"] == dict(samples=1, valid=0.0, guided_reach=0.0) and sorted(out) == ["1", "2", "3", "4", "5"]

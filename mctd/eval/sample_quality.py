@@ -7,7 +7,7 @@ radius). Samples are spread evenly over the task ids; everything is seeded.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import torch
@@ -32,6 +32,7 @@ class QualityReport:
     start_warp: float = 0.0      # unguided: fraction whose step from the start to frame 0 warps
     boundary_warp: float = 0.0   # ... that warp between two tokens (last frame of one, first of the next)
     inside_warp: float = 0.0     # ... that warp between two frames of one token
+    per_task: dict = field(default_factory=dict)  # task id -> {"samples", "valid", "wall_free", "guided_reach"}
 
 
 def warp_locations(plans: np.ndarray, starts: np.ndarray, threshold: float, frame_stack: int) -> dict:
@@ -46,8 +47,20 @@ def warp_locations(plans: np.ndarray, starts: np.ndarray, threshold: float, fram
                 inside_warp=warp[:, (frame % frame_stack) != 0].any(1).astype(float))
 
 
+def sample_task_ids(task: Task, samples: int) -> np.ndarray:
+    """The evaluation task id of each sample: the ids in turn, so each gets samples / len(ids)."""
+    return np.array(task.task_ids)[np.arange(samples) % len(task.task_ids)]
+
+
+def per_task(ids: np.ndarray, outcomes: dict) -> dict:
+    """The mean of each 0/1 outcome over the samples of each task id (str keys: JSON objects)."""
+    return {str(int(i)): dict(samples=int((ids == i).sum()),
+                              **{k: float(np.mean(np.asarray(v)[ids == i])) for k, v in outcomes.items()})
+            for i in np.unique(ids)}
+
+
 def starts_goals(task: Task, samples: int):
-    ids = np.array(task.task_ids)[np.arange(samples) % len(task.task_ids)]
+    ids = sample_task_ids(task, samples)
     pairs = [task.task_start_goal(int(i)) for i in ids]
     return (torch.tensor(np.array([p[0] for p in pairs]), dtype=torch.float32),
             torch.tensor(np.array([p[1] for p in pairs]), dtype=torch.float32))
@@ -83,7 +96,9 @@ def measure(task: Task, model: PlanDenoiser, samples: int = 100, guidance_scale:
                            guided_valid=float(np.mean(g_valid)), guided_reach=float(np.mean(g_reach)),
                            mean_step=float(steps.mean()),
                            median_start_jump=float(np.median(np.linalg.norm(u[:, 0] - st, axis=-1))),
-                           **{k: float(v.mean()) for k, v in warps.items()})
+                           **{k: float(v.mean()) for k, v in warps.items()},
+                           per_task=per_task(sample_task_ids(task, samples),
+                                             dict(valid=valid, wall_free=wall_free, guided_reach=g_reach)))
     for key, outcome in (("valid", valid), ("wall_free", wall_free), ("guided_valid", g_valid), ("guided_reach", g_reach)):
         plans[key] = np.array(outcome, dtype=float)
     plans.update(warps)
