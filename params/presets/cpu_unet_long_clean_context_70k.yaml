@@ -12,7 +12,8 @@
 # Result on giant (figures/00_denoiser/probes/cpu_unet_long_clean_context_70k_giant_step70000*):
 # valid at DDIM eta 1 75 % (wall-free 80 %, start warp 7 %, guided valid 79 %), 67 % at eta 0, after
 # 124 minutes over two sessions; the best giant model so far, committed as float16 weights. Still 5
-# points under the foundation gate (>= 80 %); cpu_unet_long_clean_context_88k trains on.
+# points under the foundation gate (>= 80 %); cpu_unet_long_clean_context_88k trained on
+# to 88k steps and did no better (65 % at eta 1).
 # Everything else is cpu_unet_long_clean_context's and cpu_unet's (their presets say why).
 base: cpu_unet_long_clean_context
 train: {steps: 70000, init_from: cpu_unet_long_clean_context}

@@ -11,6 +11,9 @@
 #   of its peak at step 70000 and decays it to 10 % again. 18000 steps, not 24000 as the last leg:
 #   the machine of 2026-12-16 trains at 2.7 it/s (3.4 before), and the leg has to finish, decay
 #   included, inside one session.
+# Result on giant (figures/00_denoiser/probes/cpu_unet_long_clean_context_88k_giant_step88000*):
+# valid at DDIM eta 1 65 % (wall-free 73 %, start warp 8 %, guided valid 84 %), 66 % at eta 0, after
+# 120 minutes in one session: no better than the 70k weights (75 / 67 %), weights not committed.
 # Everything else is cpu_unet_long_clean_context's and cpu_unet's (their presets say why).
 base: cpu_unet_long_clean_context
 train: {steps: 88000, init_from: cpu_unet_long_clean_context_70k}
