@@ -18,14 +18,14 @@ import torch
 
 from mctd.diffusion.model import PlanDenoiser
 from mctd.diffusion.sampling import sample_plans, scheduling_matrix
-from mctd.eval.sample_quality import starts_goals, warp_locations
+from mctd.eval.sample_quality import sample_task_ids, starts_goals, warp_locations
 from mctd.io import write_json
 from mctd.tasks import get_task
 
 
 def probe(model: PlanDenoiser, task, steps: int, slope: int, samples: int, batch: int = 50, eta: float = 0.0) -> dict:
     m = model.with_sampling_steps(steps)
-    start, _ = starts_goals(task, samples)
+    start, _ = starts_goals(task, sample_task_ids(task, samples))
     gen = torch.Generator().manual_seed(0)
     plans = torch.cat([sample_plans(m, start[i:i + batch], None, 0.0, "pyramid", eta=eta, generator=gen,
                                     pyramid_slope=slope)

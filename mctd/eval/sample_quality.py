@@ -59,8 +59,8 @@ def per_task(ids: np.ndarray, outcomes: dict) -> dict:
             for i in np.unique(ids)}
 
 
-def starts_goals(task: Task, samples: int):
-    ids = sample_task_ids(task, samples)
+def starts_goals(task: Task, ids: np.ndarray):
+    """The start and goal of each sample's task id (`sample_task_ids`), as float32 tensors."""
     pairs = [task.task_start_goal(int(i)) for i in ids]
     return (torch.tensor(np.array([p[0] for p in pairs]), dtype=torch.float32),
             torch.tensor(np.array([p[1] for p in pairs]), dtype=torch.float32))
@@ -72,7 +72,8 @@ def measure(task: Task, model: PlanDenoiser, samples: int = 100, guidance_scale:
     """Draw `samples` unguided and `samples` guided plans (each with the schedule the model was
     trained for; a pyramid with `pyramid_slope`, None: the model's; DDIM `eta`, release 0); return
     the report and the plans."""
-    start, goal = starts_goals(task, samples)
+    ids = sample_task_ids(task, samples)
+    start, goal = starts_goals(task, ids)
     plans = {"start": start.numpy(), "goal": goal.numpy()}
     for name, scale in (("unguided", 0.0), ("guided", guidance_scale)):
         gen = torch.Generator().manual_seed(seed)
@@ -97,7 +98,7 @@ def measure(task: Task, model: PlanDenoiser, samples: int = 100, guidance_scale:
                            mean_step=float(steps.mean()),
                            median_start_jump=float(np.median(np.linalg.norm(u[:, 0] - st, axis=-1))),
                            **{k: float(v.mean()) for k, v in warps.items()},
-                           per_task=per_task(sample_task_ids(task, samples),
+                           per_task=per_task(ids,
                                              dict(valid=valid, wall_free=wall_free, guided_reach=g_reach)))
     for key, outcome in (("valid", valid), ("wall_free", wall_free), ("guided_valid", g_valid), ("guided_reach", g_reach)):
         plans[key] = np.array(outcome, dtype=float)
