@@ -164,6 +164,9 @@ def test_quality_report_of_a_diffuser_checkpoint(diffuser_ckpt):
     # one sample per task id 1..4: the per-task breakdown is each sample's outcome
     assert sorted(summary["per_task"]) == ["1", "2", "3", "4"]
     assert [summary["per_task"][str(i)]["valid"] for i in (1, 2, 3, 4)] == plans["valid"].tolist()
+    # the wall touches list exactly the plans that are not wall-free, each under its task id
+    assert [t["sample"] for t in summary["wall_touches"]] == [n for n, f in enumerate(plans["wall_free"]) if not f]
+    assert all(t["task_id"] == t["sample"] + 1 and 0 <= t["frame"] < 100 for t in summary["wall_touches"])
 
 
 def test_quality_eta_is_reported_and_changes_the_samples(diffuser_ckpt):

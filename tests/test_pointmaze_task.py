@@ -22,6 +22,18 @@ def test_geometry_matches_ogbench_layout(medium):
     assert not g.path_crosses_wall(np.array([[0.0, 0.0], [4.0, 0.0], [4.0, 4.0]]))
 
 
+def test_wall_touch_reports_first_segment_depth_and_cell(medium):
+    g = medium.geometry  # row 1: free (1, 1), (1, 2); walls (1, 3), (1, 4); (2, 4) below (1, 4) is free
+    np.testing.assert_allclose(g.wall_depth(np.array([[0.0, 0.0], [7.0, 0.0], [8.0, 0.5]])), [0.0, 1.0, 2.0])
+    assert g.wall_touch(np.array([[0.0, 0.0], [4.0, 0.0], [4.0, 4.0]])) is None
+    # a corner cut half a unit into (1, 3) on the second segment, then back
+    assert g.wall_touch(np.array([[0.0, 0.0], [4.0, 0.0], [6.5, 0.0], [4.0, 0.0]])) == \
+        dict(segment=1, depth=0.5, cell=[1, 3])
+    # straight through both walls: deepest 2.5 units in, at x = 8.5 (2.5 from (1, 2) and from (2, 4))
+    touch = g.wall_touch(np.array([[0.0, 0.0], [12.0, 0.0]]))
+    assert touch["segment"] == 0 and touch["cell"] == [1, 3] and touch["depth"] == pytest.approx(2.5)
+
+
 def test_vertex_cells_exclude_straight_corridors(medium):
     g = medium.geometry
     vertices = set(g.vertex_cells())

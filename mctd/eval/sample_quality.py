@@ -3,7 +3,9 @@
 Unguided: the fraction of plans from the evaluation tasks' starts that are *valid* (every step
 between planned frames <= the task's warp threshold, start included, and no wall touched).
 Guided: the fraction that are valid *and* reach the goal (a frame within the evaluator's goal
-radius). Samples are spread evenly over the task ids; everything is seeded.
+radius). Samples are spread evenly over the task ids; everything is seeded. Each unguided plan that
+touches a wall is listed with the frame it touches first and how deep it goes (world units), to
+tell a shallow corner cut from a path through a wall.
 """
 from __future__ import annotations
 
@@ -33,6 +35,8 @@ class QualityReport:
     boundary_warp: float = 0.0   # ... that warp between two tokens (last frame of one, first of the next)
     inside_warp: float = 0.0     # ... that warp between two frames of one token
     per_task: dict = field(default_factory=dict)  # task id -> {"samples", "valid", "wall_free", "guided_reach"}
+    wall_touches: list = field(default_factory=list)  # unguided, per plan touching a wall: {"sample", "task_id",
+                                                      # "frame" (first one entered touching), "depth", "cell"}
 
 
 def warp_locations(plans: np.ndarray, starts: np.ndarray, threshold: float, frame_stack: int) -> dict:
@@ -87,7 +91,8 @@ def measure(task: Task, model: PlanDenoiser, samples: int = 100, guidance_scale:
     st = plans["start"]
     u, gd = plans["unguided"], plans["guided"]
     valid = [task.plan_is_valid(p, s) for p, s in zip(u, st)]
-    wall_free = [not task.geometry.path_crosses_wall(np.concatenate([s[None], p])) for p, s in zip(u, st)]
+    touches = [task.geometry.wall_touch(np.concatenate([s[None], p])) for p, s in zip(u, st)]
+    wall_free = [t is None for t in touches]
     g_valid = [task.plan_is_valid(p, s) for p, s in zip(gd, st)]
     g_reach = [v and task.goal_step(p, s, g) is not None for v, p, s, g in zip(g_valid, gd, st, plans["goal"])]
     steps = np.linalg.norm(np.diff(u, axis=1), axis=-1)
@@ -99,7 +104,9 @@ def measure(task: Task, model: PlanDenoiser, samples: int = 100, guidance_scale:
                            median_start_jump=float(np.median(np.linalg.norm(u[:, 0] - st, axis=-1))),
                            **{k: float(v.mean()) for k, v in warps.items()},
                            per_task=per_task(ids,
-                                             dict(valid=valid, wall_free=wall_free, guided_reach=g_reach)))
+                                             dict(valid=valid, wall_free=wall_free, guided_reach=g_reach)),
+                           wall_touches=[dict(sample=n, task_id=int(ids[n]), frame=t["segment"], depth=t["depth"],
+                                              cell=t["cell"]) for n, t in enumerate(touches) if t is not None])
     for key, outcome in (("valid", valid), ("wall_free", wall_free), ("guided_valid", g_valid), ("guided_reach", g_reach)):
         plans[key] = np.array(outcome, dtype=float)
     plans.update(warps)

@@ -38,18 +38,39 @@ class MazeGeometry:
         wall[inside] = self.maze_map[ij[..., 0][inside], ij[..., 1][inside]] == 1
         return wall
 
+    def along(self, points: np.ndarray, resolution: float = 0.25) -> tuple[np.ndarray, np.ndarray]:
+        """Points on the polyline through `points` (T, 2), at most `resolution` units apart, and the
+        segment each lies on (segment k ends at points[k + 1]; the first point counts as segment 0)."""
+        points = np.asarray(points, dtype=np.float64)
+        seg = np.diff(points, axis=0)
+        n = max(1, int(np.ceil(np.linalg.norm(seg, axis=-1).max(initial=0.0) / resolution)))
+        fractions = np.arange(1, n + 1) / n                      # each segment's end point included
+        dense = (points[:-1, None, :] + fractions[None, :, None] * seg[:, None, :]).reshape(-1, 2)
+        return np.concatenate([points[:1], dense]), np.concatenate([[0], np.repeat(np.arange(len(seg)), n)])
+
     def path_crosses_wall(self, points: np.ndarray, resolution: float = 0.25) -> bool:
         """True if the polyline through `points` (T, 2) touches a wall, checked every `resolution` units."""
-        points = np.asarray(points, dtype=np.float64)
-        if self.in_wall(points).any():
-            return True
-        seg = np.diff(points, axis=0)
-        n = int(np.ceil(np.linalg.norm(seg, axis=-1).max(initial=0.0) / resolution))
-        if n <= 1:
-            return False
-        fractions = np.arange(1, n) / n
-        between = points[:-1, None, :] + fractions[None, :, None] * seg[:, None, :]
-        return bool(self.in_wall(between).any())
+        return bool(self.in_wall(self.along(points, resolution)[0]).any())
+
+    def wall_depth(self, xy: np.ndarray) -> np.ndarray:
+        """How deep world points (N, 2) lie inside walls: the distance to the nearest free cell
+        (0 in free space)."""
+        centres = np.array([self.ij_to_xy(c) for c in self.free_cells()])
+        gap = np.maximum(np.abs(np.asarray(xy, dtype=np.float64)[:, None] - centres[None]) - self.unit / 2, 0.0)
+        return np.linalg.norm(gap, axis=-1).min(axis=1)
+
+    def wall_touch(self, points: np.ndarray, resolution: float = 0.25) -> dict | None:
+        """Where the polyline through `points` (T, 2) first enters a wall and how deep it goes: None
+        if it never does, else {"segment": first segment touching (k: into points[k + 1]), "depth":
+        largest depth in world units, "cell": [i, j] of the deepest point}."""
+        dense, segment = self.along(points, resolution)
+        inside = self.in_wall(dense)
+        if not inside.any():
+            return None
+        depth = self.wall_depth(dense[inside])
+        deepest = int(np.argmax(depth))
+        return dict(segment=int(segment[inside][0]), depth=float(depth[deepest]),
+                    cell=[int(v) for v in self.xy_to_ij(dense[inside][deepest])])
 
     def free_cells(self) -> list[tuple[int, int]]:
         return [tuple(map(int, ij)) for ij in np.argwhere(self.maze_map == 0)]
