@@ -167,6 +167,8 @@ def test_quality_report_of_a_diffuser_checkpoint(diffuser_ckpt):
     # the wall touches list exactly the plans that are not wall-free, each under its task id
     assert [t["sample"] for t in summary["wall_touches"]] == [n for n, f in enumerate(plans["wall_free"]) if not f]
     assert all(t["task_id"] == t["sample"] + 1 and 0 <= t["frame"] < 100 for t in summary["wall_touches"])
+    shallow = sum(t["depth"] < 0.5 for t in summary["wall_touches"]) / 4
+    assert summary["shallow_touch"] == shallow <= 1 - summary["wall_free"]
 
 
 def test_quality_eta_is_reported_and_changes_the_samples(diffuser_ckpt):

@@ -20,6 +20,9 @@ from mctd.planners.guidance import goal_guidance
 from mctd.tasks.base import Task
 
 
+SHALLOW_TOUCH = 0.5  # world units (an eighth of a 4-unit cell): a corner cut rather than a path through a wall
+
+
 @dataclass
 class QualityReport:
     task: str
@@ -35,6 +38,7 @@ class QualityReport:
     boundary_warp: float = 0.0   # ... that warp between two tokens (last frame of one, first of the next)
     inside_warp: float = 0.0     # ... that warp between two frames of one token
     per_task: dict = field(default_factory=dict)  # task id -> {"samples", "valid", "wall_free", "guided_reach"}
+    shallow_touch: float = 0.0   # unguided: fraction touching a wall but less than SHALLOW_TOUCH deep
     wall_touches: list = field(default_factory=list)  # unguided, per plan touching a wall: {"sample", "task_id",
                                                       # "frame" (first one entered touching), "depth", "cell"}
 
@@ -103,6 +107,7 @@ def measure(task: Task, model: PlanDenoiser, samples: int = 100, guidance_scale:
                            mean_step=float(steps.mean()),
                            median_start_jump=float(np.median(np.linalg.norm(u[:, 0] - st, axis=-1))),
                            **{k: float(v.mean()) for k, v in warps.items()},
+                           shallow_touch=float(np.mean([t is not None and t["depth"] < SHALLOW_TOUCH for t in touches])),
                            per_task=per_task(ids,
                                              dict(valid=valid, wall_free=wall_free, guided_reach=g_reach)),
                            wall_touches=[dict(sample=n, task_id=int(ids[n]), frame=t["segment"], depth=t["depth"],
