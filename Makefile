@@ -36,8 +36,7 @@ bench: setup
 	$(PY) scripts/bench.py
 
 quality: setup
-	@for t in medium large giant; do d=checkpoints/cpu/pointmaze-$$t; \
-	  [ -f $$d/config.json ] && $(PY) -m mctd quality $$d --json $$d/quality.json || true; done
+	$(PY) -m mctd gate
 
 lock:
 	PATH=$(CURDIR)/$(VENV)/bin:$$PATH bash scripts/lock.sh

@@ -1,4 +1,4 @@
-"""Command line: `python -m mctd {generate,train,quality,sweep,convert} ...` (see `python -m mctd -h`)."""
+"""Command line: `python -m mctd {generate,train,quality,gate,sweep,convert} ...` (see `python -m mctd -h`)."""
 from __future__ import annotations
 
 import argparse
@@ -44,6 +44,12 @@ def main(argv=None) -> int:
     q.add_argument("--seed", type=int, default=0, help="seed of the sampling noise (starts are the tasks')")
     q.add_argument("--threads", type=int, default=1,
                    help="torch CPU threads (1: batch-50 sampling gains little from more beside other jobs)")
+    ga = sub.add_parser("gate", help="the foundation gate: each maze's shipped checkpoint against its target")
+    ga.add_argument("--mazes", nargs="+", default=["medium", "large", "giant"])
+    ga.add_argument("--samples", type=int, default=100)
+    ga.add_argument("--eta", type=float, default=1.0, help="DDIM eta (1: where every gate checkpoint does best)")
+    ga.add_argument("--out", default="figures/00_denoiser", help="gate.{csv,md}, figures and provenance go here")
+    ga.add_argument("--threads", type=int, default=2)
     w = sub.add_parser("sweep", help="run (resuming) evaluation episodes into an episode store")
     w.add_argument("--preset", required=True)
     w.add_argument("--tasks", nargs="+", required=True, help="e.g. pointmaze-medium")
@@ -93,6 +99,22 @@ def main(argv=None) -> int:
 
             size = convert_weights(Path(args.checkpoint), args.dtype)
             print(f"{args.checkpoint}/model.safetensors: {args.dtype}, {size / 2**20:.1f} MiB")
+        elif args.command == "gate":
+            import torch
+
+            from mctd.errors import choice
+            from mctd.eval.gate import GATE_CHECKPOINTS, gate_section
+
+            bad = [m for m in args.mazes if m not in GATE_CHECKPOINTS]
+            if bad:
+                raise choice("gate maze", bad[0], GATE_CHECKPOINTS)
+            torch.set_num_threads(args.threads)
+            _, verdicts = gate_section({m: GATE_CHECKPOINTS[m] for m in args.mazes}, args.samples, Path(args.out),
+                                       eta=args.eta)
+            for v in verdicts:
+                print(f"{v['maze']}: {v['preset']} step {v['step']}, eta {v['eta']:g}: {v['valid']:.0%} valid "
+                      f"(target {v['target']:.0%}, {'met' if v['met'] else 'NOT met'}; wall-free "
+                      f"{v['wall_free']:.0%}, shallow wall touches {v['shallow_touch']:.0%})")
         elif args.command == "quality":
             import torch
 

@@ -17,6 +17,7 @@ def run(*args, cwd=None):
      "--set expects section.key=value"),
     (("generate", "tiny"), "unknown maze 'tiny'"),
     (("quality", "no/such/dir"), "no checkpoint at no/such/dir"),
+    (("gate", "--mazes", "medium", "tiny", "--out", "x"), "unknown gate maze 'tiny'; valid choices: medium, large, giant"),
 ])
 def test_bad_input_exits_2_with_a_message_naming_the_problem(args, message, tmp_path):
     out = run(*args, cwd=tmp_path)
