@@ -20,7 +20,7 @@ from mctd.eval.tables import write_table
 
 GATE_TARGETS = {"medium": 0.90, "large": 0.80, "giant": 0.80}   # valid unguided fraction
 GATE_CHECKPOINTS = {"medium": "cpu_unet_long", "large": "cpu_unet_36k",
-                    "giant": "cpu_unet_long_clean_context_70k"}  # committed presets, best measured
+                    "giant": "cpu_unet_low_lr_ema_snr100"}  # committed presets, best measured
 GATE_ETA = 1.0
 
 

@@ -9,6 +9,9 @@
 # - lr 2.0e-5, lr_decay constant: the cosine schedule's last value (10 % of the 2e-4 peak), no restart.
 # - ema_decay 0.9995: weights averaged over ~2000 steps instead of ~200 (0.995).
 # - threads 1: it trains beside cpu_unet_low_lr_ema_snr100, one core each.
+# Result on giant (figures/00_denoiser/probes/cpu_unet_low_lr_ema_giant_step80350_eta1): 10350 steps in
+# 118 minutes, valid at DDIM eta 1 76 % (wall-free 85 %, start warp 10 %, guided valid 85 %), within the
+# error of 100 samples of 70k's 75 %; weights not committed (cpu_unet_low_lr_ema_snr100 did better).
 # Everything else is cpu_unet_long_clean_context_70k's.
 base: cpu_unet_long_clean_context_70k
 train: {steps: 82000, init_from: cpu_unet_long_clean_context_70k, lr: 2.0e-5, lr_decay: constant,
