@@ -102,14 +102,10 @@ def main(argv=None) -> int:
         elif args.command == "gate":
             import torch
 
-            from mctd.errors import choice
             from mctd.eval.gate import GATE_CHECKPOINTS, gate_section
 
-            bad = [m for m in args.mazes if m not in GATE_CHECKPOINTS]
-            if bad:
-                raise choice("gate maze", bad[0], GATE_CHECKPOINTS)
-            torch.set_num_threads(args.threads)
-            _, verdicts = gate_section({m: GATE_CHECKPOINTS[m] for m in args.mazes}, args.samples, Path(args.out),
+            torch.set_num_threads(args.threads)  # gate_section refuses a maze without a gate checkpoint
+            _, verdicts = gate_section({m: GATE_CHECKPOINTS.get(m) for m in args.mazes}, args.samples, Path(args.out),
                                        eta=args.eta)
             for v in verdicts:
                 print(f"{v['maze']}: {v['preset']} step {v['step']}, eta {v['eta']:g}: {v['valid']:.0%} valid "

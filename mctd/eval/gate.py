@@ -28,17 +28,19 @@ def gate_section(checkpoints: dict[str, str], samples: int, out_dir: Path, eta: 
                  guidance_scale: float = 1.0, train_if_missing: bool = False,
                  checkpoints_root: Path | None = None, dataset_root: Path | None = None
                  ) -> tuple[list[dict], list[dict]]:
-    """Measure each maze's checkpoint ({maze: preset}) at DDIM `eta`; write `gate.{csv,md}`,
+    """Measure each maze's checkpoint ({maze: preset}; a maze without a target is refused before
+    any is measured) at DDIM `eta`; write `gate.{csv,md}`,
     `gate_samples_<maze>.png` and `gate_provenance.json` into `out_dir`.
 
     Returns the tidy rows and one verdict per maze: preset, step, valid, wall_free, shallow_touch,
     target and whether it is met."""
+    unknown = [m for m in checkpoints if m not in GATE_TARGETS]
+    if unknown:  # refused before anything is measured
+        raise choice("gate maze", unknown[0], GATE_TARGETS)
     t0 = time.perf_counter()
     out_dir = Path(out_dir)
     rows, verdicts, summaries = [], [], []
     for maze, preset in checkpoints.items():
-        if maze not in GATE_TARGETS:
-            raise choice("gate maze", maze, GATE_TARGETS)
         ckpt = get_checkpoint(preset, f"pointmaze-{maze}", checkpoints_root, train_if_missing, dataset_root)
         summary, plans = run_quality(ckpt, samples, guidance_scale, with_plans=True, eta=eta,
                                      figure=str(out_dir / f"gate_samples_{maze}.png"))
