@@ -19,6 +19,8 @@ def test_gate_verdict_is_the_valid_fraction_against_the_target(small_ckpt, tmp_p
     assert v["valid"] == valid["mean"] and valid["n"] == 4 and "DDIM eta 1" in valid["setting"]
     assert v["target"] == 0.9 and v["met"] == (v["valid"] >= 0.9) and v["preset"] == "small"
     assert 0 <= v["shallow_touch"] <= 1 - v["wall_free"]
+    shallow = next(r for r in rows if r["metric"] == "shallow_touch")
+    assert shallow["mean"] == v["shallow_touch"] and shallow["n"] == 4
     assert (tmp_path / "gate.md").exists() and (tmp_path / "gate_samples_medium.png").exists()
     assert json.loads((tmp_path / "gate_provenance.json").read_text())["verdicts"] == verdicts
 

@@ -15,7 +15,7 @@ from pathlib import Path
 from mctd.checkpoints import get_checkpoint
 from mctd.errors import choice
 from mctd.eval.provenance import write_provenance
-from mctd.eval.quality_report import QUALITY_METRICS, quality_rows, run_quality
+from mctd.eval.quality_report import GATE_METRICS, quality_rows, run_quality
 from mctd.eval.tables import write_table
 
 GATE_TARGETS = {"medium": 0.90, "large": 0.80, "giant": 0.80}   # valid unguided fraction
@@ -45,13 +45,13 @@ def gate_section(checkpoints: dict[str, str], samples: int, out_dir: Path, eta: 
         summary, plans = run_quality(ckpt, samples, guidance_scale, with_plans=True, eta=eta,
                                      figure=str(out_dir / f"gate_samples_{maze}.png"))
         summaries.append(summary)
-        rows += quality_rows(summary, plans)
+        rows += quality_rows(summary, plans, GATE_METRICS)
         target = GATE_TARGETS[maze]
         verdicts.append(dict(maze=maze, preset=preset, step=summary["step"], eta=eta, samples=samples,
                              valid=summary["valid"], wall_free=summary["wall_free"],
                              shallow_touch=summary["shallow_touch"], target=target,
                              met=summary["valid"] >= target))
-    write_table(rows, out_dir, "gate", percent=QUALITY_METRICS)
+    write_table(rows, out_dir, "gate", percent=GATE_METRICS)
     write_provenance(out_dir / "gate_provenance.json",
                      dict(checkpoints=checkpoints, samples=samples, eta=eta, guidance_scale=guidance_scale),
                      time.perf_counter() - t0, verdicts=verdicts, summaries=summaries)

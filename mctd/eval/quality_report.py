@@ -12,6 +12,7 @@ from mctd.io import write_json
 from mctd.tasks import get_task
 
 QUALITY_METRICS = ("valid", "wall_free", "guided_valid", "guided_reach", "start_warp", "boundary_warp", "inside_warp")
+GATE_METRICS = QUALITY_METRICS + ("shallow_touch",)  # + plans touching a wall < SHALLOW_TOUCH deep
 
 
 def run_quality(checkpoint: Path, samples: int = 100, guidance_scale: float = 1.0,
@@ -42,8 +43,8 @@ def run_quality(checkpoint: Path, samples: int = 100, guidance_scale: float = 1.
     return (out, plans) if with_plans else out
 
 
-def quality_rows(summary: dict, plans: dict) -> list[dict]:
-    """Tidy rows: mean and population std over samples of each 0/1 outcome."""
+def quality_rows(summary: dict, plans: dict, metrics: tuple[str, ...] = QUALITY_METRICS) -> list[dict]:
+    """Tidy rows: mean and population std over samples of each 0/1 outcome in `metrics`."""
     setting = f"{summary['preset']} step {summary['step']}, guidance {summary['guidance_scale']:g}"
     if summary.get("pyramid_slope", 1) != 1:
         setting += f", pyramid slope {summary['pyramid_slope']}"
@@ -52,4 +53,4 @@ def quality_rows(summary: dict, plans: dict) -> list[dict]:
     if summary.get("sampling_steps") is not None:
         setting += f", {summary['sampling_steps']} DDIM steps"
     family = "Diffuser" if summary["preset"].startswith("diffuser") else "Diffusion Forcing"
-    return [row(summary["task"], f"{family} sample", setting, m, plans[m]) for m in QUALITY_METRICS]
+    return [row(summary["task"], f"{family} sample", setting, m, plans[m]) for m in metrics]

@@ -97,6 +97,7 @@ def measure(task: Task, model: PlanDenoiser, samples: int = 100, guidance_scale:
     valid = [task.plan_is_valid(p, s) for p, s in zip(u, st)]
     touches = [task.geometry.wall_touch(np.concatenate([s[None], p])) for p, s in zip(u, st)]
     wall_free = [t is None for t in touches]
+    shallow = [t is not None and t["depth"] < SHALLOW_TOUCH for t in touches]
     g_valid = [task.plan_is_valid(p, s) for p, s in zip(gd, st)]
     g_reach = [v and task.goal_step(p, s, g) is not None for v, p, s, g in zip(g_valid, gd, st, plans["goal"])]
     steps = np.linalg.norm(np.diff(u, axis=1), axis=-1)
@@ -107,12 +108,13 @@ def measure(task: Task, model: PlanDenoiser, samples: int = 100, guidance_scale:
                            mean_step=float(steps.mean()),
                            median_start_jump=float(np.median(np.linalg.norm(u[:, 0] - st, axis=-1))),
                            **{k: float(v.mean()) for k, v in warps.items()},
-                           shallow_touch=float(np.mean([t is not None and t["depth"] < SHALLOW_TOUCH for t in touches])),
+                           shallow_touch=float(np.mean(shallow)),
                            per_task=per_task(ids,
                                              dict(valid=valid, wall_free=wall_free, guided_reach=g_reach)),
                            wall_touches=[dict(sample=n, task_id=int(ids[n]), frame=t["segment"], depth=t["depth"],
                                               cell=t["cell"]) for n, t in enumerate(touches) if t is not None])
-    for key, outcome in (("valid", valid), ("wall_free", wall_free), ("guided_valid", g_valid), ("guided_reach", g_reach)):
+    for key, outcome in (("valid", valid), ("wall_free", wall_free), ("shallow_touch", shallow),
+                         ("guided_valid", g_valid), ("guided_reach", g_reach)):
         plans[key] = np.array(outcome, dtype=float)
     plans.update(warps)
     return report, plans
