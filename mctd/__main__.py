@@ -50,6 +50,10 @@ def main(argv=None) -> int:
     ga.add_argument("--eta", type=float, default=1.0, help="DDIM eta (1: where every gate checkpoint does best)")
     ga.add_argument("--out", default="figures/00_denoiser", help="gate.{csv,md}, figures and provenance go here")
     ga.add_argument("--threads", type=int, default=2)
+    ga.add_argument("--seeds", nargs="+", type=int, default=None,
+                    help="sampling seeds pooled per maze (default: mctd.eval.gate.GATE_SEEDS, 0-9)")
+    ga.add_argument("--cache", default=None,
+                    help="per-seed measurements kept here (default: <cache dir>/gate); runs sharing it resume")
     w = sub.add_parser("sweep", help="run (resuming) evaluation episodes into an episode store")
     w.add_argument("--preset", required=True)
     w.add_argument("--tasks", nargs="+", required=True, help="e.g. pointmaze-medium")
@@ -102,15 +106,18 @@ def main(argv=None) -> int:
         elif args.command == "gate":
             import torch
 
-            from mctd.eval.gate import GATE_CHECKPOINTS, gate_section
+            from mctd.eval.gate import GATE_CHECKPOINTS, GATE_SEEDS, gate_section
 
             torch.set_num_threads(args.threads)  # gate_section refuses a maze without a gate checkpoint
             _, verdicts = gate_section({m: GATE_CHECKPOINTS.get(m) for m in args.mazes}, args.samples, Path(args.out),
-                                       eta=args.eta)
+                                       eta=args.eta, seeds=args.seeds or GATE_SEEDS,
+                                       cache=Path(args.cache) if args.cache else None)
             for v in verdicts:
-                print(f"{v['maze']}: {v['preset']} step {v['step']}, eta {v['eta']:g}: {v['valid']:.0%} valid "
-                      f"(target {v['target']:.0%}, {'met' if v['met'] else 'NOT met'}; wall-free "
-                      f"{v['wall_free']:.0%}, shallow wall touches {v['shallow_touch']:.0%})")
+                per_seed = " ".join(f"{x:.0%}" for x in v["valid_per_seed"])
+                print(f"{v['maze']}: {v['preset']} step {v['step']}, eta {v['eta']:g}: {v['valid']:.1%} valid over "
+                      f"{len(v['seeds'])} x {v['samples']} plans (target {v['target']:.0%}, "
+                      f"{'met' if v['met'] else 'NOT met'}; per seed {per_seed}; wall-free "
+                      f"{v['wall_free']:.1%}, shallow wall touches {v['shallow_touch']:.1%})")
         elif args.command == "quality":
             import torch
 

@@ -2,13 +2,17 @@
 from __future__ import annotations
 
 import dataclasses
+import hashlib
+import json
 import time
 from pathlib import Path
+
+import numpy as np
 
 from mctd.diffusion.model import PlanDenoiser
 from mctd.eval.sample_quality import measure
 from mctd.eval.tables import row
-from mctd.io import write_json
+from mctd.io import atomic_path, commit, write_json
 from mctd.tasks import get_task
 
 QUALITY_METRICS = ("valid", "wall_free", "guided_valid", "guided_reach", "start_warp", "boundary_warp", "inside_warp")
@@ -43,8 +47,56 @@ def run_quality(checkpoint: Path, samples: int = 100, guidance_scale: float = 1.
     return (out, plans) if with_plans else out
 
 
+def weights_digest(checkpoint: Path) -> str:
+    """Short SHA-256 of a checkpoint's weights: names one trained model across runs and machines."""
+    h = hashlib.sha256()
+    with open(Path(checkpoint) / "model.safetensors", "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()[:16]
+
+
+MEASURED_BY = ("diffusion", "tasks", "eval/sample_quality.py")  # the code a measurement depends on
+
+
+def code_digest() -> str:
+    """Short SHA-256 of the library code on the measurement path (MEASURED_BY): a cached measurement
+    is reused only by the code that made it."""
+    root = Path(__file__).resolve().parent.parent
+    h = hashlib.sha256()
+    for part in MEASURED_BY:
+        for f in sorted((root / part).rglob("*.py")) if (root / part).is_dir() else [root / part]:
+            h.update(f.relative_to(root).as_posix().encode() + b"\0" + f.read_bytes())
+    return h.hexdigest()[:8]
+
+
+def cached_quality(checkpoint: Path, model: PlanDenoiser, samples: int, guidance_scale: float, eta: float,
+                   seed: int, cache: Path) -> tuple[dict, dict]:
+    """run_quality(..., with_plans=True) of one sampling seed, kept in `cache` (a plans .npz, then its
+    summary .json as the completion marker, both written atomically) so that an interrupted
+    multi-seed measurement resumes where it stopped; the key names the weights (not the path), the
+    measuring code and the settings."""
+    key = f"{weights_digest(checkpoint)}_{code_digest()}_n{samples}_g{guidance_scale:g}_eta{eta:g}_seed{seed}"
+    summary_path, plans_path = Path(cache) / f"{key}.json", Path(cache) / f"{key}.npz"
+    if summary_path.exists() and plans_path.exists():
+        with np.load(plans_path) as z:
+            return json.loads(summary_path.read_text()), {k: z[k] for k in z.files}
+    summary, plans = run_quality(checkpoint, samples, guidance_scale, seed=seed, with_plans=True, model=model,
+                                 eta=eta)
+    tmp = atomic_path(plans_path)
+    try:
+        with open(tmp, "wb") as f:
+            np.savez(f, **plans)
+        commit(tmp, plans_path)
+    finally:
+        tmp.unlink(missing_ok=True)
+    write_json(summary_path, summary)
+    return summary, plans
+
+
 def quality_rows(summary: dict, plans: dict, metrics: tuple[str, ...] = QUALITY_METRICS) -> list[dict]:
-    """Tidy rows: mean and population std over samples of each 0/1 outcome in `metrics`."""
+    """Tidy rows: mean and population std over samples of each 0/1 outcome in `metrics`
+    (`summary["seeds"]`, if given, names the sampling seeds whose plans `plans` pools)."""
     setting = f"{summary['preset']} step {summary['step']}, guidance {summary['guidance_scale']:g}"
     if summary.get("pyramid_slope", 1) != 1:
         setting += f", pyramid slope {summary['pyramid_slope']}"
@@ -52,5 +104,15 @@ def quality_rows(summary: dict, plans: dict, metrics: tuple[str, ...] = QUALITY_
         setting += f", DDIM eta {summary['eta']:g}"
     if summary.get("sampling_steps") is not None:
         setting += f", {summary['sampling_steps']} DDIM steps"
+    if len(summary.get("seeds", ())) > 1:
+        setting += f", sampling seeds {seed_span(summary['seeds'])}"
     family = "Diffuser" if summary["preset"].startswith("diffuser") else "Diffusion Forcing"
     return [row(summary["task"], f"{family} sample", setting, m, plans[m]) for m in metrics]
+
+
+def seed_span(seeds) -> str:
+    """'0-9' for a run of consecutive seeds, else '0, 3, 7'."""
+    seeds = list(seeds)
+    if seeds == list(range(seeds[0], seeds[0] + len(seeds))):
+        return f"{seeds[0]}-{seeds[-1]}"
+    return ", ".join(map(str, seeds))
