@@ -6,7 +6,9 @@
 VENV ?= .venv
 PY := $(VENV)/bin/python
 FULL ?= false
-QUICK_NOTEBOOKS := notebooks/00_denoiser.ipynb
+# Notebooks cheap enough to run at full scale by default. None at present: 00's gate pools ten sampling
+# seeds per maze (81 min on 2 cores here; `make quality` runs that part alone, resumably).
+QUICK_NOTEBOOKS :=
 NOTEBOOKS := $(sort $(wildcard notebooks/[0-9]*.ipynb))
 export MUJOCO_GL ?= egl
 

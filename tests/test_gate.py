@@ -31,7 +31,9 @@ def test_gate_verdict_pools_the_seeds_against_the_target(small_ckpt, tmp_path):
     shallow = next(r for r in rows if r["metric"] == "shallow_touch")
     assert shallow["mean"] == v["shallow_touch"] and shallow["n"] == 8
     assert (out / "gate.md").exists() and (out / "gate_samples_medium.png").exists()
-    assert json.loads((out / "gate_provenance.json").read_text())["verdicts"] == verdicts
+    prov = json.loads((out / "gate_provenance.json").read_text())
+    assert prov["verdicts"] == verdicts and prov["parameters"]["seeds"] == [0, 1]
+    assert prov["measured_seconds"] == pytest.approx(sum(s["seconds"] for s in prov["summaries"]), abs=0.1)
     assert len(list(cache.glob("*.json"))) == len(list(cache.glob("*.npz"))) == 2
 
 

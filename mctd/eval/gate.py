@@ -76,7 +76,9 @@ def gate_section(checkpoints: dict[str, str], samples: int, out_dir: Path, eta: 
     write_provenance(out_dir / "gate_provenance.json",
                      dict(checkpoints=checkpoints, samples=samples, eta=eta, guidance_scale=guidance_scale,
                           seeds=seeds),
-                     time.perf_counter() - t0, verdicts=verdicts, summaries=summaries)
+                     time.perf_counter() - t0, verdicts=verdicts, summaries=summaries,
+                     measured_seconds=round(sum(s["seconds"] for s in summaries), 1))  # wall_seconds: this call,
+    # cached seeds included; measured_seconds: the sampling time of every seed when it was measured
     return rows, verdicts
 
 

@@ -8,7 +8,8 @@
 # Result on giant (figures/00_denoiser/probes/cpu_unet_low_lr_ema_snr100_giant_step80454_eta1): 10454
 # steps in 118 minutes, valid at DDIM eta 1 78 % (wall-free 84 %, start warp 9 %, guided valid 83 %; task
 # 4 65 % from 70k's 50 %): the best giant model, committed as float16 weights and giant's gate
-# checkpoint (mctd/eval/gate.py), 2 points under the gate (>= 80 %).
+# checkpoint (mctd/eval/gate.py), 2 points under the gate (>= 80 %) at that single seed; pooled over
+# the gate's sampling seeds 0-9 (1000 plans, figures/00_denoiser/gate.md) 80.1 %: met, at the edge.
 # Everything else is cpu_unet_low_lr_ema's, so the two differ in snr_clip alone.
 base: cpu_unet_low_lr_ema
 train: {snr_clip: 100.0}
