@@ -22,7 +22,7 @@ from mctd.checkpoints import get_checkpoint
 from mctd.diffusion.model import PlanDenoiser
 from mctd.errors import ConfigError, choice
 from mctd.eval.provenance import write_provenance
-from mctd.eval.quality_report import GATE_METRICS, cached_quality, quality_rows
+from mctd.eval.quality_report import QUALITY_METRICS, cached_quality, quality_rows
 from mctd.eval.tables import row, write_table
 from mctd.io import cache_dir
 from mctd.tasks import get_task
@@ -65,14 +65,14 @@ def gate_section(checkpoints: dict[str, str], samples: int, out_dir: Path, eta: 
         first = per_seed[0][0]
         _plot(model, first, per_seed[0][1], out_dir / f"gate_samples_{maze}.png")
         by_seed = [float(p["valid"].mean()) for _, p in per_seed]
-        rows += quality_rows(dict(first, seeds=seeds), pooled, GATE_METRICS)
+        rows += quality_rows(dict(first, seeds=seeds), pooled)
         rows.append(row(rows[-1]["task"], rows[-1]["method"], rows[-1]["setting"], "valid_per_seed", by_seed))
         target, valid = GATE_TARGETS[maze], float(pooled["valid"].mean())
         verdicts.append(dict(maze=maze, preset=preset, step=first["step"], eta=eta, samples=samples, seeds=seeds,
                              valid=valid, valid_per_seed=by_seed, wall_free=float(pooled["wall_free"].mean()),
                              shallow_touch=float(pooled["shallow_touch"].mean()), target=target,
                              met=valid >= target))
-    write_table(rows, out_dir, "gate", percent=GATE_METRICS + ("valid_per_seed",))
+    write_table(rows, out_dir, "gate", percent=QUALITY_METRICS + ("valid_per_seed",))
     write_provenance(out_dir / "gate_provenance.json",
                      dict(checkpoints=checkpoints, samples=samples, eta=eta, guidance_scale=guidance_scale,
                           seeds=seeds),

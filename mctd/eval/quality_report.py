@@ -15,8 +15,8 @@ from mctd.eval.tables import row
 from mctd.io import atomic_path, commit, write_json
 from mctd.tasks import get_task
 
-QUALITY_METRICS = ("valid", "wall_free", "guided_valid", "guided_reach", "start_warp", "boundary_warp", "inside_warp")
-GATE_METRICS = QUALITY_METRICS + ("shallow_touch",)  # + plans touching a wall < SHALLOW_TOUCH deep
+QUALITY_METRICS = ("valid", "wall_free", "guided_valid", "guided_reach", "start_warp", "boundary_warp", "inside_warp",
+                   "shallow_touch")  # the last: plans touching a wall, never deeper than SHALLOW_TOUCH
 
 
 def run_quality(checkpoint: Path, samples: int = 100, guidance_scale: float = 1.0,
