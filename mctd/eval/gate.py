@@ -22,7 +22,7 @@ from mctd.checkpoints import get_checkpoint
 from mctd.diffusion.model import PlanDenoiser
 from mctd.errors import ConfigError, choice
 from mctd.eval.provenance import write_provenance
-from mctd.eval.quality_report import QUALITY_METRICS, cached_quality, quality_rows
+from mctd.eval.quality_report import QUALITY_METRICS, cached_quality, plot_report, quality_rows
 from mctd.eval.tables import row, write_table
 from mctd.io import cache_dir
 from mctd.tasks import get_task
@@ -59,11 +59,12 @@ def gate_section(checkpoints: dict[str, str], samples: int, out_dir: Path, eta: 
     for maze, preset in checkpoints.items():
         ckpt = get_checkpoint(preset, f"pointmaze-{maze}", checkpoints_root, train_if_missing, dataset_root)
         model = PlanDenoiser.load(ckpt)
-        per_seed = [cached_quality(ckpt, model, samples, guidance_scale, eta, s, cache) for s in seeds]
+        per_seed = cached_quality(ckpt, model, samples, guidance_scale, eta, seeds, cache)
         summaries += [s for s, _ in per_seed]
         pooled = {k: np.concatenate([p[k] for _, p in per_seed]) for k in per_seed[0][1]}
         first = per_seed[0][0]
-        _plot(model, first, per_seed[0][1], out_dir / f"gate_samples_{maze}.png")
+        plot_report(get_task(model.config["task"], frame_stride=model.frame_stride), first, per_seed[0][1],
+                    out_dir / f"gate_samples_{maze}.png", f", sampling seed {first['seed']}")
         by_seed = [float(p["valid"].mean()) for _, p in per_seed]
         rows += quality_rows(dict(first, seeds=seeds), pooled)
         rows.append(row(rows[-1]["task"], rows[-1]["method"], rows[-1]["setting"], "valid_per_seed", by_seed))
@@ -81,10 +82,3 @@ def gate_section(checkpoints: dict[str, str], samples: int, out_dir: Path, eta: 
     # cached seeds included; measured_seconds: the sampling time of every seed when it was measured
     return rows, verdicts
 
-
-def _plot(model: PlanDenoiser, summary: dict, plans: dict, path: Path) -> None:
-    from mctd.eval.plots import plot_samples
-
-    task = get_task(model.config["task"], frame_stride=model.frame_stride)
-    plot_samples(task, plans, str(path), title=f"{task.name}, {summary['preset']} preset, step {summary['step']}, "
-                                              f"sampling seed {summary['seed']}")

@@ -39,9 +39,7 @@ def run_quality(checkpoint: Path, samples: int = 100, guidance_scale: float = 1.
                goal_radius=task.goal_radius, seed=seed, pyramid_slope=pyramid_slope, eta=eta,
                sampling_steps=sampling_steps)  # None: the checkpoint's schedule
     if figure:
-        from mctd.eval.plots import plot_samples
-
-        plot_samples(task, plans, figure, title=f"{task.name}, {out['preset']} preset, step {out['step']}")
+        plot_report(task, out, plans, figure)
     if json_path:
         write_json(Path(json_path), out)
     return (out, plans) if with_plans else out
@@ -71,13 +69,18 @@ def code_digest() -> str:
 
 
 def cached_quality(checkpoint: Path, model: PlanDenoiser, samples: int, guidance_scale: float, eta: float,
-                   seed: int, cache: Path) -> tuple[dict, dict]:
-    """run_quality(..., with_plans=True) of one sampling seed, kept in `cache` (a plans .npz, then its
+                   seeds: list[int], cache: Path) -> list[tuple[dict, dict]]:
+    """run_quality(..., with_plans=True) of each sampling seed, kept in `cache` (a plans .npz, then its
     summary .json as the completion marker, both written atomically) so that an interrupted
     multi-seed measurement resumes where it stopped; the key names the weights (not the path), the
     measuring code and the settings."""
-    key = f"{weights_digest(checkpoint)}_{code_digest()}_n{samples}_g{guidance_scale:g}_eta{eta:g}_seed{seed}"
-    summary_path, plans_path = Path(cache) / f"{key}.json", Path(cache) / f"{key}.npz"
+    prefix = f"{weights_digest(checkpoint)}_{code_digest()}_n{samples}_g{guidance_scale:g}_eta{eta:g}"
+    return [_cached_seed(checkpoint, model, samples, guidance_scale, eta, seed, Path(cache) / f"{prefix}_seed{seed}")
+            for seed in seeds]
+
+
+def _cached_seed(checkpoint, model, samples, guidance_scale, eta, seed, stem: Path) -> tuple[dict, dict]:
+    summary_path, plans_path = stem.with_suffix(".json"), stem.with_suffix(".npz")
     if summary_path.exists() and plans_path.exists():
         with np.load(plans_path) as z:
             return json.loads(summary_path.read_text()), {k: z[k] for k in z.files}
@@ -92,6 +95,14 @@ def cached_quality(checkpoint: Path, model: PlanDenoiser, samples: int, guidance
         tmp.unlink(missing_ok=True)
     write_json(summary_path, summary)
     return summary, plans
+
+
+def plot_report(task, summary: dict, plans: dict, path, title_suffix: str = "") -> None:
+    """The samples figure of one measurement (run_quality's `figure`, the gate's per-maze figure)."""
+    from mctd.eval.plots import plot_samples
+
+    plot_samples(task, plans, str(path),
+                 title=f"{task.name}, {summary['preset']} preset, step {summary['step']}{title_suffix}")
 
 
 def quality_rows(summary: dict, plans: dict, metrics: tuple[str, ...] = QUALITY_METRICS) -> list[dict]:
