@@ -84,7 +84,7 @@ def main():
     ap.add_argument("--overhead-plans", type=int, default=5, help="plans for the outside-the-denoiser share (0: skip)")
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--checkpoints", default=None)
-    ap.add_argument("--out", default="figures/04_scaling")
+    ap.add_argument("--out", default="runs/benchmarks")
     args = ap.parse_args()
     torch.set_num_threads(args.threads)
     try:

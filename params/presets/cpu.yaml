@@ -1,9 +1,11 @@
-# cpu: trains on our 2-core CPU in a few hours per maze (resumable across sessions) and still
-# plans well. Differences from `paper` and why (measured: see README "Choosing the cpu preset"):
-# - frame_stride 5 (Fast-MCTD's sparse plans): 5x fewer tokens per plan; the dense paper layout
-#   gave 0% valid plans after a 25-minute probe because tokens did not join up.
-# - 4 layers instead of 12: ~3x faster steps; batch 256 instead of 1024.
-# - warm-up 1k, cosine decay and EMA: short runs need the lower final learning rate and averaging.
+# cpu: the canonical planning model of every notebook, sized to train on our 2-core CPU in a few hours
+# per maze. On most tasks it is this Diffusion-Forcing transformer; `tasks:` names the preset whose
+# checkpoint plans instead where MCTD measured better with it (README "Models",
+# experiments/canonical_model/). Differences from `paper` and why:
+# - frame_stride 5 (Fast-MCTD's sparse plans): 5x fewer tokens per plan; dense tokens did not join up
+#   in short CPU runs.
+# - 4 layers instead of 12 (~3x faster steps); batch 256 instead of 1024.
+# - warm-up 1k, cosine decay and EMA 0.999: short runs need the lower final learning rate and averaging.
 denoiser: {d_model: 128, layers: 4, heads: 4, feedforward: 512, level_embed_dim: 64}
 data: {frame_stride: 5, frame_stack: 10}
 schedule: {beta_schedule: linear, timesteps: 1000, sampling_steps: 50, stabilization_step: 10}

@@ -1,19 +1,14 @@
-# cpu_unet: Diffusion Forcing on Diffuser's temporal U-Net (per-token noise levels), our lever for
-# token joining. Differences from `cpu` and why (README "Where plans break"):
-# - architecture unet, channels 32/128/256, kernel 5 (Diffuser's network, paper appendix): its
-#   convolutions over neighbouring frames never left a warp between frames in our Diffuser runs,
-#   while every transformer warp sits at a token boundary. train.noise_levels per_token makes it
-#   read one level per frame (Sec. 3.2's per-token levels; `denoiser.noise_levels` is derived).
-# - frame_stack 1: a token is one planned frame, so the pyramid runs over 100 frames (5 env steps
-#   each): at slope 1 adjacent frames are 20 diffusion steps apart, frames 50 env steps apart 200
-#   (the best gap measured for the transformer's tokens).
-# - batch 32, lr 2e-4, EMA 0.995 (Diffuser's training settings, which fit our CPU), with a 500-step
-#   warm-up and cosine decay as in `cpu`; pyramid_fraction 0.5 as in `cpu_pyramid`.
-# - schedule.partial_denoising_steps 50 (MCTD's rows per expansion): 100 frame tokens make 150
-#   pyramid rows, so the paper's 20 rows build an 8-deep tree. MCTD stops early only at a fully
-#   denoised (terminal) node and tries every child before descending, so 500 searches never reach
-#   depth 5 (5 + 25 + 125 + 625 nodes): measured on medium task 1, 500 searches and 216 s at 20
-#   rows, the same at 30 (depth 5), solved after 28 searches at 50 (depth 3, the `cpu` tree's depth).
+# cpu_unet: Diffusion Forcing on Diffuser's temporal U-Net (per-token noise levels); stage 1 of every
+# U-Net recipe (scripts/train_cpu_models.sh). Differences from `cpu` and why:
+# - architecture unet, channels 32/128/256, kernel 5 (Diffuser's network, paper appendix): convolutions
+#   over neighbouring frames join frames smoothly. train.noise_levels per_token makes it read one level
+#   per frame (Sec. 3.2's per-token levels; `denoiser.noise_levels` is derived).
+# - frame_stack 1: a token is one planned frame, so the pyramid runs over 100 frames (5 env steps each).
+# - batch 32, lr 2e-4, EMA 0.995 (Diffuser's training settings, which fit our CPU), a 500-step warm-up
+#   and cosine decay as in `cpu`; pyramid_fraction 0.5: half the samples train on pyramid rows.
+# - schedule.partial_denoising_steps 50 (MCTD's rows per expansion): 100 frame tokens make 150 pyramid
+#   rows, so the paper's 20 rows would build an 8-deep tree that 500 searches never finish; 50 rows
+#   give depth 3, the `cpu` tree's depth.
 # The noise schedule, stabilisation step and loss weighting stay the transformer's (min-SNR).
 denoiser: {architecture: unet, channels: [32, 128, 256], kernel_size: 5, time_embed_dim: 32}
 data: {frame_stride: 5, frame_stack: 1}
