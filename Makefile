@@ -1,35 +1,34 @@
 # Two commands do all set-up on a fresh machine (README "Quick start"):
-#   make figures   regenerate every table and figure: notebooks whose full run takes minutes run at
-#                  full scale into figures/; those whose full run takes hours run in small mode
-#                  (into runs/small/) unless FULL=true
+#   make figures   rebuild every table and figure from the committed episode stores into figures/
+#                  (minutes), with an executed copy of each notebook (figures/<notebook>.ipynb);
+#                  FULL=true also runs the episodes the tables lack (hours, resumable)
 #   make test      run the unit tests and every notebook in small mode (what CI runs)
 VENV ?= .venv
 PY := $(VENV)/bin/python
 FULL ?= false
-# Notebooks cheap enough to run at full scale by default. None at present: 00's gate pools ten sampling
-# seeds per maze (81 min on 2 cores here; `make quality` runs that part alone, resumably).
-QUICK_NOTEBOOKS :=
+# CPU-only machines on plain PyPI: `make setup TORCH_INDEX=<PyTorch's CPU wheel index URL>` installs
+# torch's CPU build instead of the default CUDA build and its ~17 nvidia/triton packages.
+TORCH_INDEX ?=
 NOTEBOOKS := $(sort $(wildcard notebooks/[0-9]*.ipynb))
 export MUJOCO_GL ?= egl
 
-.PHONY: setup figures test bench quality lock clean
+.PHONY: setup figures test bench gate models lock clean
 
 $(VENV)/.installed: environment.lock pyproject.toml
 	python3 -m venv $(VENV)
-	$(VENV)/bin/pip install -q --disable-pip-version-check -r environment.lock
+	$(VENV)/bin/pip install -q --disable-pip-version-check $(if $(TORCH_INDEX),--extra-index-url $(TORCH_INDEX)) -r environment.lock
 	$(VENV)/bin/pip install -q --disable-pip-version-check --no-deps -e .
 	touch $@
 
 setup: $(VENV)/.installed
 
 figures: setup
-	@mkdir -p runs/executed
 	@for nb in $(NOTEBOOKS); do \
-	  small=true; case " $(QUICK_NOTEBOOKS) " in *" $$nb "*) small=false;; esac; \
-	  [ "$(FULL)" = true ] && small=false; \
-	  echo "== $$nb (small=$$small)"; \
-	  $(VENV)/bin/papermill --cwd notebooks $$nb runs/executed/$$(basename $$nb) -p small $$small || exit 1; \
+	  name=$$(basename $$nb .ipynb); echo "== $$nb"; \
+	  $(VENV)/bin/papermill --cwd notebooks $$nb figures/$$name.ipynb -p publish true -p run_missing $(FULL) || exit 1; \
 	done
+	@echo "tables and figures: figures/<notebook>/ (*.md, *.csv, *.png); executed notebooks: figures/<notebook>.ipynb"
+	@ls figures/*/*.md
 
 test: setup
 	$(PY) -m pytest --nbmake tests notebooks
@@ -37,8 +36,11 @@ test: setup
 bench: setup
 	$(PY) scripts/bench.py
 
-quality: setup
+gate: setup
 	$(PY) -m mctd gate
+
+models: setup
+	PATH=$(CURDIR)/$(VENV)/bin:$$PATH bash scripts/train_cpu_models.sh
 
 lock:
 	PATH=$(CURDIR)/$(VENV)/bin:$$PATH bash scripts/lock.sh

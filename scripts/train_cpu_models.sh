@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# Retrain every committed checkpoint from scratch, one command per stage (`make models`).
+#
+# Each stage writes runs/models/<preset>/<task>/ and resumes there if it was stopped (rerun this
+# script: finished stages return at once). A stage whose preset names `train.init_from` starts from
+# the previous stage's output under runs/models/, by the preset's `train.init_mode`: `resume`
+# (that run's optimiser, EMA, RNG and step, continued) or `warm_start` (its weights, a fresh
+# optimiser). To use a retrained model, copy its directory over checkpoints/<preset>/<task>/.
+#
+# Cost on our 2-core CPU (one core per stage): cpu ~1.5 h per task, diffuser_cpu ~1 h per task,
+# the U-Net chain ~1 h per 12k steps; the giant U-Net recipe (6 stages, 80k steps) ~14 h.
+# Usage: bash scripts/train_cpu_models.sh [STAGE_FILTER]   (e.g. "giant" runs only giant stages)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+out=runs/models
+filter=${1:-}
+
+stage() {  # stage PRESET TASK [extra train args]
+  local preset=$1 task=$2
+  shift 2
+  [[ -n "$filter" && "$preset $task" != *"$filter"* ]] && return 0
+  echo "== $preset $task"
+  python -m mctd train --preset "$preset" --task "$task" --out "$out/$preset/$task" --init-root "$out" "$@"
+}
+
+# The Diffusion-Forcing transformer (`cpu`): the planning model on medium, large and the stitch sets.
+for task in pointmaze-medium pointmaze-large pointmaze-medium-stitch pointmaze-large-stitch; do
+  stage cpu "$task"
+done
+# Diffuser twins (`diffuser_cpu`) on every point-maze dataset.
+for task in pointmaze-medium pointmaze-large pointmaze-giant pointmaze-medium-stitch pointmaze-large-stitch; do
+  stage diffuser_cpu "$task"
+done
+# The Diffusion-Forcing U-Net: stage 1 (12k steps) on every maze; stage 2 resumes it to 24k steps
+# (medium's gate checkpoint); large goes on to 36k (large's gate checkpoint).
+for task in pointmaze-medium pointmaze-large pointmaze-giant; do
+  stage cpu_unet "$task"
+  stage cpu_unet_long "$task"
+done
+stage cpu_unet_36k pointmaze-large
+# Giant's U-Net (the `cpu` planning model on giant and its gate checkpoint): from 24k steps, a warm
+# start with a nearly clean context token to 46k, resumed to 70k, then a warm start at a constant low
+# learning rate with a long EMA and min-SNR clip 100, stopped at step 80454 as the committed run was.
+stage cpu_unet_long_clean_context pointmaze-giant
+stage cpu_unet_long_clean_context_70k pointmaze-giant
+stage cpu_unet_low_lr_ema_snr100 pointmaze-giant --stop-at 80454
+echo "models in $out/"
