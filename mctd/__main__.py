@@ -6,12 +6,11 @@ import json
 import sys
 from pathlib import Path
 
+from mctd.config import key_values, load_preset
 from mctd.errors import ConfigError
 
 
 def _overrides(pairs):
-    from mctd.config import key_values
-
     return key_values(pairs, "--set expects section.key=value")
 
 
@@ -28,7 +27,12 @@ def main(argv=None) -> int:
     t.add_argument("--out", required=True)
     t.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE", help="override a preset value")
     t.add_argument("--minutes", type=float, default=None, help="stop (resumably) after this many minutes")
-    t.add_argument("--root", default=None)
+    t.add_argument("--stop-at", type=int, default=None, metavar="STEP",
+                   help="stop (resumably) once the run reaches this step (before the preset's train.steps)")
+    t.add_argument("--init-root", default=None, metavar="DIR",
+                   help="root holding <init_from preset>/<task>/, the checkpoint train.init_from starts from "
+                        "(default: the committed checkpoints/)")
+    t.add_argument("--root", default=None, help="dataset cache root (default: $MCTD_CACHE or ~/.cache/mctd)")
     q = sub.add_parser("quality", help="sample-quality gate of a checkpoint")
     q.add_argument("checkpoint")
     q.add_argument("--samples", type=int, default=100)
@@ -68,7 +72,8 @@ def main(argv=None) -> int:
     c.add_argument("checkpoint")
     c.add_argument("--dtype", default="float16", help="float16 (half the size) or float32")
     args = parser.parse_args(argv)
-    try:
+    try:  # each command imports what it needs (torch, environments) only when it runs
+
         if args.command == "generate":
             from mctd.tasks import pointmaze_data as data
 
@@ -76,28 +81,34 @@ def main(argv=None) -> int:
                 for split in ("train", "val"):
                     print(data.generate(data.recipe(maze, args.dataset, split=split), args.root), flush=True)
         elif args.command == "train":
-            from mctd.config import load_preset
-            from mctd.diffusion.training import train
+            from mctd.checkpoints import train_checkpoint
 
             preset = load_preset(args.preset, _overrides(args.set))
+            if args.stop_at is not None and args.stop_at < 1:
+                raise ConfigError(f"--stop-at must be a step >= 1, got {args.stop_at}")
             seconds = args.minutes * 60 if args.minutes else None
-            cfg = train(preset, args.task, Path(args.out), args.root, time_limit=seconds)
+            cfg = train_checkpoint(preset, args.task, Path(args.out), args.root, max_steps=args.stop_at,
+                                   time_limit=seconds, init_root=Path(args.init_root) if args.init_root else None)
             print(f"step {cfg['step']} of {preset.train.steps}, {cfg['train_seconds']} s trained, in {args.out}")
         elif args.command == "sweep":
             import yaml
 
             from mctd.eval.store import EpisodeStore
-            from mctd.eval.sweep import run_sweep
+            from mctd.eval.sweep import check_sweep, missing_models, run_sweep
 
+            check_sweep(args.preset, args.tasks, args.methods)  # before the store is opened
             overrides = {}
             for key, value in _overrides(args.set).items():
                 method, _, param = key.partition(".")
                 overrides.setdefault(method, {})[param] = yaml.safe_load(value)
+            root = Path(args.checkpoints) if args.checkpoints else None
             records = run_sweep(EpisodeStore(Path(args.store)), args.preset, args.tasks, args.methods,
-                                args.task_ids, args.seeds, overrides,
-                                checkpoints_root=Path(args.checkpoints) if args.checkpoints else None)
+                                args.task_ids, args.seeds, overrides, checkpoints_root=root)
             done = sum(r["success"] for r in records)
             print(f"{len(records)} episodes, {done:.0f} successes, in {args.store}")
+            if missing := missing_models(args.preset, args.tasks, args.methods, root):
+                print(f"error: skipped for want of a checkpoint: {', '.join(missing)}", file=sys.stderr)
+                return 1
         elif args.command == "convert":
             from mctd.diffusion.checkpoint import convert_weights
 

@@ -1,62 +1,111 @@
-"""Where trained denoisers live and how a notebook gets one.
+"""Where trained denoisers live, which one a preset plans with on a task, and how one is trained.
 
-Committed checkpoints: `checkpoints/<preset>/<task>/` (safetensors + config.json + train log).
+Checkpoints: `<root>/<preset>/<task>/` (safetensors + config.json + train log); the committed ones
+under `CHECKPOINTS_DIR` (checkpoints/). A preset's `tasks:` mapping (`mctd.config.model_preset_for`)
+decides which preset's checkpoint it plans with on a task; `checkpoint_dir` is the bare layout.
+Nothing under CHECKPOINTS_DIR is ever deleted here.
 """
 from __future__ import annotations
 
+import dataclasses
+import json
+import shutil
 from pathlib import Path
 
-from mctd.config import load_preset
+from mctd.config import Preset, load_preset, model_preset_for
+from mctd.diffusion.data import PlanDataset
+from mctd.diffusion.training import train
 from mctd.errors import ConfigError
+from mctd.tasks import get_dataset
 
 CHECKPOINTS_DIR = Path(__file__).resolve().parent.parent / "checkpoints"
+OPERATIONAL = ("threads", "checkpoint_every", "log_every")  # train keys that do not change the model
 
 
 def checkpoint_dir(preset: str, task: str, root: Path | None = None) -> Path:
+    """`<root>/<preset>/<task>` (root: CHECKPOINTS_DIR), the preset's own directory, no mapping."""
     return Path(root or CHECKPOINTS_DIR) / preset / task
 
 
+def model_dir(preset: str, task: str, root: Path | None = None) -> Path:
+    """The directory of the checkpoint `preset` plans `task` with (its `tasks:` mapping applied)."""
+    return checkpoint_dir(model_preset_for(preset, task), task, root)
+
+
 def has_checkpoint(preset: str, task: str, root: Path | None = None) -> bool:
-    return (checkpoint_dir(preset, task, root) / "config.json").exists()
+    return (model_dir(preset, task, root) / "config.json").exists()
+
+
+def is_committed(directory: Path) -> bool:
+    return Path(directory).resolve().is_relative_to(CHECKPOINTS_DIR.resolve())
+
+
+def preset_dataset(preset: Preset, task: str, dataset_root: Path | None = None, progress: bool = True) -> PlanDataset:
+    """`task`'s dataset as `preset` trains on it (its data section: frame stride, size, seed)."""
+    return get_dataset(task, frame_stride=preset.data.frame_stride, episodes=preset.data.episodes,
+                       seed=preset.data.dataset_seed, root=dataset_root, progress=progress)
+
+
+def train_checkpoint(preset: Preset, task: str, out_dir: Path, dataset_root: Path | None = None,
+                     progress: bool = True, max_steps: int | None = None, time_limit: float | None = None,
+                     init_root: Path | None = None) -> dict:
+    """Train (or resume) `preset`'s denoiser on `task`'s dataset into `out_dir`; return its config.
+
+    `train.init_from` is read from `<init_root>/<init_from>/<task>` (init_root: CHECKPOINTS_DIR), so
+    a retraining chain writing each stage under one root reads the previous stage from there.
+    `max_steps`, `time_limit`: see `mctd.diffusion.training.train`.
+    """
+    dataset = preset_dataset(preset, task, dataset_root, progress)
+    init_dir = checkpoint_dir(preset.train.init_from, task, init_root) if preset.train.init_from else None
+    return train(preset, dataset, out_dir, progress, max_steps, time_limit, init_dir)
 
 
 def get_checkpoint(preset: str, task: str, root: Path | None = None, train_if_missing: bool = False,
-                   dataset_root: Path | None = None, progress: bool = False) -> Path:
-    """The checkpoint directory for (preset, task); with `train_if_missing`, trains it first if it
-    is missing, resumes it if it stopped short of the preset's steps (given its resume state), and
-    retrains it only if it was trained with another recipe (an older version of the preset)."""
-    directory = checkpoint_dir(preset, task, root)
+                   dataset_root: Path | None = None, progress: bool = False, init_root: Path | None = None) -> Path:
+    """The directory of the checkpoint `preset` plans `task` with (see `model_dir`).
+
+    With `train_if_missing` it is trained first if missing, resumed if it stopped short of its
+    preset's steps (given its resume state), and, outside CHECKPOINTS_DIR only, retrained if it was
+    trained with another recipe (an older version of the preset). A committed checkpoint of
+    another recipe is never deleted: asked to train it, this raises ConfigError naming the
+    differences; without `train_if_missing` any existing checkpoint is returned as it is.
+    `init_root` (default: `root`) holds the init_from checkpoints of what is trained.
+    """
+    name = model_preset_for(preset, task)
+    directory = checkpoint_dir(name, task, root)
     if (directory / "config.json").exists():
-        recipe, finished = _matches_preset(directory, preset)
-        resumable = (directory / "train_state.pt").exists()
-        if not train_if_missing or (recipe and (finished or not resumable)):
+        if not train_if_missing:
+            return directory
+        changed = recipe_differences(directory, name)
+        if changed and is_committed(directory):
+            raise ConfigError(f"the committed checkpoint {directory} was trained with another {name!r} recipe "
+                              f"({', '.join(changed)}); it is never retrained in place: train into another root "
+                              f"(e.g. python -m mctd train --preset {name} --task {task} --out runs/models/{name}/{task})")
+        finished = json.loads((directory / "config.json").read_text())["step"] >= load_preset(name).train.steps
+        if not changed and (finished or not (directory / "train_state.pt").exists()):
             return directory  # an unfinished run without its resume state is kept as it is
-        if not recipe:
-            import shutil
-
-            shutil.rmtree(directory)  # a locally trained checkpoint of an older preset: retrain it
-    if not train_if_missing:
-        raise ConfigError(f"no {preset!r} checkpoint for {task!r} at {directory}; train it with "
-                          f"`python -m mctd train --preset {preset} --task {task} --out {directory}`")
-    from mctd.diffusion.training import train
-
-    train(load_preset(preset), task, directory, dataset_root, progress=progress)  # resumes a stopped run
+        if changed:
+            shutil.rmtree(directory)  # a locally trained checkpoint of an older recipe: retrain it
+    elif not train_if_missing:
+        raise ConfigError(f"no {name!r} checkpoint for {task!r} at {directory}; train it with "
+                          f"`python -m mctd train --preset {name} --task {task} --out {directory}`")
+    train_checkpoint(load_preset(name), task, directory, dataset_root, progress,
+                     init_root=root if init_root is None else init_root)  # resumes a stopped run
     return directory
 
 
-def _matches_preset(directory: Path, preset: str) -> tuple[bool, bool]:
-    """(trained with the preset's recipe as it is now: model, schedule, data, training; reached its steps)."""
-    import dataclasses
-    import json
-
+def recipe_differences(directory: Path, preset: str) -> list[str]:
+    """The `section.key`s in which the checkpoint at `directory` was trained otherwise than
+    `preset` says now (model, schedule, data, training; [] if none). Keys a checkpoint predates
+    count as their defaults; OPERATIONAL keys do not count."""
     cfg = json.loads((directory / "config.json").read_text())
     p = load_preset(preset)
-    data = {k: cfg["data"].get(k) for k in dataclasses.asdict(p.data)}
-    train = {k: cfg["train"].get(k, v) for k, v in dataclasses.asdict(p.train).items()}
-    recipe = (data == dataclasses.asdict(p.data) and cfg["schedule"] == dataclasses.asdict(p.schedule)
-              and all(cfg["denoiser"].get(k) == v for k, v in p.denoiser.items())
-              and train == dataclasses.asdict(p.train))
-    return recipe, cfg["step"] >= p.train.steps
+    want = dict(data=dataclasses.asdict(p.data), schedule=dataclasses.asdict(p.schedule),
+                train={k: v for k, v in dataclasses.asdict(p.train).items() if k not in OPERATIONAL})
+    out = [f"denoiser.{k}" for k, v in p.denoiser.items() if cfg["denoiser"].get(k) != v]
+    for section, values in want.items():
+        out += [f"{section}.{k}" for k, v in values.items() if cfg[section].get(k, v) != v]
+    return out
 
 
 def split_available(preset: str, mazes: list[str], root: Path | None = None,
@@ -71,6 +120,6 @@ def split_available(preset: str, mazes: list[str], root: Path | None = None,
         return tasks, []
     have = [t for t in tasks if has_checkpoint(preset, t, root)]
     missing = [t for t in tasks if t not in have]
-    if missing:
-        print(f"no {preset!r} checkpoint for {', '.join(missing)}: skipped")
+    for t in missing:
+        print(f"no {model_preset_for(preset, t)!r} checkpoint for {t}: skipped")
     return have, missing

@@ -1,10 +1,17 @@
-"""Presets (params/presets/*.yaml) and typed parameter parsing.
+"""Presets (params/presets/*.yaml, params/experiments/*.yaml) and typed parameter parsing.
 
-A preset has four sections whose keys are the fields of the dataclasses below (and
-`DenoiserConfig`); every key is documented where its dataclass defines it. A preset may name a
-`base:` preset and set only the keys it changes. Values given as strings
-(papermill passes strings) are parsed to the field's type; unknown keys, sections or presets raise
-ConfigError naming the valid choices.
+A preset is found by name in params/presets/ (the canonical presets) first, then in
+params/experiments/ (probes). It has four sections whose keys are the fields of the dataclasses
+below (and `DenoiserConfig` / `UNetConfig`); every key is documented where its dataclass defines
+it. A preset may name a `base:` preset (in either folder) and set only the keys it changes.
+
+A preset may also carry `tasks: {<task>: <preset>}`: on that task it plans with the other preset's
+checkpoint (`model_preset_for`). The mapping is not one of the sections and is *not* inherited
+through `base:`: a variant of a preset is its own model, trained and checkpointed per task, so it
+plans with its own checkpoints unless its own file maps a task.
+
+Values given as strings (papermill passes strings) are parsed to the field's type; unknown keys,
+sections or presets raise ConfigError naming the valid choices.
 """
 from __future__ import annotations
 
@@ -15,16 +22,70 @@ from pathlib import Path
 
 import yaml
 
+from mctd.diffusion.denoiser_config import NOISE_LEVELS, DenoiserConfig, config_class
 from mctd.errors import ConfigError, choice
-from mctd.diffusion.transformer import DenoiserConfig
-from mctd.diffusion.unet import NOISE_LEVELS, UNetConfig
 
 PARAMS_DIR = Path(__file__).resolve().parent.parent / "params"
+PRESET_FOLDERS = ("presets", "experiments")  # under PARAMS_DIR, searched in this order
+INIT_MODES = ("resume", "warm_start")
+
+
+def _stems(folder: str) -> set[str]:
+    return {path.stem for path in (PARAMS_DIR / folder).glob("*.yaml")}
 
 
 def preset_names() -> tuple[str, ...]:
-    """Every preset: the stems of params/presets/*.yaml (adding a preset is adding its file)."""
-    return tuple(sorted(path.stem for path in (PARAMS_DIR / "presets").glob("*.yaml")))
+    """Every preset: the stems of params/{presets,experiments}/*.yaml (adding a preset is adding its file)."""
+    return tuple(sorted(set().union(*map(_stems, PRESET_FOLDERS))))
+
+
+def canonical_preset_names() -> tuple[str, ...]:
+    """The canonical presets only: the stems of params/presets/*.yaml."""
+    return tuple(sorted(_stems(PRESET_FOLDERS[0])))
+
+
+def preset_path(name: str) -> Path:
+    """The file of preset `name`: params/presets/ first, then params/experiments/."""
+    for folder in PRESET_FOLDERS:
+        if (path := PARAMS_DIR / folder / f"{name}.yaml").exists():
+            return path
+    raise choice("preset", name, preset_names())
+
+
+def _read_file(name: str) -> dict:
+    """The top-level mapping of preset `name`'s file, as written (base and tasks included)."""
+    raw = yaml.safe_load(preset_path(name).read_text()) or {}
+    if not isinstance(raw, dict):
+        raise ConfigError(f"preset file {preset_path(name)} is not a mapping of sections")
+    return raw
+
+
+def preset_tasks(name: str) -> dict[str, str]:
+    """The `tasks: {<task>: <preset>}` mapping of preset `name`'s own file ({} without one); every
+    target must be a preset."""
+    tasks = _read_file(name).get("tasks") or {}
+    if not isinstance(tasks, dict):
+        raise ConfigError(f"tasks of preset {name!r} must map task names to presets, got {tasks!r}")
+    names = preset_names()
+    for task, target in tasks.items():
+        if target not in names:
+            raise choice(f"preset in tasks.{task} of preset {name!r}:", target, names)
+    return {str(k): str(v) for k, v in tasks.items()}
+
+
+def model_preset_for(preset: str, task: str) -> str:
+    """The preset whose checkpoint `preset` plans with on `task`: the target of its `tasks`
+    mapping (followed on while the target maps the task too), else `preset` itself. A name with
+    no preset file (e.g. a Diffuser twin never defined) has no mapping; a cycle is an error."""
+    chain = [preset]
+    while chain[-1] in preset_names():
+        target = preset_tasks(chain[-1]).get(task)
+        if target is None or target == chain[-1]:
+            break
+        if target in chain:
+            raise ConfigError(f"tasks mappings of presets form a cycle on {task}: {' -> '.join(chain + [target])}")
+        chain.append(target)
+    return chain[-1]
 
 
 @dataclass
@@ -66,10 +127,13 @@ class TrainConfig:
     context_max_step: int = 250        # ... uniform in [0, context_max_step) (release: 250)
     padding_weight: float = 0.05       # loss weight of tokens past the random cut point (release)
     snr_clip: float = 5.0              # min-SNR loss weight clip gamma (release: 5)
-    init_from: str | None = None       # preset whose checkpoint of the same task starts this run (its weights,
-                                       # optimiser, EMA, RNG and step): training continued with new settings;
-                                       # where it has only shipped weights (no train_state.pt), a warm start
-                                       # from those with a fresh optimiser
+    init_from: str | None = None       # preset whose checkpoint of the same task starts this run (looked up in
+                                       # the init root: `python -m mctd train --init-root`, default checkpoints/)
+    init_mode: str = "resume"          # how init_from starts it: "resume" continues that run exactly from its
+                                       # train_state.pt (weights, optimiser, EMA, RNG, step; an error if it has
+                                       # none): training continued with new settings. "warm_start" takes only
+                                       # its weights (model.safetensors) with a fresh optimiser; the step
+                                       # count goes on from that checkpoint's step
     seed: int = 0                      # seeds model init, window sampling and noise
     threads: int = 2                   # torch CPU threads
     checkpoint_every: int = 1000       # steps between checkpoints (training resumes from the last)
@@ -77,7 +141,7 @@ class TrainConfig:
 
     def __post_init__(self):
         for name, valid in (("noise_levels", NOISE_LEVELS), ("loss_weighting", ("min_snr", "uniform")),
-                            ("lr_decay", ("constant", "cosine"))):
+                            ("lr_decay", ("constant", "cosine")), ("init_mode", INIT_MODES)):
             if getattr(self, name) not in valid:
                 raise choice(f"train.{name}", getattr(self, name), valid)
         if self.init_from is not None and self.init_from not in (names := preset_names()):
@@ -96,6 +160,7 @@ class Preset:
 
 
 SECTIONS = {"denoiser": DenoiserConfig, "data": DataConfig, "schedule": ScheduleConfig, "train": TrainConfig}
+NOT_SECTIONS = ("base", "tasks")  # top-level keys of a preset file that `read_preset` does not merge
 TRUE, FALSE = ("true", "yes", "1", "on"), ("false", "no", "0", "off", "")
 
 
@@ -167,23 +232,23 @@ def build(cls, name: str, values: dict):
 
 
 def _lineage(name: str) -> list[tuple[str, dict]]:
-    """[(preset, its file's sections without `base`)] for `name`, its base, that preset's base, ...
-    (nearest first); an unknown preset or a cycle of bases is named."""
+    """[(preset, its file's sections: without `base` and `tasks`)] for `name`, its base, that
+    preset's base, ... (nearest first); an unknown preset or a cycle of bases is named."""
     names, out = preset_names(), []
     while name is not None:
         if name not in names:
             raise choice(f"base of preset {out[-1][0]!r}:" if out else "preset", name, names)
         if name in (seen := [n for n, _ in out]):
             raise ConfigError(f"preset bases form a cycle: {' -> '.join(seen + [name])}")
-        raw = yaml.safe_load((PARAMS_DIR / "presets" / f"{name}.yaml").read_text()) or {}
-        base = raw.pop("base", None)
-        out.append((name, raw))
+        raw = _read_file(name)
+        base = raw.get("base")
+        out.append((name, {k: v for k, v in raw.items() if k not in NOT_SECTIONS}))
         name = None if base is None else str(base)
     return out
 
 
 def read_preset(name: str) -> dict:
-    """The sections of params/presets/<name>.yaml, with `base: <preset>` resolved.
+    """The sections of preset `name`'s file, with `base: <preset>` resolved.
 
     A preset that names a base starts from the base's sections (recursively) and replaces only the
     keys it sets, so a variant preset writes down just what it changes.
@@ -201,9 +266,10 @@ def preset_lineage(name: str) -> tuple[str, ...]:
 
 
 def load_preset(name: str, overrides: dict | None = None) -> Preset:
-    """Read params/presets/<name>.yaml (its `base:` resolved by `read_preset`); `overrides` =
-    {"train.steps": 10, ...} replace values."""
+    """Read preset `name` (its `base:` resolved by `read_preset`; its `tasks:` mapping checked, see
+    `model_preset_for`); `overrides` = {"train.steps": 10, ...} replace values."""
     raw = read_preset(name)
+    preset_tasks(name)
     for dotted, value in (overrides or {}).items():
         section, _, key = dotted.partition(".")
         if section not in SECTIONS:
@@ -213,7 +279,7 @@ def load_preset(name: str, overrides: dict | None = None) -> Preset:
     if unknown:
         raise choice("preset section", sorted(unknown)[0], SECTIONS)
     section = raw.get("denoiser") or {}
-    denoiser = build(UNetConfig if section.get("architecture") == "unet" else DenoiserConfig, "denoiser", section)
+    denoiser = build(config_class(section.get("architecture", "transformer")), "denoiser", section)
     if "token_dim" in denoiser:
         raise ConfigError("denoiser.token_dim is derived from data.frame_stack and the task; do not set it")
     if "noise_levels" in denoiser:

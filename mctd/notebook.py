@@ -1,32 +1,106 @@
-"""Helpers every notebook's first cell uses: parse papermill parameters, pick small-mode outputs.
+"""What every notebook's first cells use: parameters, where outputs go, and what is still missing.
+
+A notebook by default rebuilds its tables from the committed episode stores in minutes: it writes
+into `runs/<notebook>/` (git ignores it), whose store is first seeded with the committed records of
+`figures/<notebook>/`, runs no missing episode, and ends by naming what is missing and the command
+that runs it. `run_missing=true` runs the missing episodes; `publish=true` writes the tracked
+`figures/<notebook>/` instead; `small=true` is the same code path with tiny numbers (CI), into
+`runs/small/<notebook>/`.
 
 papermill `-p` passes strings ("true", "[1, 2]"); `parameters(...)` parses each value to the type of
-its default and rejects unknown names, so `-p small false` really is False.
+its default and rejects unknown names, including a misspelt `-p` that papermill injects as a new
+variable, before any work starts.
 """
 from __future__ import annotations
 
+import ast
 from pathlib import Path
 
 from mctd.config import parse_value
-from mctd.errors import choice
+from mctd.errors import ConfigError, choice
+from mctd.eval.provenance import set_command
+from mctd.eval.store import EpisodeStore, missing_episodes
 
 REPO = Path(__file__).resolve().parent.parent
-SMALL_OUT = REPO / "runs" / "small"   # small mode never writes into the tracked figures/
+FIGURES = REPO / "figures"                # what notebooks publish (tracked)
+RUNS = REPO / "runs"                      # default output of every notebook run (ignored by git)
+SMALL_OUT = RUNS / "small"                # small mode never writes into the tracked figures/
+STORE = "episodes.jsonl"                  # each notebook's episode store, in its output folder
 
 
-def parameters(given: dict, types: dict) -> dict:
-    """Parse notebook parameters `given` ({name: value}) against `types` ({name: type})."""
-    out = {}
-    for name, value in given.items():
+def injected_names(history: list[str] | None = None) -> list[str]:
+    """Names papermill assigned in its injected cell ("# Parameters" then `name = value` lines), read
+    from the kernel's input history (IPython's `In`); [] outside a kernel or when nothing was injected."""
+    if history is None:
+        try:
+            history = get_ipython().user_ns.get("In", [])  # noqa: F821 (defined inside IPython)
+        except NameError:
+            return []
+    names = []
+    for source in history:
+        if source.splitlines()[:1] == ["# Parameters"]:
+            try:
+                tree = ast.parse(source)
+            except SyntaxError:
+                continue
+            names += [t.id for node in tree.body if isinstance(node, ast.Assign) for t in node.targets
+                      if isinstance(t, ast.Name)]
+    return names
+
+
+def parameters(given: dict, types: dict, notebook: str | None = None, injected: list[str] | None = None) -> dict:
+    """Parse notebook parameters `given` ({name: value}) against `types` ({name: type}).
+
+    Every name papermill injected (`injected`, default `injected_names()`) must be one of `types`;
+    with `notebook` the provenance of what this run writes records the notebook and its parameters.
+    """
+    for name in list(given) + (injected_names() if injected is None else injected):
         if name not in types:
             raise choice("notebook parameter", name, types)
-        out[name] = parse_value(name, value, types[name])
+    out = {name: parse_value(name, value, types[name]) for name, value in given.items()}
+    if notebook:
+        set_command(f"notebooks/{notebook}.ipynb " + " ".join(f"-p {k} {v!r}" for k, v in out.items()))
     return out
 
 
-def output_dir(notebook: str, small: bool, out_dir: str | None = None) -> Path:
-    """figures/<notebook>/ for real runs, runs/small/<notebook>/ in small mode (unless given)."""
+def output_dir(notebook: str, small: bool, out_dir: str | None = None, publish: bool = False) -> Path:
+    """Where a run writes: `out_dir` if given, else runs/small/<nb>/ (small), figures/<nb>/ (publish)
+    or runs/<nb>/; a runs/<nb>/ store is seeded with the committed figures/<nb>/ records."""
+    if small and publish:
+        raise ConfigError("publish=true writes the tracked figures/ and small=true is a test run: choose one")
     if out_dir:
         path = Path(out_dir)
         return path if path.is_absolute() else REPO / path
-    return (SMALL_OUT if small else REPO / "figures") / notebook
+    if small:
+        return SMALL_OUT / notebook
+    if publish:
+        return FIGURES / notebook
+    path = RUNS / notebook
+    seed_store(FIGURES / notebook / STORE, path / STORE)
+    return path
+
+
+def seed_store(source: Path, target: Path) -> int:
+    """Append to the store `target` every record of `source` it lacks; returns how many."""
+    if not Path(source).exists():
+        return 0
+    into, added = EpisodeStore(target), 0
+    for key, record in EpisodeStore(source).records.items():
+        if key not in into:
+            into.append(record)
+            added += 1
+    return added
+
+
+def closing_summary(notebook: str, out: Path, small: bool = False) -> str:
+    """The notebook's last line: where its tables are, and the missing episodes with the command."""
+    missing = missing_episodes(Path(out) / STORE)
+    lines = [f"tables and figures: {out}"]
+    if missing:
+        flags = " -p small true" if small else ""
+        lines.append(f"{len(missing)} episodes are missing from these tables; run them (resumable) with\n"
+                     f"  papermill notebooks/{notebook}.ipynb runs/{notebook}.ipynb -p run_missing true{flags}\n"
+                     f"(add -p publish true to write figures/{notebook}/)")
+    else:
+        lines.append("no episode is missing")
+    return "\n".join(lines)

@@ -15,10 +15,10 @@ def data_root(tmp_path_factory):
 def small_ckpt(tmp_path_factory, data_root):
     """The small preset trained once on a tiny medium-maze dataset (seconds)."""
     from mctd.config import load_preset
-    from mctd.diffusion.training import train
+    from mctd.checkpoints import train_checkpoint
 
     out = tmp_path_factory.mktemp("ckpt") / "small" / "pointmaze-medium"
-    train(load_preset("small"), "pointmaze-medium", out, data_root, progress=False)
+    train_checkpoint(load_preset("small"), "pointmaze-medium", out, data_root, progress=False)
     return out
 
 
@@ -26,8 +26,8 @@ def small_ckpt(tmp_path_factory, data_root):
 def diffuser_ckpt(tmp_path_factory, data_root):
     """The diffuser_small preset (temporal U-Net) trained once on a tiny medium-maze dataset."""
     from mctd.config import load_preset
-    from mctd.diffusion.training import train
+    from mctd.checkpoints import train_checkpoint
 
     out = tmp_path_factory.mktemp("ckpt") / "diffuser_small" / "pointmaze-medium"
-    train(load_preset("diffuser_small"), "pointmaze-medium", out, data_root, progress=False)
+    train_checkpoint(load_preset("diffuser_small"), "pointmaze-medium", out, data_root, progress=False)
     return out

@@ -1,7 +1,10 @@
+import json
 import subprocess
 import sys
 
 import pytest
+
+from mctd.__main__ import main
 
 
 def run(*args, cwd=None):
@@ -35,3 +38,36 @@ def test_sweep_plans_with_the_checkpoints_under_a_given_root(small_ckpt, tmp_pat
     assert "1 episodes" in out.stdout and len(store.read_text().splitlines()) == 1
     empty = run(*args, "--checkpoints", str(tmp_path / "none"), cwd=tmp_path)
     assert "no 'small' checkpoint for pointmaze-medium: MCTD skipped" in empty.stdout
+    assert empty.returncode == 1 and "skipped for want of a checkpoint: small/pointmaze-medium" in empty.stderr
+
+
+@pytest.mark.parametrize("flag,value,message", [
+    ("--preset", "nosuchpreset", "unknown preset 'nosuchpreset'; valid choices: cpu, "),
+    ("--tasks", "pointmaze-nosuch", "unknown task 'pointmaze-nosuch'; valid choices: pointmaze-medium, pointmaze-large"),
+    ("--methods", "nosuchmethod", "unknown method 'nosuchmethod'; valid choices: diffusion_forcing, mctd"),
+])
+def test_sweep_with_an_unknown_name_exits_2_before_writing(flag, value, message, tmp_path, capsys):
+    args = dict(preset="small", tasks="pointmaze-medium", methods="mctd")
+    args[flag[2:]] = value
+    store = tmp_path / "out" / "episodes.jsonl"
+    argv = ["sweep", *(x for k, v in args.items() for x in (f"--{k}", v)), "--store", str(store)]
+    assert main(argv) == 2
+    assert message in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()
+
+
+def test_train_stop_at_and_init_root(tmp_path, data_root, capsys):
+    log = lambda d: [json.loads(x)["step"] for x in (d / "train_log.jsonl").read_text().splitlines()]  # noqa: E731
+    first = tmp_path / "models" / "small" / "pointmaze-medium"
+    common = ["--task", "pointmaze-medium", "--root", str(data_root)]
+    assert main(["train", "--preset", "small", *common, "--out", str(first), "--stop-at", "30"]) == 0
+    assert "step 30 of 60" in capsys.readouterr().out and (first / "train_state.pt").exists()
+    # The next stage resumes from the stopped run, read from --init-root; not found where it is not.
+    more = ["train", "--preset", "small", *common, "--set", "train.init_from=small", "--set", "train.steps=40"]
+    assert main([*more, "--out", str(tmp_path / "elsewhere"), "--init-root", str(tmp_path / "none")]) == 2
+    assert "set train.init_mode=warm_start" in capsys.readouterr().err and not (tmp_path / "elsewhere").exists()
+    second = tmp_path / "models" / "small_more" / "pointmaze-medium"
+    assert main([*more, "--out", str(second), "--init-root", str(tmp_path / "models")]) == 0
+    assert "step 40 of 40" in capsys.readouterr().out and log(second) == [10, 20, 30, 40]
+    assert main(["train", "--preset", "small", *common, "--out", str(first)]) == 0  # the stopped run goes on
+    assert log(first) == [10, 20, 30, 40, 50, 60]

@@ -76,3 +76,66 @@ def test_unknown_task_and_maze():
 
     with pytest.raises(ConfigError, match="unknown maze 'tiny'; valid choices: medium, large, giant"):
         PointMaze(maze="tiny")
+
+
+def write_presets(root, **folders):
+    """PARAMS_DIR layout under `root`: folders={"presets": {name: yaml text}, "experiments": {...}}."""
+    for folder, files in folders.items():
+        (root / folder).mkdir(parents=True, exist_ok=True)
+        for name, text in files.items():
+            (root / folder / f"{name}.yaml").write_text(text)
+    return root
+
+
+def test_presets_are_found_in_presets_then_experiments(tmp_path, monkeypatch):
+    write_presets(tmp_path, presets={"a": "train: {steps: 3}\n", "c": "train: {steps: 5}\n"},
+                  experiments={"b": "base: a\ntrain: {lr: 0.1}\n", "c": "train: {steps: 7}\n"})
+    monkeypatch.setattr(mctd.config, "PARAMS_DIR", tmp_path)
+    assert mctd.config.preset_names() == ("a", "b", "c")
+    assert mctd.config.canonical_preset_names() == ("a", "c")
+    b = load_preset("b")                                      # an experiment based on a canonical preset
+    assert (b.train.steps, b.train.lr) == (3, 0.1)
+    assert load_preset("c").train.steps == 5                  # params/presets/ wins over params/experiments/
+    with pytest.raises(ConfigError, match="unknown preset 'd'; valid choices: a, b, c$"):
+        load_preset("d")
+
+
+def test_a_preset_task_mapping_names_the_model_it_plans_with(tmp_path, monkeypatch):
+    from mctd.config import model_preset_for
+
+    write_presets(tmp_path, presets={"a": "tasks: {pointmaze-giant: u}\ntrain: {steps: 3}\n",
+                                     "u": "train: {steps: 9}\n", "bad": "tasks: {pointmaze-giant: nosuch}\n",
+                                     "odd": "model: {layers: 1}\n"},
+                  experiments={"v": "base: a\n", "w": "tasks: {pointmaze-giant: a}\n",
+                               "x": "tasks: {pointmaze-giant: y}\n", "y": "tasks: {pointmaze-giant: x}\n"})
+    monkeypatch.setattr(mctd.config, "PARAMS_DIR", tmp_path)
+    assert model_preset_for("a", "pointmaze-giant") == "u"
+    assert model_preset_for("a", "pointmaze-medium") == "a"   # an unmapped task falls through
+    assert model_preset_for("v", "pointmaze-giant") == "v"    # the mapping is not inherited through base
+    assert model_preset_for("w", "pointmaze-giant") == "u"    # followed while the target maps the task too
+    assert model_preset_for("diffuser_a", "pointmaze-giant") == "diffuser_a"  # no preset file, no mapping
+    assert load_preset("a").train.steps == load_preset("v").train.steps == 3  # `tasks` is no section
+    with pytest.raises(ConfigError, match="unknown preset in tasks.pointmaze-giant of preset 'bad': 'nosuch'; "
+                                          "valid choices: a, bad, odd, u, v, w, x, y"):
+        model_preset_for("bad", "pointmaze-giant")
+    with pytest.raises(ConfigError, match="'nosuch'"):
+        load_preset("bad")
+    with pytest.raises(ConfigError, match="cycle on pointmaze-giant: x -> y -> x"):
+        model_preset_for("x", "pointmaze-giant")
+    with pytest.raises(ConfigError, match="unknown preset section 'model'"):
+        load_preset("odd")
+
+
+def test_every_committed_task_mapping_names_known_tasks():
+    from mctd.config import preset_names, preset_tasks
+    from mctd.tasks import TASKS
+
+    unknown = {name: sorted(set(preset_tasks(name)) - set(TASKS)) for name in preset_names()}
+    assert {k: v for k, v in unknown.items() if v} == {}
+
+
+def test_init_mode_is_resume_or_warm_start():
+    assert load_preset("small").train.init_mode == "resume"
+    assert load_preset("small", {"train.init_mode": "warm_start"}).train.init_mode == "warm_start"
+    with pytest.raises(ConfigError, match="unknown train.init_mode 'restart'; valid choices: resume, warm_start"):
+        load_preset("small", {"train.init_mode": "restart"})

@@ -4,9 +4,10 @@ import numpy as np
 import pytest
 import torch
 
+from mctd.checkpoints import preset_dataset, train_checkpoint
 from mctd.config import load_preset
 from mctd.diffusion.model import PlanDenoiser
-from mctd.diffusion.training import prepare, train
+from mctd.diffusion.training import prepare
 from mctd.errors import ConfigError
 from mctd.diffusion.unet import TemporalUNet, UNetConfig
 from mctd.planners.diffuser import Diffuser
@@ -68,11 +69,10 @@ def test_unet_noise_levels_come_from_training_and_are_validated(data_root):
         UNetConfig(token_dim=2, noise_levels="frame")
     with pytest.raises(ConfigError, match="derived from train.noise_levels"):
         load_preset("cpu_unet", {"denoiser.noise_levels": "per_token"})
-    _, den, _ = prepare(load_preset("diffuser_small"), "pointmaze-medium", data_root, progress=False)
-    assert den.noise_levels == "shared"
-    _, den, cfg = prepare(load_preset("diffuser_small", {"train.noise_levels": "per_token"}), "pointmaze-medium",
-                          data_root, progress=False)
-    assert den.noise_levels == cfg["denoiser"]["noise_levels"] == "per_token"
+    for noise_levels in ("shared", "per_token"):
+        preset = load_preset("diffuser_small", {"train.noise_levels": noise_levels})
+        den, cfg = prepare(preset, preset_dataset(preset, "pointmaze-medium", data_root, progress=False))
+        assert den.noise_levels == cfg["denoiser"]["noise_levels"] == noise_levels
 
 
 def test_diffusion_forcing_unet_trains_and_mctd_plans_frame_tokens(tmp_path, data_root):
@@ -80,7 +80,7 @@ def test_diffusion_forcing_unet_trains_and_mctd_plans_frame_tokens(tmp_path, dat
     pyramid then runs over every planned frame."""
     preset = load_preset("diffuser_small", {"train.noise_levels": "per_token", "train.loss_weighting": "min_snr",
                                             "train.pyramid_fraction": 0.5, "schedule.stabilization_step": 2})
-    train(preset, "pointmaze-medium", tmp_path / "df_unet", data_root, progress=False)
+    train_checkpoint(preset, "pointmaze-medium", tmp_path / "df_unet", data_root, progress=False)
     model = PlanDenoiser.load(tmp_path / "df_unet")
     assert model.native_schedule == "pyramid" and model.plan_tokens == model.plan_frames == 100
     task = get_task("pointmaze-medium", frame_stride=model.frame_stride)

@@ -4,12 +4,12 @@ import numpy as np
 import pytest
 import torch
 
+from mctd.checkpoints import train_checkpoint
 from mctd.config import load_preset
 from mctd.diffusion import checkpoint
 from mctd.diffusion.model import PlanDenoiser
 from mctd.diffusion.sampling import denoise, initial_noise, sample_plans, scheduling_matrix
 from mctd.diffusion.tokens import context_token, to_frames, to_tokens
-from mctd.diffusion.training import train
 from mctd.diffusion.transformer import DenoiserConfig, DFTransformer
 from mctd.errors import ConfigError
 
@@ -116,9 +116,9 @@ def test_guidance_pulls_plans_toward_the_goal(small_ckpt):
 
 def test_resume_gives_the_same_next_loss_as_an_uninterrupted_run(tmp_path, data_root):
     preset = load_preset("small", {"train.steps": 40, "train.checkpoint_every": 20, "train.log_every": 1})
-    train(preset, "pointmaze-medium", tmp_path / "a", data_root, progress=False)
-    train(preset, "pointmaze-medium", tmp_path / "b", data_root, progress=False, max_steps=20)
-    train(preset, "pointmaze-medium", tmp_path / "b", data_root, progress=False)
+    train_checkpoint(preset, "pointmaze-medium", tmp_path / "a", data_root, progress=False)
+    train_checkpoint(preset, "pointmaze-medium", tmp_path / "b", data_root, progress=False, max_steps=20)
+    train_checkpoint(preset, "pointmaze-medium", tmp_path / "b", data_root, progress=False)
     la = [json.loads(x)["loss"] for x in (tmp_path / "a" / "train_log.jsonl").read_text().splitlines()]
     lb = [json.loads(x)["loss"] for x in (tmp_path / "b" / "train_log.jsonl").read_text().splitlines()]
     assert len(la) == len(lb) == 40
@@ -126,9 +126,9 @@ def test_resume_gives_the_same_next_loss_as_an_uninterrupted_run(tmp_path, data_
 
 
 def test_resume_refuses_another_model_config(tmp_path, data_root):
-    train(load_preset("small", {"train.steps": 2}), "pointmaze-medium", tmp_path, data_root, progress=False)
+    train_checkpoint(load_preset("small", {"train.steps": 2}), "pointmaze-medium", tmp_path, data_root, progress=False)
     with pytest.raises(ValueError, match="another model or data config"):
-        train(load_preset("small", {"denoiser.layers": 1}), "pointmaze-medium", tmp_path, data_root, progress=False)
+        train_checkpoint(load_preset("small", {"denoiser.layers": 1}), "pointmaze-medium", tmp_path, data_root, progress=False)
 
 
 def test_truncated_checkpoint_gives_a_clear_error(small_ckpt, tmp_path):
@@ -149,10 +149,10 @@ def test_truncated_checkpoint_gives_a_clear_error(small_ckpt, tmp_path):
 
 def test_resume_drops_log_lines_written_after_the_last_checkpoint(tmp_path, data_root):
     preset = load_preset("small", {"train.steps": 30, "train.checkpoint_every": 20, "train.log_every": 5})
-    train(preset, "pointmaze-medium", tmp_path, data_root, progress=False, max_steps=20)
+    train_checkpoint(preset, "pointmaze-medium", tmp_path, data_root, progress=False, max_steps=20)
     with open(tmp_path / "train_log.jsonl", "a") as f:  # a killed run logged steps 25 past its checkpoint
         f.write(json.dumps(dict(step=25, loss=9.9)) + "\n")
-    train(preset, "pointmaze-medium", tmp_path, data_root, progress=False)
+    train_checkpoint(preset, "pointmaze-medium", tmp_path, data_root, progress=False)
     steps = [json.loads(x)["step"] for x in (tmp_path / "train_log.jsonl").read_text().splitlines()]
     assert steps == [5, 10, 15, 20, 25, 30]
 
@@ -253,45 +253,59 @@ def test_pyramid_fraction_changes_the_loss_and_is_validated(small_ckpt):
         load_preset("small", {"train.pyramid_fraction": "1.5"})
 
 
-def test_init_from_continues_another_checkpoint_like_a_resume(tmp_path, data_root):
+def test_init_from_resumes_another_checkpoint_like_an_uninterrupted_run(tmp_path, data_root):
     base = load_preset("small", {"train.steps": 20, "train.checkpoint_every": 20, "train.log_every": 1})
     more = load_preset("small", {"train.steps": 30, "train.checkpoint_every": 10, "train.log_every": 1,
                                  "train.init_from": "small"})
     whole = load_preset("small", {"train.steps": 30, "train.checkpoint_every": 10, "train.log_every": 1})
-    train(base, "pointmaze-medium", tmp_path / "small" / "pointmaze-medium", data_root, progress=False)
-    cfg = train(more, "pointmaze-medium", tmp_path / "small_more" / "pointmaze-medium", data_root, progress=False)
-    train(whole, "pointmaze-medium", tmp_path / "whole", data_root, progress=False)
+    train_checkpoint(base, "pointmaze-medium", tmp_path / "small" / "pointmaze-medium", data_root, progress=False)
+    cfg = train_checkpoint(more, "pointmaze-medium", tmp_path / "small_more" / "pointmaze-medium", data_root,
+                           progress=False, init_root=tmp_path)
+    train_checkpoint(whole, "pointmaze-medium", tmp_path / "whole", data_root, progress=False)
     log = lambda d: [json.loads(x) for x in (d / "train_log.jsonl").read_text().splitlines()]  # noqa: E731
     cont, ref = log(tmp_path / "small_more" / "pointmaze-medium"), log(tmp_path / "whole")
     assert cfg["step"] == 30 and [x["step"] for x in cont] == list(range(1, 31))  # the source's 20 lines + 10 new
     assert cont[25]["loss"] == pytest.approx(ref[25]["loss"], rel=1e-5)          # = one uninterrupted run
-    with pytest.raises(ConfigError, match="train.init_from = .diffuser_paper.: no resume state or weights at"):
-        train(load_preset("small", {"train.init_from": "diffuser_paper"}), "pointmaze-medium", tmp_path / "x" / "t",
-              data_root, progress=False)
     with pytest.raises(ConfigError, match="unknown train.init_from 'cpu2'.*cpu_pyramid"):
         load_preset("small", {"train.init_from": "cpu2"})
 
 
-def test_init_from_shipped_weights_only_is_a_warm_start(tmp_path, data_root):
+def test_resume_without_the_sources_train_state_is_refused_naming_warm_start(tmp_path, data_root):
+    src = tmp_path / "small" / "pointmaze-medium"
+    train_checkpoint(load_preset("small", {"train.steps": 5}), "pointmaze-medium", src, data_root, progress=False)
+    (src / "train_state.pt").unlink()                        # as committed: weights + config + log only
+    out = tmp_path / "small_more" / "pointmaze-medium"
+    with pytest.raises(ConfigError, match=r"train.init_from = 'small' \(train.init_mode = 'resume'\) needs "
+                                          r".*small/pointmaze-medium/train_state.pt, which is missing; .*"
+                                          r"set train.init_mode=warm_start"):
+        train_checkpoint(load_preset("small", {"train.init_from": "small"}), "pointmaze-medium", out, data_root,
+                         progress=False, init_root=tmp_path)
+    with pytest.raises(ConfigError, match="needs .*diffuser_paper/pointmaze-medium/model.safetensors, which is missing"):
+        train_checkpoint(load_preset("small", {"train.init_from": "diffuser_paper", "train.init_mode": "warm_start"}),
+                         "pointmaze-medium", out, data_root, progress=False, init_root=tmp_path)
+    assert not out.exists()                                  # nothing written for a refused start
+
+
+def test_warm_start_takes_the_weights_only_and_goes_on_counting_from_the_sources_step(tmp_path, data_root):
     from mctd.diffusion.checkpoint import read_weights
 
     ema = {"train.ema_decay": 0.9}
     base = load_preset("small", {"train.steps": 20, "train.checkpoint_every": 20, "train.log_every": 1, **ema})
-    more = load_preset("small", {"train.steps": 25, "train.checkpoint_every": 5, "train.log_every": 1,
-                                 "train.init_from": "small", **ema})
+    warm = load_preset("small", {"train.steps": 25, "train.checkpoint_every": 5, "train.log_every": 1,
+                                 "train.init_from": "small", "train.init_mode": "warm_start", **ema})
     src = tmp_path / "small" / "pointmaze-medium"
-    train(base, "pointmaze-medium", src, data_root, progress=False)
+    train_checkpoint(base, "pointmaze-medium", src, data_root, progress=False)
     (src / "train_state.pt").unlink()                        # as committed: weights + config + log only
     shipped = read_weights(src)
-    out = tmp_path / "small_more" / "pointmaze-medium"
-    train(more, "pointmaze-medium", out, data_root, progress=False, max_steps=20)   # no step taken
+    out = tmp_path / "small_warm" / "pointmaze-medium"
+    train_checkpoint(warm, "pointmaze-medium", out, data_root, progress=False, max_steps=20, init_root=tmp_path)
     state = torch.load(out / "train_state.pt", weights_only=False)
-    assert state["step"] == 20
+    assert state["step"] == 20 and state["opt"]["state"] == {}  # a fresh optimiser, the source's step count
     for k, v in shipped.items():                             # raw and EMA weights both start as the shipped EMA
         assert torch.equal(state["net"][k], v) and torch.equal(state["ema"][k], v)
-    cfg = train(more, "pointmaze-medium", out, data_root, progress=False)
+    cfg = train_checkpoint(warm, "pointmaze-medium", out, data_root, progress=False, init_root=tmp_path)
     steps = [json.loads(x)["step"] for x in (out / "train_log.jsonl").read_text().splitlines()]
-    assert cfg["step"] == 25 and steps == list(range(1, 26))  # the source's log goes on
+    assert cfg["step"] == 25 and steps == list(range(1, 26))  # the source's log, then 5 steps of its own
     trained = read_weights(out)
     assert any(not torch.equal(trained[k], v) for k, v in shipped.items())  # 5 fresh-optimiser steps moved it
 

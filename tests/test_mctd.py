@@ -198,11 +198,13 @@ def test_diffusion_forcing_spends_one_pass(setup):
 
 
 def test_horizon_not_a_multiple_of_the_frame_stack_is_refused(data_root):
+    from mctd.checkpoints import preset_dataset
     from mctd.config import load_preset
     from mctd.diffusion.training import prepare
 
+    preset = load_preset("small", {"data.frame_stack": 7})
     with pytest.raises(ConfigError, match=r"planned frames \(horizon 500 / frame_stride 5\) = 100 is not a multiple of frame_stack = 7"):
-        prepare(load_preset("small", {"data.frame_stack": 7}), "pointmaze-medium", data_root, progress=False)
+        prepare(preset, preset_dataset(preset, "pointmaze-medium", data_root, progress=False))
 
 
 def test_checkpoint_for_another_maze_is_refused(small_ckpt, tmp_path):

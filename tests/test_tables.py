@@ -37,6 +37,50 @@ def test_notebook_parameters_parse_papermill_strings():
         parameters(dict(smal="true"), dict(small=bool))
 
 
-def test_small_mode_writes_outside_tracked_figures():
-    assert "runs/small" in str(output_dir("01_maze", small=True))
-    assert str(output_dir("01_maze", small=False)).endswith("figures/01_maze")
+def test_a_run_writes_figures_only_when_asked_to_publish(tmp_path, monkeypatch):
+    import mctd.notebook as nb
+
+    monkeypatch.setattr(nb, "FIGURES", tmp_path / "figures")
+    monkeypatch.setattr(nb, "RUNS", tmp_path / "runs")
+    monkeypatch.setattr(nb, "SMALL_OUT", tmp_path / "runs" / "small")
+    assert output_dir("01_maze", small=True) == tmp_path / "runs" / "small" / "01_maze"
+    assert output_dir("01_maze", small=False) == tmp_path / "runs" / "01_maze"
+    assert output_dir("01_maze", small=False, publish=True) == tmp_path / "figures" / "01_maze"
+    with pytest.raises(ConfigError, match="publish=true .* small=true"):
+        output_dir("01_maze", small=True, publish=True)
+
+
+def test_a_default_run_starts_from_the_committed_episodes_and_counts_what_is_missing(tmp_path, monkeypatch):
+    import mctd.notebook as nb
+    from mctd.eval.store import EpisodeStore
+
+    monkeypatch.setattr(nb, "FIGURES", tmp_path / "figures")
+    monkeypatch.setattr(nb, "RUNS", tmp_path / "runs")
+    committed = EpisodeStore(tmp_path / "figures" / "01_maze" / "episodes.jsonl")
+    for k in ("a", "b"):
+        committed.append(dict(key=k, success=1.0))
+    out = output_dir("01_maze", small=False)
+    run = EpisodeStore(out / "episodes.jsonl")
+    assert sorted(run.records) == ["a", "b"]
+    run.append(dict(key="c", success=0.0))                   # a record of this run only
+    assert nb.seed_store(committed.path, run.path) == 0      # seeding again adds nothing, loses nothing
+    assert sorted(EpisodeStore(run.path).records) == ["a", "b", "c"]
+    assert "no episode is missing" in nb.closing_summary("01_maze", out)
+    for k in ("c", "d", "e"):                                # a sweep with run_missing=False wanted these
+        run.mark_missing(k)
+    summary = nb.closing_summary("01_maze", out)
+    assert "2 episodes are missing" in summary and "-p run_missing true" in summary
+
+
+def test_an_unknown_papermill_parameter_is_refused_before_any_work():
+    injected = ["x = 1", "# Parameters\nsmal = 'true'\nseeds = '[0]'\n"]
+    assert nb_injected(injected) == ["smal", "seeds"]
+    with pytest.raises(ConfigError, match="unknown notebook parameter 'smal'; valid choices: small, seeds"):
+        parameters(dict(small=False, seeds=[0]), dict(small=bool, seeds=list[int]), injected=nb_injected(injected))
+    assert parameters(dict(small="true"), dict(small=bool), injected=["small"]) == dict(small=True)
+
+
+def nb_injected(history):
+    from mctd.notebook import injected_names
+
+    return injected_names(history)

@@ -1,1 +1,2 @@
-"""Diffusion core: noise schedules and DDIM math, the Diffusion-Forcing transformer, training."""
+"""Diffusion core: noise schedules and DDIM math, the denoiser networks (built by `networks`),
+training on any task's `PlanDataset` (`data`). Knows no task, planner or evaluation."""

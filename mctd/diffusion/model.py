@@ -5,16 +5,19 @@ normalised tokens, and predicts x0 for tokens at per-token sampling indices.
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 import torch
 
+from mctd.config import ScheduleConfig
 from mctd.diffusion import checkpoint
+from mctd.diffusion.networks import build_network
 from mctd.diffusion.schedule import NoiseSchedule
 from mctd.diffusion.tokens import check_divisible, context_token, to_frames, to_tokens
-from mctd.diffusion.transformer import build_network
+from mctd.errors import ConfigError
 
 
 @dataclass
@@ -45,10 +48,6 @@ class PlanDenoiser:
     def _schedule_value(self, key: str) -> int:
         """A planners' default from the checkpoint's schedule section; configs written before the
         key existed get ScheduleConfig's default (the release's / paper's value)."""
-        import dataclasses
-
-        from mctd.config import ScheduleConfig
-
         default = next(f.default for f in dataclasses.fields(ScheduleConfig) if f.name == key)
         return int((self.config or {}).get("schedule", {}).get(key, default))
 
@@ -100,8 +99,6 @@ class PlanDenoiser:
     def with_sampling_steps(self, sampling_steps: int) -> "PlanDenoiser":
         """The same network sampled with K = `sampling_steps` DDIM steps (x0 prediction makes any
         K <= the training timesteps valid; Diffuser's "more denoising steps" budget, Sec. 5.5)."""
-        from mctd.errors import ConfigError
-
         if not 1 <= int(sampling_steps) <= self.schedule.timesteps:
             raise ConfigError(f"sampling_steps must be in 1..{self.schedule.timesteps} (the training "
                               f"timesteps), got {sampling_steps!r}")

@@ -23,19 +23,16 @@ import numpy as np
 import torch
 from tqdm.auto import tqdm
 
-from mctd.checkpoints import checkpoint_dir
-from mctd.config import Preset
+from mctd.config import Preset, TrainConfig
 from mctd.errors import ConfigError
 from mctd.diffusion import checkpoint
+from mctd.diffusion.data import PlanDataset
+from mctd.diffusion.denoiser_config import denoiser_config
+from mctd.diffusion.networks import build_network
 from mctd.diffusion.sampling import scheduling_matrix
 from mctd.diffusion.schedule import NoiseSchedule
 from mctd.diffusion.tokens import check_divisible, to_tokens
-from mctd.diffusion.transformer import DenoiserConfig, build_network
-from mctd.diffusion.unet import UNetConfig
-from mctd.diffusion.windows import PlanWindows
 from mctd.io import atomic_path, commit
-from mctd.tasks import get_task
-from mctd.tasks import pointmaze_data
 
 
 def pyramid_steps(schedule: NoiseSchedule, batch: int, tokens: int, generator, slope: int = 1) -> torch.Tensor:
@@ -88,11 +85,6 @@ def diffusion_forcing_loss(net, schedule: NoiseSchedule, x0: torch.Tensor, cfg, 
     return (weight * ((pred - x0) ** 2).mean(-1)).mean()
 
 
-def network_config(cfg: dict):
-    """A denoiser config dict as its dataclass (defaults filled in), for comparing checkpoints."""
-    return (UNetConfig if cfg.get("architecture") == "unet" else DenoiserConfig)(**cfg)
-
-
 def learning_rate(cfg, step: int) -> float:
     if step < cfg.warmup_steps:  # warmup_steps <= 0: no warm-up
         return cfg.lr * (step + 1) / cfg.warmup_steps
@@ -102,72 +94,78 @@ def learning_rate(cfg, step: int) -> float:
     return cfg.lr
 
 
-def prepare(preset: Preset, task_name: str, dataset_root: Path | None = None, progress: bool = True):
-    """Load (generating if needed) the task's dataset and build windows, network and config dict."""
-    task = get_task(task_name, frame_stride=preset.data.frame_stride)
-    rec = pointmaze_data.recipe(task.maze, task.dataset, episodes=preset.data.episodes, seed=preset.data.dataset_seed)
-    data = pointmaze_data.load_or_generate(rec, dataset_root, progress=progress)
-    windows = PlanWindows(data["observations"], task.horizon, preset.data.frame_stride)
+def prepare(preset: Preset, dataset: PlanDataset):
+    """The denoiser config (token size from the data, the U-Net's noise levels from training) and
+    the checkpoint config dict a run of `preset` on `dataset` writes."""
     stack = preset.data.frame_stack
-    check_divisible(windows.frames, stack, f"planned frames (horizon {task.horizon} / frame_stride {preset.data.frame_stride})")
-    unet = preset.denoiser.get("architecture") == "unet"
-    derived = dict(token_dim=stack * task.state_dim)
-    if unet:  # the U-Net reads one level per sample or one per token, as it is trained
+    if dataset.frame_stride != preset.data.frame_stride:
+        raise ConfigError(f"the dataset has frame_stride {dataset.frame_stride}, the preset data.frame_stride "
+                          f"{preset.data.frame_stride}; build the dataset with the preset's")
+    check_divisible(dataset.frames, stack, f"planned frames (horizon {dataset.horizon} / frame_stride {dataset.frame_stride})")
+    derived = dict(token_dim=stack * dataset.state_dim)
+    if preset.denoiser.get("architecture") == "unet":  # the U-Net reads one level per sample or per token, as trained
         derived["noise_levels"] = preset.train.noise_levels
-    den = (UNetConfig if unet else DenoiserConfig)(**derived, **preset.denoiser)
+    den = denoiser_config(dict(preset.denoiser, **derived))
     config = dict(
-        task=task_name, preset=preset.name, step=0,
+        task=dataset.task, preset=preset.name, step=0,
         denoiser=den.to_dict(), schedule=dataclasses.asdict(preset.schedule),
-        data=dict(dataclasses.asdict(preset.data), horizon=task.horizon, recipe=rec),
-        normalisation=dict(mean=windows.mean.tolist(), std=windows.std.tolist()),
+        data=dict(dataclasses.asdict(preset.data), horizon=dataset.horizon, recipe=dataset.recipe),
+        normalisation=dict(mean=np.asarray(dataset.mean).tolist(), std=np.asarray(dataset.std).tolist()),
         train=dataclasses.asdict(preset.train),
     )
-    return windows, den, config
+    return den, config
 
 
-def initial_state(cfg, task_name: str, out_dir: Path) -> dict | None:
-    """The state a fresh run starts from: `init_from`'s checkpoint of the same task (its training log
-    is copied so the new log covers every step), or None (a fresh initialisation).
+def initial_state(cfg: TrainConfig, init_dir: Path | None) -> dict | None:
+    """The state a new run starts from (None: a fresh initialisation), by `cfg.init_mode`.
 
-    That checkpoint is looked up beside `out_dir` first (<root>/<init_from>/<task> for an `out_dir`
-    of <root>/<preset>/<task>), then among the committed checkpoints. Its resume state
-    (`train_state.pt`) continues the run exactly; a checkpoint with only its shipped weights (the
-    committed U-Nets carry no resume state) gives a warm start: those (EMA) weights as both raw and
-    EMA weights, a fresh optimiser, RNGs seeded by (seed, step), and the step count going on.
+    resume: the `train_state.pt` of `init_dir` (the init_from checkpoint), continued exactly:
+    weights, optimiser, EMA, RNG states and step. warm_start: its inference weights
+    (model.safetensors, the EMA if it kept one) as both raw and EMA weights, a fresh optimiser, RNGs
+    seeded by (seed, step), and its step count going on (the learning-rate schedule and `steps` read
+    the same step axis; the committed giant U-Net stages were started so). A missing file is a
+    ConfigError naming it.
     """
     if not cfg.init_from:
         return None
-    candidates = [out_dir.parent.parent / cfg.init_from / task_name, checkpoint_dir(cfg.init_from, task_name)]
-    found = next((d / f for f in ("train_state.pt", "model.safetensors") for d in candidates if (d / f).exists()), None)
-    if found is None:
-        raise ConfigError(f"train.init_from = {cfg.init_from!r}: no resume state or weights at {candidates[-1]}; "
-                          f"train that checkpoint first (python -m mctd train --preset {cfg.init_from} --task {task_name})")
-    source = found.parent
+    if init_dir is None:
+        raise ConfigError(f"train.init_from = {cfg.init_from!r} needs the directory of its checkpoint (init_dir)")
+    init_dir = Path(init_dir)
+    needed = init_dir / ("train_state.pt" if cfg.init_mode == "resume" else "model.safetensors")
+    if not needed.exists():
+        instead = ("; to start from its weights instead (fresh optimiser, step 0) set train.init_mode=warm_start,"
+                   if cfg.init_mode == "resume" else ";")
+        raise ConfigError(f"train.init_from = {cfg.init_from!r} (train.init_mode = {cfg.init_mode!r}) needs "
+                          f"{needed}, which is missing{instead} or train that checkpoint first "
+                          f"(python -m mctd train --preset {cfg.init_from} --out {init_dir} ...)")
+    if cfg.init_mode == "resume":
+        return torch.load(needed, weights_only=False)
+    weights, config = checkpoint.read_weights(init_dir), checkpoint.read_config(init_dir)
+    return dict(net=weights, ema=weights, opt=None, step=config["step"], elapsed=config.get("train_seconds", 0.0),
+                config=config)
+
+
+def copy_log(source: Path, out_dir: Path) -> None:
+    """Start `out_dir`'s training log with `source`'s, so a resumed chain's log covers every step."""
     if (source / "train_log.jsonl").exists():
         tmp = atomic_path(out_dir / "train_log.jsonl")
         tmp.write_text((source / "train_log.jsonl").read_text())
         commit(tmp, out_dir / "train_log.jsonl")
-    if found.name == "train_state.pt":
-        return torch.load(found, weights_only=False)
-    config = checkpoint.read_config(source)
-    weights = checkpoint.read_weights(source)
-    return dict(net=weights, ema=weights, opt=None, torch_rng=None, numpy_rng=None, step=config["step"],
-                elapsed=config.get("train_seconds", 0.0), config=config)
 
 
-def train(preset: Preset, task_name: str, out_dir: Path, dataset_root: Path | None = None,
-          progress: bool = True, max_steps: int | None = None, time_limit: float | None = None) -> dict:
-    """Train (or resume) the preset's denoiser for `task_name` into `out_dir`; return the config.
+def train(preset: Preset, dataset: PlanDataset, out_dir: Path, progress: bool = True, max_steps: int | None = None,
+          time_limit: float | None = None, init_dir: Path | None = None) -> dict:
+    """Train (or resume) the preset's denoiser on `dataset` into `out_dir`; return the config.
 
-    `max_steps` stops early at that step (a kill at a known point, for tests) and `time_limit`
+    `max_steps` stops at that step (a kill at a known point; the CLI's --stop-at) and `time_limit`
     after that many seconds of this call (training spread over sessions); both save a checkpoint
-    and leave the run resumable.
+    and leave the run resumable. `init_dir`: the `train.init_from` checkpoint's directory (see
+    `initial_state`); used only when `out_dir` holds no resume state of its own.
     """
     cfg = preset.train
     out_dir = Path(out_dir)
     torch.set_num_threads(cfg.threads)
-    windows, den_cfg, config = prepare(preset, task_name, dataset_root, progress)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    den_cfg, config = prepare(preset, dataset)
     schedule = NoiseSchedule(preset.schedule.beta_schedule, preset.schedule.timesteps, preset.schedule.sampling_steps)
     torch.manual_seed(cfg.seed)
     net = build_network(den_cfg.to_dict())
@@ -178,20 +176,23 @@ def train(preset: Preset, task_name: str, out_dir: Path, dataset_root: Path | No
     step, elapsed = 0, 0.0
     state_path = out_dir / "train_state.pt"
     resuming = state_path.exists()
-    state = torch.load(state_path, weights_only=False) if resuming else initial_state(cfg, task_name, out_dir)
+    state = torch.load(state_path, weights_only=False) if resuming else initial_state(cfg, init_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
     if state is not None:
-        source = state_path if resuming else f"train.init_from {cfg.init_from!r}"
-        if (network_config(state["config"]["denoiser"]) != network_config(config["denoiser"])
+        source = state_path if resuming else f"train.init_from {cfg.init_from!r} ({init_dir})"
+        if (denoiser_config(state["config"]["denoiser"]) != denoiser_config(config["denoiser"])
                 or state["config"]["data"] != config["data"]):
             raise ValueError(f"{source} was trained with another model or data config; use a new directory")
         net.load_state_dict(state["net"])
         if ema is not None:
             ema.load_state_dict(state["ema"])
         step, elapsed = state["step"], state["elapsed"]
-        if state["opt"] is None:  # a warm start from shipped weights
+        if not resuming:
+            copy_log(Path(init_dir), out_dir)
+        if state["opt"] is None:  # a warm start: fresh optimiser, RNGs seeded by where the count goes on
             gen.manual_seed(cfg.seed * 1_000_003 + step)
             rng = np.random.default_rng([cfg.seed, step])
-        else:
+        else:  # a resume: the run goes on exactly
             opt.load_state_dict(state["opt"])
             gen.set_state(state["torch_rng"])
             rng.bit_generator.state = state["numpy_rng"]
@@ -213,12 +214,12 @@ def train(preset: Preset, task_name: str, out_dir: Path, dataset_root: Path | No
         commit(tmp, state_path)
 
     began = time.perf_counter()
-    bar = tqdm(total=stop, initial=step, desc=f"train {task_name}", disable=not progress)
+    bar = tqdm(total=stop, initial=step, desc=f"train {dataset.task}", disable=not progress)
     losses = []
     net.train()
     while step < stop:
         t0 = time.perf_counter()
-        batch = torch.from_numpy(windows.sample(rng, cfg.batch_size))
+        batch = torch.from_numpy(dataset.sample(rng, cfg.batch_size))
         x0 = to_tokens(batch[:, 1:], preset.data.frame_stack)
         context = batch[:, :1].repeat(1, 1, preset.data.frame_stack)
         for group in opt.param_groups:

@@ -7,35 +7,11 @@ Paper sizes: d_model 128, 12 layers, 4 heads, feed-forward 512 (about 2.4 M para
 """
 from __future__ import annotations
 
-import math
-from dataclasses import asdict, dataclass
-
 import torch
 from torch import nn
 
-
-@dataclass
-class DenoiserConfig:
-    token_dim: int              # frame_stack * state_dim
-    architecture: str = "transformer"
-    d_model: int = 128          # paper: 128
-    layers: int = 12            # paper: 12
-    heads: int = 4              # paper: 4
-    feedforward: int = 512      # paper: 512
-    level_embed_dim: int = 64   # sinusoidal noise-level embedding (release: 64)
-    max_tokens: int = 512       # longest sequence the position embedding covers
-    dropout: float = 0.0        # paper: 0
-
-    def to_dict(self):
-        return asdict(self)
-
-
-def sinusoidal(x: torch.Tensor, dim: int, max_period: float = 10000.0) -> torch.Tensor:
-    """Standard transformer sinusoidal embedding of (any-shaped) scalars -> (..., dim)."""
-    half = dim // 2
-    freqs = torch.exp(-math.log(max_period) * torch.arange(half, dtype=torch.float32, device=x.device) / half)
-    angles = x.float()[..., None] * freqs
-    return torch.cat([torch.sin(angles), torch.cos(angles)], dim=-1)
+from mctd.diffusion.denoiser_config import DenoiserConfig
+from mctd.diffusion.embeddings import sinusoidal
 
 
 class DFTransformer(nn.Module):
@@ -59,16 +35,3 @@ class DFTransformer(nn.Module):
         h = self.embed(torch.cat([x, sinusoidal(step, self.cfg.level_embed_dim)], dim=-1))
         h = h + self.positions[: x.shape[1]]
         return self.head(self.encoder(h))
-
-
-def build_network(cfg: dict) -> nn.Module:
-    """The denoiser network a checkpoint's `denoiser` config describes (transformer or U-Net)."""
-    from mctd.diffusion.unet import TemporalUNet, UNetConfig
-    from mctd.errors import choice
-
-    arch = cfg.get("architecture", "transformer")
-    if arch == "transformer":
-        return DFTransformer(DenoiserConfig(**cfg))
-    if arch == "unet":
-        return TemporalUNet(UNetConfig(**cfg))
-    raise choice("architecture", arch, ("transformer", "unet"))

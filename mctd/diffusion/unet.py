@@ -13,38 +13,12 @@ Two ways to read the noise level (`noise_levels`, derived from `train.noise_leve
 """
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
-
 import torch
 import torch.nn.functional as F
 from torch import nn
 
-from mctd.diffusion.transformer import sinusoidal
-
-
-NOISE_LEVELS = ("shared", "per_token")  # one level per sample (Diffuser) or per token (Diffusion Forcing)
-
-
-@dataclass
-class UNetConfig:
-    token_dim: int                                   # values per token (Diffuser: one state per token)
-    architecture: str = "unet"
-    channels: list[int] = field(default_factory=lambda: [32, 128, 256])  # per resolution level (paper)
-    kernel_size: int = 5                             # paper: 5
-    time_embed_dim: int = 32                         # sinusoidal step embedding width
-    noise_levels: str = "shared"                     # "shared" (Diffuser) | "per_token" (Diffusion Forcing)
-    full_resolution_skip: bool = False               # Diffuser drops the finest level's skip (False); True
-                                                     # adds a residual block that reads it, so each frame's
-                                                     # output sees its own input (and the start's) directly
-
-    def __post_init__(self):
-        from mctd.errors import choice
-
-        if self.noise_levels not in NOISE_LEVELS:
-            raise choice("denoiser.noise_levels", self.noise_levels, NOISE_LEVELS)
-
-    def to_dict(self):
-        return asdict(self)
+from mctd.diffusion.denoiser_config import UNetConfig
+from mctd.diffusion.embeddings import sinusoidal
 
 
 class ConvBlock(nn.Sequential):

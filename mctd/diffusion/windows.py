@@ -3,24 +3,31 @@
 A window starting at env step i of an episode is the start state obs[i] (the context) followed by
 `horizon / frame_stride` planned frames obs[i + s], obs[i + 2s], ..., obs[i + horizon] (s = frame
 stride; 1 dense, 5 for Fast-MCTD's sparse plans). Every stride-1 start offset is a window (release).
-Peak memory stays the dataset's own: a batch is gathered by fancy indexing.
+Peak memory stays the dataset's own: a batch is gathered by fancy indexing. This is the
+`PlanDataset` of tasks whose data are arrays of planned states (point maze).
 """
 from __future__ import annotations
 
 import numpy as np
 
+from mctd.diffusion.data import PlanDataset
 from mctd.errors import ConfigError
 
 
-class PlanWindows:
+class PlanWindows(PlanDataset):
+    """observations: (episodes, length, state_dim) planned states; mean / std: normalisation
+    (default: the data's own); task, recipe: what `PlanDataset` records (None: not a task's data)."""
+
     def __init__(self, observations: np.ndarray, horizon: int, frame_stride: int = 1,
-                 mean: np.ndarray | None = None, std: np.ndarray | None = None):
+                 mean: np.ndarray | None = None, std: np.ndarray | None = None,
+                 task: str | None = None, recipe: dict | None = None):
         if horizon % frame_stride:
             raise ConfigError(f"horizon = {horizon} is not a multiple of frame_stride = {frame_stride}")
         episodes, length, _ = observations.shape
         if length <= horizon:
             raise ConfigError(f"episodes of {length} steps are too short for a horizon of {horizon}")
         self.obs = observations
+        self.task, self.recipe = task, recipe
         self.horizon, self.frame_stride = horizon, frame_stride
         self.frames = horizon // frame_stride
         self.starts_per_episode = length - horizon

@@ -90,7 +90,7 @@ def planning_benchmark(presets: list[str], mazes: list[str], methods: list[str],
         planners, env, added = [], None, set()
         for preset in presets:
             for method in methods:
-                mp = model_preset(method, preset)
+                mp = model_preset(method, preset, task_name)
                 if (method, mp) in added:  # e.g. Diffuser: one twin serves every preset of a lineage
                     continue
                 added.add((method, mp))

@@ -5,6 +5,7 @@ import datetime
 import os
 import platform
 import subprocess
+import sys
 from pathlib import Path
 
 import torch
@@ -12,11 +13,27 @@ import torch
 from mctd.io import write_json
 
 
+# What a table's numbers depend on: a change here (uncommitted) marks the revision "+dirty". The
+# tables and episode stores a run writes are its outputs and do not.
+INPUTS = ("mctd", "params", "checkpoints", "pyproject.toml", "environment.lock")
+_COMMAND: list[str] = []
+
+
+def set_command(command: str) -> None:
+    """Record what produced this process's tables (a notebook and its parameters); default: argv."""
+    _COMMAND[:] = [command]
+
+
+def command() -> str:
+    return _COMMAND[0] if _COMMAND else " ".join(["python"] + sys.argv)
+
+
 def git_revision() -> str:
+    """HEAD, with "+dirty" when an input (INPUTS) differs from it."""
     root = Path(__file__).resolve().parents[2]
     try:
         rev = subprocess.run(["git", "rev-parse", "HEAD"], cwd=root, capture_output=True, text=True, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=root,
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", *INPUTS], cwd=root,
                                capture_output=True, text=True, check=True).stdout.strip()
         return rev + ("+dirty" if dirty else "")
     except (OSError, subprocess.CalledProcessError):
@@ -38,4 +55,4 @@ def machine() -> dict:
 
 def write_provenance(path: Path, parameters: dict, wall_seconds: float, **extra) -> None:
     write_json(Path(path), dict(git_revision=git_revision(), date=datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
-                                machine=machine(), parameters=parameters, wall_seconds=round(wall_seconds, 1), **extra))
+                                machine=machine(), command=command(), parameters=parameters, wall_seconds=round(wall_seconds, 1), **extra))

@@ -8,7 +8,12 @@ from __future__ import annotations
 
 import json
 import os
+from collections import defaultdict
 from pathlib import Path
+
+# Episodes a sweep wanted but did not run (run_missing=False), per store file, for this process:
+# the notebooks' closing line counts them and names the command that runs them.
+_MISSING: dict[Path, set[str]] = defaultdict(set)
 
 
 def record_key(task: str, method: str, param_hash: str, task_id: int, seed: int) -> str:
@@ -52,5 +57,16 @@ class EpisodeStore:
             os.fsync(f.fileno())
         self.records[record["key"]] = record
 
+    def mark_missing(self, key: str) -> None:
+        """Note that a sweep over this store wanted `key` and left it unrun."""
+        _MISSING[self.path.resolve()].add(key)
+
     def select(self, **match) -> list[dict]:
         return [r for r in self.records.values() if all(r.get(k) == v for k, v in match.items())]
+
+
+def missing_episodes(path: Path) -> set[str]:
+    """Keys wanted from the store at `path` in this process and still not in it."""
+    path = Path(path).resolve()
+    have = EpisodeStore(path).records if path.exists() else {}
+    return {k for k in _MISSING.get(path, ()) if k not in have}

@@ -9,16 +9,18 @@ import torch
 from tqdm.auto import tqdm
 
 from mctd.checkpoints import get_checkpoint, has_checkpoint
+from mctd.config import preset_names
 from mctd.diffusion.model import PlanDenoiser
-from mctd.errors import ConfigError
+from mctd.errors import ConfigError, choice
 from mctd.eval.episodes import parameter_hash, run_episode
 from mctd.eval.store import EpisodeStore, record_key
 from mctd.eval.tables import row
-from mctd.planners.registry import LABELS, NEUTRAL_DEFAULTS, NEUTRAL_DEFAULTS_OF, build_planner, model_preset
-from mctd.tasks import get_task
+from mctd.planners.registry import LABELS, METHODS, NEUTRAL_DEFAULTS, NEUTRAL_DEFAULTS_OF, build_planner, model_preset
+from mctd.tasks import TASKS, get_task
 
 
 def load_model_and_task(preset: str, task_name: str, checkpoints_root=None, train_if_missing=False):
+    """The denoiser `preset` plans `task_name` with (its `tasks:` mapping applied) and the task."""
     model = PlanDenoiser.load(get_checkpoint(preset, task_name, checkpoints_root, train_if_missing))
     if model.config["task"] != task_name:
         raise ConfigError(f"checkpoint for {model.config['task']!r} cannot plan {task_name!r}")
@@ -28,6 +30,15 @@ def load_model_and_task(preset: str, task_name: str, checkpoints_root=None, trai
 def method_variants(methods: list[str], overrides: dict | None = None) -> list[tuple[str, str, dict]]:
     """(label, method, overrides) for plain method names, labelled as in the paper's tables."""
     return [(LABELS.get(m, m), m, (overrides or {}).get(m, {})) for m in methods]
+
+
+def check_sweep(preset: str, tasks: list[str], methods: list[str]) -> None:
+    """Refuse an unknown preset, task or method (ConfigError naming the valid ones) before anything runs."""
+    named = (("preset", [preset], preset_names()), ("task", tasks, TASKS), ("method", methods, METHODS))
+    for kind, values, valid in named:
+        for value in values:
+            if value not in valid:
+                raise choice(kind, value, valid)
 
 
 def setting_hash(setting: dict, method: str) -> str:
@@ -46,20 +57,23 @@ def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[
 
     `run_missing=False` only collects the stored records (tables from a partial sweep). A method
     whose model has no checkpoint for a task (and `train_if_missing` is off) is skipped with a
-    message; `missing_models` lists those pairs for provenance files.
+    message; `missing_models` lists those pairs for provenance files. Records store the preset
+    whose checkpoint planned (`params.preset`, the `tasks:` mapping applied). An unknown preset,
+    task or method is a ConfigError before anything runs.
 
     `variants` [(label, method, overrides)] replaces `methods`/`overrides` when one method appears
     with several settings (ablations). `threads`: torch CPU threads while planning; batch-1
     denoiser calls gain nothing from more on our 2-core machines and lose a lot when other jobs
     share the cores (measured, README).
     """
-    torch.set_num_threads(threads)
     variants = variants or method_variants(methods, overrides)
+    check_sweep(preset, tasks, [method for _, method, _ in variants])
+    torch.set_num_threads(threads)
     out = []
     for task_name in tasks:
         env = None
         for label, method, params_override in variants:
-            mp = model_preset(method, preset)
+            mp = model_preset(method, preset, task_name)
             if not train_if_missing and not has_checkpoint(mp, task_name, checkpoints_root):
                 print(f"no {mp!r} checkpoint for {task_name}: {label} skipped")
                 continue
@@ -74,6 +88,7 @@ def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[
             for task_id, seed in tqdm(jobs, desc=f"{task_name} {label}", disable=not progress):
                 key = record_key(task_name, method, h, task_id, seed)
                 if key not in store and not run_missing:
+                    store.mark_missing(key)  # counted by the notebooks' closing line
                     continue
                 if key not in store:
                     rec = run_episode(task, planner, task_id, seed, horizon, env=env)
@@ -87,7 +102,7 @@ def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[
 
 def missing_models(preset: str, tasks: list[str], methods: list[str], root: Path | None = None) -> list[str]:
     """'<model preset>/<task>' for each (task, method) that has no checkpoint to plan with."""
-    need = sorted({(model_preset(m, preset), t) for t in tasks for m in methods})
+    need = sorted({(model_preset(m, preset, t), t) for t in tasks for m in methods})
     return [f"{p}/{t}" for p, t in need if not has_checkpoint(p, t, root)]
 
 

@@ -5,7 +5,7 @@ MCTD plans once (open loop = the whole episode); MCTD-Replanning replans every 5
 """
 from __future__ import annotations
 
-from mctd.config import preset_lineage, preset_names
+from mctd.config import model_preset_for, preset_lineage, preset_names
 from mctd.errors import ConfigError, choice
 from mctd.planners.diffuser import RANDOM_SEARCH_SCALES, Diffuser
 from mctd.planners.diffusion_forcing import DiffusionForcing
@@ -35,14 +35,20 @@ NEUTRAL_DEFAULTS = {"guidance_gradient": "network", "pyramid_slope": 1, "stop_on
 NEUTRAL_DEFAULTS_OF = {m: {"sampling_steps": None} for m in ("mctd", "mctd_replanning", "parallel_mctd")}
 
 
-def model_preset(method: str, preset: str) -> str:
-    """The denoiser preset a method plans with: Diffuser methods use the U-Net twin of `preset`,
-    diffuser_<p> for the nearest p in its lineage (itself, its base, ...) that has one, so a variant
-    of `cpu` (e.g. cpu_clean_context) is compared with diffuser_cpu; else diffuser_<preset>."""
-    if not method.startswith("diffuser") or preset.startswith("diffuser_"):
-        return preset
-    names = preset_names()
-    return next((f"diffuser_{p}" for p in preset_lineage(preset) if f"diffuser_{p}" in names), f"diffuser_{preset}")
+def model_preset(method: str, preset: str, task: str | None = None) -> str:
+    """The denoiser preset a method plans `task` with.
+
+    Diffuser methods use the U-Net twin of the *named* `preset`: diffuser_<p> for the nearest p in
+    its lineage (itself, its base, ...) that has one, so a variant of `cpu` (e.g. cpu_clean_context)
+    is compared with diffuser_cpu; else diffuser_<preset>. Other methods use `preset`. With `task`,
+    the chosen preset's own `tasks:` mapping is applied (`mctd.config.model_preset_for`); without
+    it, the unmapped name.
+    """
+    name = preset
+    if method.startswith("diffuser") and not preset.startswith("diffuser_"):
+        names = preset_names()
+        name = next((f"diffuser_{p}" for p in preset_lineage(preset) if f"diffuser_{p}" in names), f"diffuser_{preset}")
+    return name if task is None else model_preset_for(name, task)
 
 
 def default_params(method: str, task) -> dict:

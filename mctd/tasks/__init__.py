@@ -1,9 +1,17 @@
 """Tasks: environments, datasets, guidance, plan evaluation and the performer that executes plans.
 
-Planners only see the `Task` interface in `base.py`; `get_task(name)` builds one by name.
+Planners only see the `Task` interface in `base.py`; `get_task(name)` builds one by name, and
+`get_dataset(name)` its offline data as the `PlanDataset` training reads.
 """
+from __future__ import annotations
+
+from pathlib import Path
+
+from mctd.diffusion.data import PlanDataset
 from mctd.errors import choice
+from mctd.tasks import pointmaze_data
 from mctd.tasks.base import Task
+from mctd.tasks.pointmaze import PointMaze
 
 TASKS = ("pointmaze-medium", "pointmaze-large", "pointmaze-giant",
          "pointmaze-medium-stitch", "pointmaze-large-stitch")
@@ -13,7 +21,15 @@ def get_task(name: str, **kwargs) -> Task:
     """Build the task called `name` (one of TASKS); kwargs go to its constructor."""
     if name not in TASKS:
         raise choice("task", name, TASKS)
-    from mctd.tasks.pointmaze import PointMaze
-
     maze, _, dataset = name.partition("-")[2].partition("-")
     return PointMaze(maze=maze, dataset=dataset or "navigate", **kwargs)
+
+
+def get_dataset(name: str, frame_stride: int = 1, episodes: int | None = None, seed: int = 0,
+                root: Path | None = None, progress: bool = True) -> PlanDataset:
+    """Task `name`'s offline dataset (loaded, generated first if missing) as plan windows.
+
+    frame_stride: env steps between planned frames; episodes: dataset size (None: the benchmark's);
+    seed: the dataset generator's seed; root: dataset cache root (None: `mctd.io.cache_dir()`).
+    """
+    return pointmaze_data.plan_dataset(get_task(name, frame_stride=frame_stride), episodes, seed, root, progress)

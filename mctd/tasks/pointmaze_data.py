@@ -19,10 +19,11 @@ from pathlib import Path
 import numpy as np
 from tqdm.auto import tqdm
 
+from mctd.diffusion.windows import PlanWindows
 from mctd.errors import ConfigError, choice
 from mctd.io import atomic_path, cache_dir, commit
 from mctd.tasks.maze_geometry import MazeGeometry
-from mctd.tasks.pointmaze import DATASETS, MAZES, STITCH, make_ogbench_env
+from mctd.tasks.pointmaze import DATASETS, MAZES, STITCH, PointMaze, make_ogbench_env
 
 KEYS = {"observations": np.float32, "actions": np.float32, "terminals": np.float32,
         "qpos": np.float32, "qvel": np.float32}
@@ -175,3 +176,11 @@ def load(path: Path, rec: dict | None = None) -> dict[str, np.ndarray]:
 
 def load_or_generate(rec: dict, root: Path | None = None, progress: bool = True) -> dict[str, np.ndarray]:
     return load(generate(rec, root, progress=progress), rec)
+
+
+def plan_dataset(task: PointMaze, episodes: int | None = None, seed: int = 0, root: Path | None = None,
+                 progress: bool = True) -> PlanWindows:
+    """The task's dataset (see `recipe`) as windows of its horizon and frame stride (`PlanDataset`)."""
+    rec = recipe(task.maze, task.dataset, episodes=episodes, seed=seed)
+    data = load_or_generate(rec, root, progress=progress)
+    return PlanWindows(data["observations"], task.horizon, task.frame_stride, task=task.name, recipe=rec)
