@@ -55,7 +55,7 @@ def main(argv=None) -> int:
     ga.add_argument("--out", default="figures/00_denoiser", help="gate.{csv,md}, figures and provenance go here")
     ga.add_argument("--threads", type=int, default=2)
     ga.add_argument("--seeds", nargs="+", type=int, default=None,
-                    help="sampling seeds pooled per maze (default: mctd.eval.gate.GATE_SEEDS, 0-9)")
+                    help="sampling seeds pooled per maze (default: mctd.sections.gate.GATE_SEEDS, 0-9)")
     ga.add_argument("--cache", default=None,
                     help="per-seed measurements kept here (default: <cache dir>/gate); runs sharing it resume")
     w = sub.add_parser("sweep", help="run (resuming) evaluation episodes into an episode store")
@@ -117,7 +117,7 @@ def main(argv=None) -> int:
         elif args.command == "gate":
             import torch
 
-            from mctd.eval.gate import GATE_CHECKPOINTS, GATE_SEEDS, gate_section
+            from mctd.sections.gate import GATE_CHECKPOINTS, GATE_SEEDS, gate_section
 
             torch.set_num_threads(args.threads)  # gate_section refuses a maze without a gate checkpoint
             _, verdicts = gate_section({m: GATE_CHECKPOINTS.get(m) for m in args.mazes}, args.samples, Path(args.out),

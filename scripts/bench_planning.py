@@ -3,7 +3,7 @@
 1. Where sequential MCTD's time goes: time inside the denoiser (every `denoise` call: network,
    guidance gradient, DDIM update) vs everything else (selection, bookkeeping, plan evaluation,
    backpropagation). Target: < 1% outside the denoiser.
-2. `mctd.eval.benchmark.planning_benchmark`: every planner on the same episodes (tasks x seeds),
+2. `mctd.sections.benchmark.planning_benchmark`: every planner on the same episodes (tasks x seeds),
    interleaved, in one run: success, median planning seconds and NFE per episode, and the ratio of
    each to sequential MCTD; written to <out>/planning_benchmark.csv (+ .md, provenance).
 
@@ -22,7 +22,7 @@ import torch
 
 import mctd.planners.mctd as mctd_module
 from mctd.errors import ConfigError
-from mctd.eval.benchmark import BENCHMARK_METHODS, BENCHMARK_VARIANTS, planning_benchmark, twin_variants
+from mctd.sections.benchmark import BENCHMARK_METHODS, BENCHMARK_VARIANTS, planning_benchmark, twin_variants
 from mctd.eval.sweep import load_model_and_task
 from mctd.planners.registry import build_planner
 

@@ -4,7 +4,7 @@ import torch
 
 from mctd.diffusion.model import PlanDenoiser
 from mctd.errors import ConfigError
-from mctd.eval.ablations import META_ACTION_SETS, ONE_SHOT, ablation_variants, check_ablations, subplan_steps
+from mctd.sections.ablations import META_ACTION_SETS, ONE_SHOT, ablation_variants, check_ablations, subplan_steps
 from mctd.planners.greedy import GreedySearch
 from mctd.tasks import get_task
 from tests.helpers import ScriptedTask
@@ -55,7 +55,7 @@ def test_greedy_search_keeps_the_best_child_at_each_depth(small_ckpt):
 
 
 def test_scaling_budgets_map_each_planner_to_its_knob():
-    from mctd.eval.scaling import budget_variants
+    from mctd.sections.scaling import budget_variants
 
     v = budget_variants({"MCTD": [10, 50], "Diffuser": [25], "Diffuser-Random Search": [5]})
     assert [(m, o) for _, m, o in v] == [("mctd", {"max_search": 10}), ("mctd", {"max_search": 50}),

@@ -4,7 +4,7 @@ import json
 import pytest
 
 from mctd.errors import ConfigError
-from mctd.eval.benchmark import (BENCHMARK_VARIANTS, TREE_METHODS, paired_faster, planner_label, planning_benchmark,
+from mctd.sections.benchmark import (BENCHMARK_VARIANTS, TREE_METHODS, paired_faster, planner_label, planning_benchmark,
                                  twin_variants)
 
 

@@ -5,7 +5,7 @@ import pytest
 from mctd.checkpoints import has_checkpoint
 from mctd.errors import ConfigError
 from mctd.eval import quality_report
-from mctd.eval.gate import GATE_CHECKPOINTS, GATE_TARGETS, gate_section
+from mctd.sections.gate import GATE_CHECKPOINTS, GATE_TARGETS, gate_section
 from mctd.eval.quality_report import run_quality
 
 

@@ -8,11 +8,13 @@ import mctd
 
 PACKAGE = Path(mctd.__file__).parent
 # (importing layer, layers it must not import): the model layer knows no task, tasks know no
-# planner, planners know no evaluation; nothing in the library imports the notebooks' helpers.
+# planner, planners know no evaluation, evaluation primitives know no notebook section; nothing in
+# the library imports the notebooks' helpers.
 FORBIDDEN = [
     ("mctd.diffusion", ("mctd.tasks", "mctd.planners", "mctd.eval", "mctd.checkpoints")),
     ("mctd.tasks", ("mctd.planners", "mctd.eval", "mctd.checkpoints")),
-    ("mctd.planners", ("mctd.eval", "mctd.checkpoints")),
+    ("mctd.planners", ("mctd.eval", "mctd.checkpoints", "mctd.sections")),
+    ("mctd.eval", ("mctd.sections",)),
     ("mctd", ("mctd.notebook", "mctd.__main__")),
 ]
 
