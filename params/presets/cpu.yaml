@@ -11,3 +11,7 @@ data: {frame_stride: 5, frame_stack: 10}
 schedule: {beta_schedule: linear, timesteps: 1000, sampling_steps: 50, stabilization_step: 10}
 train: {steps: 15000, batch_size: 256, lr: 5.0e-4, weight_decay: 1.0e-4, warmup_steps: 1000,
         lr_decay: cosine, ema_decay: 0.999, checkpoint_every: 500, log_every: 100, threads: 1}
+# On giant the canonical model is the Diffusion-Forcing U-Net: MCTD measured higher with it than with
+# this transformer (experiments/canonical_model/table.md). This transformer's giant recipe is still
+# `train --preset cpu --task pointmaze-giant`.
+tasks: {pointmaze-giant: cpu_unet_low_lr_ema_snr100}
