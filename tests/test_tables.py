@@ -84,3 +84,20 @@ def nb_injected(history):
     from mctd.notebook import injected_names
 
     return injected_names(history)
+
+
+def test_a_tidy_table_reads_back_and_prints_wide_with_gaps_marked(tmp_path):
+    from mctd.eval.tables import read_table, row, wide_markdown, write_table
+
+    rows = [row("pointmaze-medium", "MCTD", "s", "success", [1.0, 0.5]),
+            row("pointmaze-medium", "Diffuser", "s", "success", [0.0, 0.0]),
+            row("pointmaze-giant", "Diffuser", "s", "success", [0.2]),
+            row("pointmaze-medium", "MCTD", "paper", "success", [1.0], source="paper"),
+            row("pointmaze-medium", "MCTD", "s", "nfe", [10.0])]
+    back = read_table(write_table(rows, tmp_path, "t"))
+    assert back[0]["mean"] == 0.75 and back[0]["n"] == 2 and back[3]["source"] == "paper"
+    lines = wide_markdown(back).splitlines()
+    assert lines[0] == "| task | MCTD | Diffuser |"
+    assert lines[2] == "| medium (ours) | 75 ± 25 (2) | 0 ± 0 (2) |"
+    assert lines[3] == "| medium (paper) | 100 ± 0 (1) | — |"
+    assert lines[4] == "| giant (ours) | — | 20 ± 0 (1) |" and len(lines) == 5

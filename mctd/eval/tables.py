@@ -54,3 +54,30 @@ def write_table(rows: list[dict], directory: Path, name: str, percent: tuple[str
     _write_text(directory / f"{name}.csv", buf.getvalue())
     _write_text(directory / f"{name}.md", markdown(rows, percent))
     return directory / f"{name}.csv"
+
+
+def read_table(path: Path) -> list[dict]:
+    """The rows of a tidy CSV written by `write_table` (numbers parsed back)."""
+    with open(path) as f:
+        return [dict(r, mean=float(r["mean"]), std=float(r["std"]), n=int(r["n"])) for r in csv.DictReader(f)]
+
+
+def wide_markdown(rows: list[dict], metric: str = "success", percent: bool = True) -> str:
+    """One metric as the paper prints it: a row per (task, source), a column per method, cells
+    'mean ± std (n)' in % ('—' where a cell has no row); tasks, methods and sources in first-seen order."""
+    cells = {(r["task"], r["source"], r["method"]): r for r in rows if r["metric"] == metric}
+    tasks = list(dict.fromkeys(t for t, _, _ in cells))
+    sources = list(dict.fromkeys(s for _, s, _ in cells))
+    methods = list(dict.fromkeys(m for _, _, m in cells))
+    scale = 100.0 if percent else 1.0
+    lines = ["| task | " + " | ".join(methods) + " |", "|---" * (len(methods) + 1) + "|"]
+    for task in tasks:
+        for source in sources:
+            if not any((task, source, m) in cells for m in methods):
+                continue
+            out = []
+            for m in methods:
+                r = cells.get((task, source, m))
+                out.append("—" if r is None else f"{r['mean'] * scale:.0f} ± {r['std'] * scale:.0f} ({r['n']})")
+            lines.append(f"| {task.removeprefix('pointmaze-')} ({source}) | " + " | ".join(out) + " |")
+    return "\n".join(lines) + "\n"
