@@ -16,10 +16,12 @@ HERE = Path(__file__).resolve().parent
 
 
 def main() -> None:
-    groups = defaultdict(list)
+    records = {}  # by key: an episode run into two stores counts once
     for path in sorted((HERE / "stores").glob("*.jsonl")):
-        for r in EpisodeStore(path).records.values():
-            groups[(r["task"], r["params"]["preset"], r["params"]["eta"])].append(r)
+        records.update(EpisodeStore(path).records)
+    groups = defaultdict(list)
+    for r in records.values():
+        groups[(r["task"], r["params"]["preset"], r["params"]["eta"])].append(r)
     lines = ["# MCTD success by candidate planning model (experiments/canonical_model/run.sh)", "",
              "500 searches, stop at the first goal-reaching simulation (the release's rule), 5 tasks per seed;",
              "success % as mean ± population std over seeds (n seeds).", "",
