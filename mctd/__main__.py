@@ -14,6 +14,17 @@ def _overrides(pairs):
     return key_values(pairs, "--set expects section.key=value")
 
 
+def _method_overrides(pairs) -> dict:
+    """["mctd.max_search=10", ...] -> {"mctd": {"max_search": 10}} (values read as YAML)."""
+    import yaml
+
+    out = {}
+    for key, value in _overrides(pairs).items():
+        method, _, param = key.partition(".")
+        out.setdefault(method, {})[param] = yaml.safe_load(value)
+    return out
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m mctd", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -68,6 +79,13 @@ def main(argv=None) -> int:
     w.add_argument("--set", action="append", metavar="METHOD.KEY=VALUE", help="override a planner parameter")
     w.add_argument("--checkpoints", default=None,
                    help="checkpoint root holding <preset>/<task>/ (default: the committed checkpoints/)")
+    fa = sub.add_parser("failures", help="classify a table's failed MCTD episodes (re-run with plans kept)")
+    fa.add_argument("--preset", required=True)
+    fa.add_argument("--mazes", nargs="+", default=["medium", "large", "giant"])
+    fa.add_argument("--task-ids", nargs="+", type=int, default=[1, 2, 3, 4, 5])
+    fa.add_argument("--seeds", nargs="+", type=int, default=list(range(10)))
+    fa.add_argument("--out", required=True, help="the folder whose episodes.jsonl holds the table's episodes")
+    fa.add_argument("--set", action="append", metavar="METHOD.KEY=VALUE", help="the table's planner overrides")
     c = sub.add_parser("convert", help="rewrite a checkpoint's weights at another precision (to commit it)")
     c.add_argument("checkpoint")
     c.add_argument("--dtype", default="float16", help="float16 (half the size) or float32")
@@ -91,16 +109,11 @@ def main(argv=None) -> int:
                                    time_limit=seconds, init_root=Path(args.init_root) if args.init_root else None)
             print(f"step {cfg['step']} of {preset.train.steps}, {cfg['train_seconds']} s trained, in {args.out}")
         elif args.command == "sweep":
-            import yaml
-
             from mctd.eval.store import EpisodeStore
             from mctd.eval.sweep import check_sweep, missing_models, run_sweep
 
             check_sweep(args.preset, args.tasks, args.methods)  # before the store is opened
-            overrides = {}
-            for key, value in _overrides(args.set).items():
-                method, _, param = key.partition(".")
-                overrides.setdefault(method, {})[param] = yaml.safe_load(value)
+            overrides = _method_overrides(args.set)
             root = Path(args.checkpoints) if args.checkpoints else None
             records = run_sweep(EpisodeStore(Path(args.store)), args.preset, args.tasks, args.methods,
                                 args.task_ids, args.seeds, overrides, checkpoints_root=root)
@@ -109,6 +122,12 @@ def main(argv=None) -> int:
             if missing := missing_models(args.preset, args.tasks, args.methods, root):
                 print(f"error: skipped for want of a checkpoint: {', '.join(missing)}", file=sys.stderr)
                 return 1
+        elif args.command == "failures":
+            from mctd.sections.maze_failures import failure_section
+
+            for r in failure_section(args.preset, args.mazes, args.task_ids, args.seeds, Path(args.out),
+                                     _method_overrides(args.set)):
+                print(f"{r['task']}: {r['metric']} {r['mean']:.0%} of {r['n']} failures")
         elif args.command == "convert":
             from mctd.diffusion.checkpoint import convert_weights
 

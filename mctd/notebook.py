@@ -65,7 +65,7 @@ def parameters(given: dict, types: dict, notebook: str | None = None, injected: 
 
 def output_dir(notebook: str, small: bool, out_dir: str | None = None, publish: bool = False) -> Path:
     """Where a run writes: `out_dir` if given, else runs/small/<nb>/ (small), figures/<nb>/ (publish)
-    or runs/<nb>/; a runs/<nb>/ store is seeded with the committed figures/<nb>/ records."""
+    or runs/<nb>/, whose stores (*.jsonl) are seeded with the committed figures/<nb>/ records."""
     if small and publish:
         raise ConfigError("publish=true writes the tracked figures/ and small=true is a test run: choose one")
     if out_dir:
@@ -76,7 +76,8 @@ def output_dir(notebook: str, small: bool, out_dir: str | None = None, publish: 
     if publish:
         return FIGURES / notebook
     path = RUNS / notebook
-    seed_store(FIGURES / notebook / STORE, path / STORE)
+    for store in sorted((FIGURES / notebook).glob("*.jsonl")):  # episodes and what is derived from them
+        seed_store(store, path / store.name)
     return path
 
 
