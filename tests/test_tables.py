@@ -101,3 +101,15 @@ def test_a_tidy_table_reads_back_and_prints_wide_with_gaps_marked(tmp_path):
     assert lines[2] == "| medium (ours) | 75 ± 25 (2) | 0 ± 0 (2) |"
     assert lines[3] == "| medium (paper) | 100 ± 0 (1) | — |"
     assert lines[4] == "| giant (ours) | — | 20 ± 0 (1) |" and len(lines) == 5
+
+
+def test_seeds_cut_short_are_left_out_of_success(tmp_path):
+    from mctd.eval.sweep import seed_success
+
+    def rec(seed, task_id, success):
+        return dict(seed=seed, task_id=task_id, success=success)
+
+    full = [rec(0, t, float(t > 2)) for t in (1, 2, 3, 4)] + [rec(1, t, 1.0) for t in (1, 2, 3, 4)]
+    assert seed_success(full) == [0.5, 1.0]
+    assert seed_success(full + [rec(2, 1, 0.0), rec(2, 2, 0.0)]) == [0.5, 1.0]   # seed 2 stopped after 2 tasks
+    assert seed_success([rec(3, 1, 1.0), rec(3, 2, 0.0), rec(4, 1, 1.0)]) == [0.5]  # only seed 3 has both tasks

@@ -126,12 +126,11 @@ def success_rows(records: list[dict], setting: str) -> list[dict]:
 
 def seed_success(records: list[dict]) -> list[float]:
     """Success averaged over task ids for each seed (in seed order); a seed cut short by a stopped
-    sweep (fewer episodes than the fullest seed) is left out."""
-    by_seed = defaultdict(list)
+    sweep (lacking a task id that some record of the group has) is left out."""
+    by_seed, tasks = defaultdict(dict), {r.get("task_id") for r in records}
     for r in records:
-        by_seed[r["seed"]].append(r["success"])
-    full = max(len(v) for v in by_seed.values())
-    return [float(np.mean(v)) for _, v in sorted(by_seed.items()) if len(v) == full]
+        by_seed[r["seed"]][r.get("task_id")] = r["success"]
+    return [float(np.mean(list(v.values()))) for _, v in sorted(by_seed.items()) if len(v) == len(tasks)]
 
 
 def cost_rows(records: list[dict], setting: str) -> list[dict]:
