@@ -13,7 +13,7 @@ from mctd.eval.provenance import write_provenance
 from mctd.eval.store import EpisodeStore
 from mctd.eval.sweep import load_model_and_task, run_sweep
 from mctd.eval.tables import row, write_table
-from mctd.planners.registry import build_planner
+from mctd.planners.registry import LABELS, build_planner
 
 FAILURES = "failures.jsonl"  # one classified failure per line, keyed as the episode it re-ran
 
@@ -52,7 +52,7 @@ def failure_section(preset: str, mazes: list[str], task_ids: list[int], seeds: l
         for name in FAILURE_CLASSES:
             share = [float(c["failure"] == name) for c in classified if c["reproduced"]]
             if share:
-                rows.append(row(task_name, method, setting, name, share))
+                rows.append(row(task_name, LABELS[method], setting, name, share))
     write_table(rows, out_dir, f"{method}_failures", percent=FAILURE_CLASSES)
     write_provenance(out_dir / f"{method}_failures.provenance.json",
                      dict(preset=preset, mazes=mazes, task_ids=task_ids, seeds=seeds, overrides=overrides or {},
