@@ -113,3 +113,13 @@ def test_seeds_cut_short_are_left_out_of_success(tmp_path):
     assert seed_success(full) == [0.5, 1.0]
     assert seed_success(full + [rec(2, 1, 0.0), rec(2, 2, 0.0)]) == [0.5, 1.0]   # seed 2 stopped after 2 tasks
     assert seed_success([rec(3, 1, 1.0), rec(3, 2, 0.0), rec(4, 1, 1.0)]) == [0.5]  # only seed 3 has both tasks
+    partial = [rec(5, 1, 0.0), rec(5, 2, 1.0), rec(6, 1, 0.0), rec(6, 2, 0.0)]     # both seeds stopped after task 2
+    assert seed_success(partial) == [0.5, 0.0] and seed_success(partial, task_ids=[1, 2, 3]) == []
+
+
+def test_a_cell_with_no_complete_seed_has_no_row():
+    from mctd.eval.sweep import success_rows
+
+    recs = [dict(task="pointmaze-giant", label="MCTD", seed=0, task_id=t, success=0.0) for t in (1, 2)]
+    assert success_rows(recs, "s", task_ids=[1, 2, 3, 4, 5]) == []
+    assert [r["mean"] for r in success_rows(recs, "s", task_ids=[1, 2])] == [0.0]

@@ -115,22 +115,25 @@ def checkpoint_steps(records: list[dict]) -> dict[str, list[int]]:
     return {k: sorted(v) for k, v in sorted(steps.items())}
 
 
-def success_rows(records: list[dict], setting: str) -> list[dict]:
+def success_rows(records: list[dict], setting: str, task_ids: list[int] | None = None) -> list[dict]:
     """Table-1 style: per (task, method), success averaged over task ids for each seed, then the mean
-    and *population* std over seeds (the paper's "98 +- 6" = 9 seeds at 100%, one at 80%)."""
+    and *population* std over seeds (the paper's "98 +- 6" = 9 seeds at 100%, one at 80%). A cell
+    with no complete seed (see `seed_success`) has no row."""
     groups = defaultdict(list)
     for r in records:
         groups[(r["task"], r["label"])].append(r)
-    return [row(task, label, setting, "success", seed_success(recs)) for (task, label), recs in groups.items()]
+    cells = {key: seed_success(recs, task_ids) for key, recs in groups.items()}
+    return [row(task, label, setting, "success", v) for (task, label), v in cells.items() if v]
 
 
-def seed_success(records: list[dict]) -> list[float]:
-    """Success averaged over task ids for each seed (in seed order); a seed cut short by a stopped
-    sweep (lacking a task id that some record of the group has) is left out."""
-    by_seed, tasks = defaultdict(dict), {r.get("task_id") for r in records}
+def seed_success(records: list[dict], task_ids: list[int] | None = None) -> list[float]:
+    """Success averaged over task ids for each seed (in seed order). A seed cut short by a stopped
+    sweep is left out: one lacking any of `task_ids` (default: every task id the records hold)."""
+    by_seed = defaultdict(dict)
     for r in records:
         by_seed[r["seed"]][r.get("task_id")] = r["success"]
-    return [float(np.mean(list(v.values()))) for _, v in sorted(by_seed.items()) if len(v) == len(tasks)]
+    wanted = set(task_ids) if task_ids else {r.get("task_id") for r in records}
+    return [float(np.mean([v[t] for t in wanted])) for _, v in sorted(by_seed.items()) if wanted <= set(v)]
 
 
 def cost_rows(records: list[dict], setting: str) -> list[dict]:

@@ -106,7 +106,7 @@ def run_ablation(name: str, preset: str, mazes: list[str], task_ids: list[int], 
                              train_if_missing=train_if_missing, progress=progress, variants=variants,
                              run_missing=run_missing)
     setting = f"{preset} preset, {len(task_ids)} tasks per seed"
-    rows = success_rows(records, setting)
+    rows = success_rows(records, setting, task_ids)
     if name in WITH_COST:
         rows += [r for r in cost_rows(records, setting) if r["metric"] in ("planning_seconds", "searches")]
     rows += paper_rows(name, tasks)

@@ -46,7 +46,7 @@ def maze_table(table: str, preset: str, mazes: list[str], task_ids: list[int], s
     records = run_sweep(store, preset, tasks, methods, task_ids, seeds, overrides, checkpoints_root,
                         train_if_missing, progress, run_missing=run_missing)
     setting = f"{preset} preset, {len(task_ids)} tasks per seed"
-    rows = success_rows(records, setting) + paper_rows(table, tasks, [LABELS[m] for m in methods])
+    rows = success_rows(records, setting, task_ids) + paper_rows(table, tasks, [LABELS[m] for m in methods])
     write_table(rows, out_dir, table, percent=("success",))
     write_table(cost_rows(records, setting), out_dir, f"{table}_cost")
     write_provenance(out_dir / f"{table}.provenance.json",

@@ -71,7 +71,10 @@ def scaling_section(preset: str, mazes: list[str], budgets: dict[str, list[int]]
         for label, recs in by_label.items():
             method, _, budget = label.partition(SEP)
             setting = budget or "one pass per replan"
-            rows.append(row(task, method, setting, "success", seed_success(recs)))
+            per_seed = seed_success(recs, task_ids)
+            if not per_seed:  # no complete seed yet
+                continue
+            rows.append(row(task, method, setting, "success", per_seed))
             for metric in ("nfe", "planning_seconds"):
                 rows.append(row(task, method, setting, metric, [r[metric] for r in recs]))
         plot_scaling(rows, task, out_dir / f"scaling_{maze}.png")
