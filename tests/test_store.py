@@ -44,15 +44,16 @@ def test_sweep_resumes_after_interruption_without_duplicates(tmp_path, sweep_arg
 
 
 def test_success_rows_use_population_std_over_seeds():
-    recs = [dict(task="t", label="MCTD", seed=s, success=v) for s in range(10) for v in ([1.0] * 5 if s else [1.0] * 4 + [0.0])]
+    recs = [dict(task="t", label="MCTD", seed=s, task_id=i + 1, success=v) for s in range(10)
+            for i, v in enumerate([1.0] * 5 if s else [1.0] * 4 + [0.0])]
     (r,) = success_rows(recs, "x")
     assert r["mean"] == pytest.approx(0.98) and r["std"] == pytest.approx(0.06) and r["n"] == 10
     assert record_key("t", "m", "h", 1, 2) == "t|m|h|1|2"
 
 
 def test_success_rows_leave_out_a_seed_cut_short():
-    recs = [dict(task="t", label="MCTD", seed=s, success=1.0) for s in range(3) for _ in range(5)]
-    recs += [dict(task="t", label="MCTD", seed=3, success=0.0) for _ in range(2)]  # stopped mid-seed
+    recs = [dict(task="t", label="MCTD", seed=s, task_id=i, success=1.0) for s in range(3) for i in range(1, 6)]
+    recs += [dict(task="t", label="MCTD", seed=3, task_id=i, success=0.0) for i in (1, 2)]  # stopped mid-seed
     (r,) = success_rows(recs, "x")
     assert r["n"] == 3 and r["mean"] == 1.0
 
