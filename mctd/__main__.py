@@ -21,6 +21,8 @@ def _method_overrides(pairs) -> dict:
     out = {}
     for key, value in _overrides(pairs).items():
         method, _, param = key.partition(".")
+        if not param:
+            raise ConfigError(f"--set expects method.key=value, got {key!r}")
         out.setdefault(method, {})[param] = yaml.safe_load(value)
     return out
 

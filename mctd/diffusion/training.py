@@ -133,7 +133,7 @@ def initial_state(cfg: TrainConfig, init_dir: Path | None) -> dict | None:
     init_dir = Path(init_dir)
     needed = init_dir / ("train_state.pt" if cfg.init_mode == "resume" else "model.safetensors")
     if not needed.exists():
-        instead = ("; to start from its weights instead (fresh optimiser, step 0) set train.init_mode=warm_start,"
+        instead = ("; to start from its weights instead (a fresh optimiser, the step count going on) set train.init_mode=warm_start,"
                    if cfg.init_mode == "resume" else ";")
         raise ConfigError(f"train.init_from = {cfg.init_from!r} (train.init_mode = {cfg.init_mode!r}) needs "
                           f"{needed}, which is missing{instead} or train that checkpoint first "

@@ -13,7 +13,7 @@ from mctd.eval.provenance import write_provenance
 from mctd.eval.store import EpisodeStore
 from mctd.eval.sweep import load_model_and_task, run_sweep
 from mctd.eval.tables import row, write_table
-from mctd.planners.registry import LABELS, build_planner
+from mctd.planners.registry import LABELS, build_planner, model_preset
 
 FAILURES = "failures.jsonl"  # one classified failure per line, keyed as the episode it re-ran
 
@@ -23,7 +23,7 @@ def failure_section(preset: str, mazes: list[str], task_ids: list[int], seeds: l
                     run_missing: bool = True, progress: bool = False, threads: int = 1) -> list[dict]:
     """Classify every failed `method` episode of the store in `out_dir` (the setting of Table 1:
     `preset`, `overrides`); write `mctd_failures` (per maze: the fraction of failures in each class,
-    n = failures classified) and provenance. Classifications are kept in `failures.jsonl`; with
+    n = reproduced failures classified) and provenance. Classifications are kept in `failures.jsonl`; with
     `run_missing=False` only those are tabulated (nothing re-runs). A re-run that does not fail as
     the stored episode did is kept with `reproduced: false` and counted in no class."""
     torch.set_num_threads(threads)
@@ -37,7 +37,7 @@ def failure_section(preset: str, mazes: list[str], task_ids: list[int], seeds: l
         failed = [r for r in records if not r["success"]]
         todo = [r for r in failed if r["key"] not in kept]
         if todo and run_missing:
-            model, task = load_model_and_task(preset, task_name, checkpoints_root)
+            model, task = load_model_and_task(model_preset(method, preset, task_name), task_name, checkpoints_root)
             planner, horizon, _ = build_planner(method, model, task, (overrides or {}).get(method))
             for r in todo:
                 ep = run_episode(task, planner, r["task_id"], r["seed"], horizon, keep_trajectory=True)
