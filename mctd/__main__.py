@@ -81,13 +81,14 @@ def main(argv=None) -> int:
     w.add_argument("--set", action="append", metavar="METHOD.KEY=VALUE", help="override a planner parameter")
     w.add_argument("--checkpoints", default=None,
                    help="checkpoint root holding <preset>/<task>/ (default: the committed checkpoints/)")
-    fa = sub.add_parser("failures", help="classify a table's failed MCTD episodes (re-run with plans kept)")
+    fa = sub.add_parser("failures", help="classify Table 1's failed MCTD episodes, both MCTD columns (re-run with plans kept)")
     fa.add_argument("--preset", required=True)
     fa.add_argument("--mazes", nargs="+", default=["medium", "large", "giant"])
     fa.add_argument("--task-ids", nargs="+", type=int, default=[1, 2, 3, 4, 5])
     fa.add_argument("--seeds", nargs="+", type=int, default=list(range(10)))
     fa.add_argument("--out", required=True, help="the folder whose episodes.jsonl holds the table's episodes")
-    fa.add_argument("--set", action="append", metavar="METHOD.KEY=VALUE", help="the table's planner overrides")
+    fa.add_argument("--set", action="append", metavar="METHOD.KEY=VALUE",
+                    help="planner overrides on top of the columns' own (e.g. mctd.max_search=100)")
     c = sub.add_parser("convert", help="rewrite a checkpoint's weights at another precision (to commit it)")
     c.add_argument("checkpoint")
     c.add_argument("--dtype", default="float16", help="float16 (half the size) or float32")
@@ -129,7 +130,7 @@ def main(argv=None) -> int:
 
             for r in failure_section(args.preset, args.mazes, args.task_ids, args.seeds, Path(args.out),
                                      _method_overrides(args.set)):
-                print(f"{r['task']}: {r['metric']} {r['mean']:.0%} of {r['n']} failures")
+                print(f"{r['task']} {r['method']}: {r['metric']} {r['mean']:.0%} of {r['n']} failures")
         elif args.command == "convert":
             from mctd.diffusion.checkpoint import convert_weights
 

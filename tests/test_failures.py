@@ -67,7 +67,7 @@ def test_failure_section_reruns_each_failed_episode_once_and_tabulates_from_what
     records = run_sweep(store, "small", ["pointmaze-medium"], ["mctd"], [1, 2], [0], overrides, root, progress=False)
     failed = [r for r in records if not r["success"]]
     assert failed, "the tiny model is expected to fail these episodes"
-    args = ("small", ["medium"], [1, 2], [0], tmp_path, overrides, root)
+    args = ("small", ["medium"], [1, 2], [0], tmp_path, overrides, root, [("MCTD", "mctd", overrides["mctd"])])
     rows = failure_section(*args, run_missing=False)          # nothing classified yet, nothing re-run
     assert rows == [] and not EpisodeStore(tmp_path / FAILURES).records
     rows = failure_section(*args)

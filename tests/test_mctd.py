@@ -265,3 +265,38 @@ def test_parallel_search_spends_the_same_work_per_search_in_fewer_rounds(setup):
     # Both fill the root's five children first (unvisited-first rule), then make five depth-2
     # expansions (placed differently: virtual visits spread them), so the work is the same.
     assert seq.nfe == par.nfe
+
+
+def test_subplans_set_the_tree_depth_and_store_as_the_rows_they_resolve_to(setup):
+    model, task = setup
+    last = MCTD(model).last_row
+    for s in (1, 3, 5):
+        planner, _, params = build_planner("mctd", model, task, {"subplans": s})
+        assert planner.max_depth == -(-last // -(-last // s)) <= s
+        assert params["partial_denoising_steps"] == -(-last // s) and params["subplans"] is None
+    with pytest.raises(ConfigError, match="not both"):
+        MCTD(model, subplans=5, partial_denoising_steps=12)
+    with pytest.raises(ConfigError, match="subplans must be >= 1"):
+        MCTD(model, subplans=0)
+
+
+def test_planner_warp_threshold_rescores_plans_without_changing_the_task(setup):
+    model, task = setup
+    start, goal = np.zeros(2), np.array([6.0, 0.0])
+    fast = np.stack([np.linspace(1.9, 19.0, 10), np.zeros(10)], axis=1)  # steps of 1.9 (< 2.0, the sparse threshold)
+    strict = task.with_evaluator(warp_threshold=1.414)
+    assert task.evaluate_plan(fast, start, goal) > 0 and strict.evaluate_plan(fast, start, goal) == 0.0
+    assert task.warp_threshold == 2.0 and strict.warp_threshold == 1.414 and strict.maze == task.maze
+    with pytest.raises(ConfigError, match="valid choices: warp_threshold, goal_radius"):
+        task.with_evaluator(warp_radius=1.0)
+    seen = []
+
+    class Spy(MCTD):
+        def _plan(self, task, start, goal, generator):
+            seen.append(task.warp_threshold)
+            return super()._plan(task, start, goal, generator)
+
+    obs, g = obs_goal(task)
+    result = Spy(model, warp_threshold=1e-9, max_search=3).plan(task, obs, g, torch.Generator().manual_seed(0))
+    assert seen == [1e-9] and task.warp_threshold == 2.0   # the search scored with the planner's threshold
+    assert result.value == 0.0 and all(n.reward == 0.0 for n in result.tree.children.values())

@@ -123,3 +123,24 @@ def test_a_cell_with_no_complete_seed_has_no_row():
     recs = [dict(task="pointmaze-giant", label="MCTD", seed=0, task_id=t, success=0.0) for t in (1, 2)]
     assert success_rows(recs, "s", task_ids=[1, 2, 3, 4, 5]) == []
     assert [r["mean"] for r in success_rows(recs, "s", task_ids=[1, 2])] == [0.0]
+
+
+def test_table1_columns_name_every_knob_and_take_overrides_on_top():
+    from mctd.sections.maze import RELEASE_MCTD, TUNED_MCTD, column_setting, table_columns
+
+    cols = table_columns("table1_pointmaze")
+    labels = [c[0] for c in cols]
+    assert len(set(labels)) == len(labels) and labels[:5] == ["Diffuser", "Diffuser-Replanning",
+                                                              "Diffuser-Random Search", "Diffusion Forcing",
+                                                              "Diffusion Forcing (tuned)"]
+    by_label = {label: (m, o) for label, m, o in cols}
+    assert by_label["MCTD"] == ("mctd", RELEASE_MCTD) and by_label["MCTD (tuned)"] == ("mctd", TUNED_MCTD)
+    assert by_label["Diffusion Forcing (tuned)"][1]["eta"] == TUNED_MCTD["eta"]  # the same sampler knob
+    budget = table_columns("table1_pointmaze", ["mctd"], {"mctd": {"max_search": 10}})
+    assert [c[0] for c in budget] == ["MCTD", "MCTD (tuned)"] and all(c[2]["max_search"] == 10 for c in budget)
+    assert RELEASE_MCTD.get("max_search") is None  # the override did not leak into the table's definition
+    assert column_setting("cpu", 5, {"eta": 1.0, "stop_on": "simulation"}) == \
+        "cpu preset, 5 tasks per seed; eta=1.0, stop_on=simulation"
+    assert column_setting("cpu", 5, {}) == "cpu preset, 5 tasks per seed"
+    with pytest.raises(ConfigError, match="valid choices: table1_pointmaze"):
+        table_columns("table9")

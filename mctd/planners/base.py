@@ -28,16 +28,22 @@ class PlanResult:
 
 
 class Planner(ABC):
+    """`evaluator`: plan-evaluator settings this planner scores plans with (`Task.with_evaluator`,
+    e.g. {"warp_threshold": 1.41}); empty = the task's own (the release's)."""
+
     name: str
 
-    def __init__(self, model: PlanDenoiser):
+    def __init__(self, model: PlanDenoiser, evaluator: dict | None = None):
         self.model = model
+        self.evaluator = dict(evaluator or {})
 
     @abstractmethod
     def _plan(self, task: Task, start: torch.Tensor, goal: torch.Tensor, generator: torch.Generator) -> dict:
         """Return dict(plan=(frames, D) ndarray, searches=..., tree=..., info=...)."""
 
     def plan(self, task: Task, observation, goal, generator: torch.Generator) -> PlanResult:
+        if self.evaluator:
+            task = task.with_evaluator(**self.evaluator)
         start = torch.tensor(task.planned_state(observation), dtype=torch.float32)[None]
         goal_t = torch.tensor(np.asarray(goal)[:task.state_dim], dtype=torch.float32)[None]
         nfe0, t0 = self.model.nfe, time.perf_counter()

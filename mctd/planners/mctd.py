@@ -39,6 +39,11 @@ class MCTD(Planner):
     """Args (paper Appendix, "MCTD Hyperparameters"):
         guidance_scales: the meta-action set, one child per scale (release point maze: 0,.1,.5,1,2).
         partial_denoising_steps: schedule rows one expansion advances (None: the model's; paper 20).
+        subplans: the paper's S (Sec. 5.6.3), expansions from noise to a clean plan = the tree's depth;
+            sets partial_denoising_steps = ceil(last row / S) (None: use partial_denoising_steps).
+            The release's depth is 5 (50 tokens, 20 rows each); the sparse cpu transformer's 10
+            tokens give 60 rows, depth 3 at 20 rows, a tree of at most 155 nodes: 500 searches
+            never bind there, S = 5 restores the release's depth.
         jumpy_interval: rows skipped per DDIM step in simulation, C (paper: 10).
         max_search: search iterations before giving up (paper: 500).
         uct_weight: exploration weight W (default sqrt 2).
@@ -60,6 +65,9 @@ class MCTD(Planner):
         sampling_steps: DDIM steps K from noise to clean per token (None: the checkpoint's, 50;
             `PlanDenoiser.with_sampling_steps`); fewer steps mean fewer rows, so with
             partial_denoising_steps the tree depth and the NFE per node.
+        warp_threshold: the evaluator's largest step between planned frames (None: the task's,
+            release 2.0 on 5-step frames). Ours: the point's top speed, 5 x 0.2 x sqrt(2) = 1.41,
+            so plans faster than the point can move score 0 (a property of the agent, not the map).
     """
 
     name = "mctd"
@@ -69,8 +77,10 @@ class MCTD(Planner):
                  backup: str = "max", schedule: str = "pyramid", early_stop: bool = True,
                  parallel_selections: int = 1, guidance_gradient: str = "network",
                  pyramid_slope: int | None = None, stop_on: str = "terminal", eta: float = 0.0,
-                 gradient_every: int = 1, sampling_steps: int | None = None):
-        super().__init__(model if sampling_steps is None else model.with_sampling_steps(sampling_steps))
+                 gradient_every: int = 1, sampling_steps: int | None = None, warp_threshold: float | None = None,
+                 subplans: int | None = None):
+        super().__init__(model if sampling_steps is None else model.with_sampling_steps(sampling_steps),
+                         evaluator=None if warp_threshold is None else {"warp_threshold": float(warp_threshold)})
         model = self.model
         if stop_on not in STOP_RULES:
             raise choice("stop_on", stop_on, STOP_RULES)
@@ -83,6 +93,16 @@ class MCTD(Planner):
             raise choice("backup", backup, BACKUPS)
         if schedule not in SCHEDULES:
             raise choice("schedule", schedule, SCHEDULES)
+        self.pyramid_slope = int(model.pyramid_slope if pyramid_slope is None else pyramid_slope)
+        self.matrix = scheduling_matrix(schedule, model.plan_tokens, model.schedule.sampling_steps, self.pyramid_slope)
+        self.last_row = self.matrix.shape[0] - 1
+        if subplans is not None:
+            if partial_denoising_steps is not None:
+                raise ConfigError(f"give subplans ({subplans!r}) or partial_denoising_steps "
+                                  f"({partial_denoising_steps!r}), not both")
+            if int(subplans) < 1:
+                raise ConfigError(f"subplans must be >= 1, got {subplans!r}")
+            partial_denoising_steps = max(1, -(-self.last_row // int(subplans)))
         if partial_denoising_steps is None:
             partial_denoising_steps = model.partial_denoising_steps
         for name, v in (("partial_denoising_steps", partial_denoising_steps), ("jumpy_interval", jumpy_interval),
@@ -94,9 +114,6 @@ class MCTD(Planner):
         self.max_search, self.uct_weight = int(max_search), float(uct_weight)
         self.backup, self.schedule, self.early_stop = backup, schedule, bool(early_stop)
         self.parallel_selections, self.gradient_every = int(parallel_selections), int(gradient_every)
-        self.pyramid_slope = int(model.pyramid_slope if pyramid_slope is None else pyramid_slope)
-        self.matrix = scheduling_matrix(schedule, model.plan_tokens, model.schedule.sampling_steps, self.pyramid_slope)
-        self.last_row = self.matrix.shape[0] - 1
 
     @property
     def max_depth(self) -> int:

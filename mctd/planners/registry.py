@@ -30,7 +30,7 @@ REPLAN_HORIZON = 50
 # pyramid_slope and partial_denoising_steps resolved (None = the model's), so a model trained for
 # another slope or tree depth never shares keys.
 NEUTRAL_DEFAULTS = {"guidance_gradient": "network", "pyramid_slope": 1, "stop_on": "terminal", "eta": 0.0,
-                    "gradient_every": 1}
+                    "gradient_every": 1, "warp_threshold": None, "subplans": None}
 # ... and those of one family only (Diffuser's `sampling_steps` was stored from the start).
 NEUTRAL_DEFAULTS_OF = {m: {"sampling_steps": None} for m in ("mctd", "mctd_replanning", "parallel_mctd")}
 
@@ -68,11 +68,11 @@ def default_params(method: str, task) -> dict:
         return dict(children=5, guidance_scales=list(scales), partial_denoising_steps=None, jumpy_interval=10,
                     eta=1.0, schedule="pyramid", pyramid_slope=None, guidance_gradient="network",
                     open_loop_horizon=task.episode_steps)
-    return dict(guidance_scales=list(scales), partial_denoising_steps=None, jumpy_interval=10, max_search=500,
+    return dict(guidance_scales=list(scales), partial_denoising_steps=None, subplans=None, jumpy_interval=10, max_search=500,
                 uct_weight=2 ** 0.5, backup="max", schedule="pyramid", pyramid_slope=None, early_stop=True,
                 stop_on="terminal", eta=0.0,
                 parallel_selections=PARALLEL_SELECTIONS if method == "parallel_mctd" else 1, guidance_gradient="network",
-                gradient_every=1, sampling_steps=None, open_loop_horizon=REPLAN_HORIZON if method == "mctd_replanning" else task.episode_steps)
+                gradient_every=1, sampling_steps=None, warp_threshold=None, open_loop_horizon=REPLAN_HORIZON if method == "mctd_replanning" else task.episode_steps)
 
 
 def build_planner(method: str, model, task, overrides: dict | None = None):
@@ -92,4 +92,6 @@ def build_planner(method: str, model, task, overrides: dict | None = None):
     for key in ("pyramid_slope", "partial_denoising_steps"):  # None = the model's: report what ran
         if key in params:
             params[key] = getattr(planner, key)
+    if params.get("subplans") is not None:  # reported as the partial_denoising_steps it resolved to
+        params["subplans"] = None
     return planner, horizon, params

@@ -14,15 +14,57 @@ from mctd.eval.provenance import write_provenance
 from mctd.eval.store import EpisodeStore
 from mctd.eval.sweep import checkpoint_steps, cost_rows, load_model_and_task, missing_models, run_sweep, success_rows
 from mctd.eval.tables import write_table
-from mctd.planners.registry import LABELS, build_planner
+from mctd.planners.registry import build_planner, model_preset
 
 
-MAZE_TABLES = {  # table -> the methods (columns) it compares, in the paper's order
-    "table1_pointmaze": ["diffuser", "diffuser_replanning", "diffuser_random_search", "diffusion_forcing", "mctd"],
-    "goal_inpainting": ["diffuser", "diffuser_replanning", "diffuser_inpainting", "diffuser_inpainting_replanning",
-                        "mctd"],
-    "stitch": ["diffuser_replanning", "diffusion_forcing", "mctd_replanning"],
+# The paper's MCTD as the authors' release runs it (its numbers are the paper's): DDIM eta 0 (the
+# default); the search stops at the first *simulation* that reaches the goal (Algorithm 1 as printed
+# stops at a fully denoised node: 05_ablations "early_stop"); S = 5 subplans, the tree depth of the
+# paper (Sec. 3.1: "S = 5 and N = 500") and of the release (50 tokens, 20 rows per expansion). The
+# sparse cpu transformer's 10 tokens make 60 rows: 20 rows per expansion would be depth 3, a tree of
+# at most 155 nodes, which its 500 searches exhaust (the 04 scaling plateau past 200 searches).
+RELEASE_MCTD = {"stop_on": "simulation", "subplans": 5}
+# Our configuration ("tuned" rows; each knob that differs from the paper's is in the setting column):
+# DDIM eta 1, fresh noise at every step, which removes part of the denoiser's accumulated error
+# (05_ablations "ddim_eta").
+TUNED_SAMPLER = {"eta": 1.0}
+TUNED_MCTD = dict(RELEASE_MCTD, **TUNED_SAMPLER)
+# Fast-MCTD (Yoon et al.'s follow-up): our sparse model (frame stride 5) + parallel MCTD, at the tuned
+# setting, with the guidance gradient reused for 10 DDIM steps (experiments/fast_mctd).
+FAST_MCTD = dict(TUNED_MCTD, gradient_every=10)
+
+# table -> its columns (label, method, planner overrides) in the paper's order; extra rows are ours.
+MAZE_TABLES = {
+    "table1_pointmaze": [
+        ("Diffuser", "diffuser", {}), ("Diffuser-Replanning", "diffuser_replanning", {}),
+        ("Diffuser-Random Search", "diffuser_random_search", {}),
+        ("Diffusion Forcing", "diffusion_forcing", {}),
+        ("Diffusion Forcing (tuned)", "diffusion_forcing", TUNED_SAMPLER),
+        ("MCTD", "mctd", RELEASE_MCTD), ("MCTD (tuned)", "mctd", TUNED_MCTD),
+        ("Fast-MCTD (tuned)", "parallel_mctd", FAST_MCTD)],
+    "goal_inpainting": [
+        ("Diffuser", "diffuser", {}), ("Diffuser-Replanning", "diffuser_replanning", {}),
+        ("Diffuser (goal inpainting)", "diffuser_inpainting", {}),
+        ("Diffuser-Replanning (goal inpainting)", "diffuser_inpainting_replanning", {}),
+        ("MCTD", "mctd", RELEASE_MCTD)],
+    "stitch": [("Diffuser-Replanning", "diffuser_replanning", {}), ("Diffusion Forcing", "diffusion_forcing", {}),
+               ("MCTD-Replanning", "mctd_replanning", {})],
 }
+
+
+def table_columns(table: str, methods: list[str] | None = None, overrides: dict | None = None) -> list[tuple]:
+    """(label, method, planner overrides) of `table`'s columns, only those of `methods` if given;
+    `overrides` {method: {parameter: value}} (e.g. a notebook's search budget) go on top of a column's."""
+    if table not in MAZE_TABLES:
+        raise choice("maze table", table, MAZE_TABLES)
+    return [(label, m, dict(o, **(overrides or {}).get(m, {}))) for label, m, o in MAZE_TABLES[table]
+            if methods is None or m in methods]
+
+
+def column_setting(preset: str, tasks_per_seed: int, overrides: dict) -> str:
+    """The setting column: the preset, the tasks per seed and each planner knob set away from its default."""
+    knobs = ", ".join(f"{k}={v}" for k, v in sorted(overrides.items()))
+    return f"{preset} preset, {tasks_per_seed} tasks per seed" + (f"; {knobs}" if knobs else "")
 
 
 def maze_table(table: str, preset: str, mazes: list[str], task_ids: list[int], seeds: list[int], out_dir: Path,
@@ -30,46 +72,53 @@ def maze_table(table: str, preset: str, mazes: list[str], task_ids: list[int], s
                train_if_missing: bool = False, progress: bool = True, run_missing: bool = True) -> list[dict]:
     """Run (resuming) one point-maze table and write `<table>`, `<table>_cost` + provenance.
 
-    `mazes` name the point-maze tasks ("medium", "large-stitch", ...); `methods` default to the
-    table's columns (MAZE_TABLES). Episodes live in one store per output directory, so tables that
-    share a method (Diffuser, MCTD) share its episodes. A method without a checkpoint for a maze is
-    skipped and named in the provenance. `run_missing=False` tabulates only the episodes already
-    stored (a partial sweep); `n` then says how many seeds each cell has.
+    `mazes` name the point-maze tasks ("medium", "large-stitch", ...); `methods` keep only those
+    columns of the table (MAZE_TABLES); `overrides` {method: {...}} apply on top of every column of
+    that method. Episodes live in one store per output directory, so tables that share a column
+    (Diffuser, MCTD) share its episodes. A method without a checkpoint for a maze is skipped and named
+    in the provenance. `run_missing=False` tabulates only the episodes already stored (a partial
+    sweep); `n` then says how many seeds each cell has.
     """
-    if table not in MAZE_TABLES:
-        raise choice("maze table", table, MAZE_TABLES)
-    methods = methods or MAZE_TABLES[table]
+    columns = table_columns(table, methods, overrides)
     t0 = time.perf_counter()
     out_dir = Path(out_dir)
     store = EpisodeStore(out_dir / "episodes.jsonl")
     tasks = [f"pointmaze-{m}" for m in mazes]
-    records = run_sweep(store, preset, tasks, methods, task_ids, seeds, overrides, checkpoints_root,
-                        train_if_missing, progress, run_missing=run_missing)
-    setting = f"{preset} preset, {len(task_ids)} tasks per seed"
-    rows = success_rows(records, setting, task_ids) + paper_rows(table, tasks, [LABELS[m] for m in methods])
+    records = run_sweep(store, preset, tasks, [], task_ids, seeds, None, checkpoints_root, train_if_missing,
+                        progress, variants=columns, run_missing=run_missing)
+    settings = {label: column_setting(preset, len(task_ids), o) for label, _, o in columns}
+    rows = [dict(r, setting=settings[r["method"]]) for r in success_rows(records, "", task_ids)]
+    rows += paper_rows(table, tasks, list(settings))
     write_table(rows, out_dir, table, percent=("success",))
-    write_table(cost_rows(records, setting), out_dir, f"{table}_cost")
+    write_table([dict(r, setting=settings[r["method"]]) for r in cost_rows(records, "")], out_dir, f"{table}_cost")
+    used = sorted({m for _, m, _ in columns})
     write_provenance(out_dir / f"{table}.provenance.json",
-                     dict(table=table, preset=preset, mazes=mazes, methods=methods, task_ids=task_ids, seeds=seeds,
-                          overrides=overrides or {}, run_missing=run_missing), time.perf_counter() - t0,
+                     dict(table=table, preset=preset, mazes=mazes, columns=[list(c) for c in columns], task_ids=task_ids,
+                          seeds=seeds, run_missing=run_missing), time.perf_counter() - t0,
                      episodes=len(records), checkpoint_steps=checkpoint_steps(records),
-                     missing_checkpoints=[] if train_if_missing else missing_models(preset, tasks, methods,
+                     missing_checkpoints=[] if train_if_missing else missing_models(preset, tasks, used,
                                                                                      checkpoints_root))
     return rows
 
 
+FIGURE_COLUMNS = ("Diffusion Forcing (tuned)", "MCTD (tuned)")  # the Table 1 columns the two figures show
+
+
 def figures_section(preset: str, maze: str, out_dir: Path, task_id: int = 1, seed: int = 0,
                     overrides: dict | None = None, checkpoints_root: Path | None = None, threads: int = 1) -> dict:
-    """Re-run one seeded episode per method with trajectories kept; draw both figures."""
+    """Re-run one seeded episode per FIGURE_COLUMNS column with trajectories kept; draw both figures."""
     torch.set_num_threads(threads)
     out_dir = Path(out_dir)
-    model, task = load_model_and_task(preset, f"pointmaze-{maze}", checkpoints_root)
     episodes = {}
-    for method in ("diffusion_forcing", "mctd"):
-        planner, horizon, params = build_planner(method, model, task, (overrides or {}).get(method))
-        episodes[LABELS[method]] = run_episode(task, planner, task_id, seed, horizon, keep_trajectory=True)
+    for label, method, params_override in table_columns("table1_pointmaze", overrides=overrides):
+        if label not in FIGURE_COLUMNS:
+            continue
+        model, task = load_model_and_task(model_preset(method, preset, f"pointmaze-{maze}"), f"pointmaze-{maze}",
+                                          checkpoints_root)
+        planner, horizon, params = build_planner(method, model, task, params_override)
+        episodes[label] = run_episode(task, planner, task_id, seed, horizon, keep_trajectory=True)
         if method == "mctd":
-            first = episodes[LABELS[method]]["plans"][0]
+            first = episodes[label]["plans"][0]
             plot_tree(task, first["tree"], first["chosen"], params["guidance_scales"], out_dir / f"tree_{maze}.png",
                       decode=lambda t: model.tokens_to_plan(t)[0].numpy())
     plot_plans_vs_rollouts(task, episodes, out_dir / f"plans_vs_rollouts_{maze}.png")

@@ -1,5 +1,5 @@
 """Where Table 1's failed MCTD episodes go: each one re-run with its plan and rollout kept, classified
-(`mctd.eval.failures`), one table per maze."""
+(`mctd.eval.failures`), one table per maze and MCTD column."""
 from __future__ import annotations
 
 import time
@@ -13,48 +13,59 @@ from mctd.eval.provenance import write_provenance
 from mctd.eval.store import EpisodeStore
 from mctd.eval.sweep import load_model_and_task, run_sweep
 from mctd.eval.tables import row, write_table
-from mctd.planners.registry import LABELS, build_planner, model_preset
+from mctd.planners.registry import build_planner, model_preset
+from mctd.sections.maze import column_setting, table_columns
 
 FAILURES = "failures.jsonl"  # one classified failure per line, keyed as the episode it re-ran
 
 
+def mctd_columns(overrides: dict | None = None) -> list[tuple]:
+    """Table 1's MCTD columns (the release's configuration and ours), `overrides` applied."""
+    return [c for c in table_columns("table1_pointmaze", overrides=overrides) if c[1] == "mctd"]
+
+
 def failure_section(preset: str, mazes: list[str], task_ids: list[int], seeds: list[int], out_dir: Path,
-                    overrides: dict | None = None, checkpoints_root: Path | None = None, method: str = "mctd",
-                    run_missing: bool = True, progress: bool = False, threads: int = 1) -> list[dict]:
-    """Classify every failed `method` episode of the store in `out_dir` (the setting of Table 1:
-    `preset`, `overrides`); write `mctd_failures` (per maze: the fraction of failures in each class,
-    n = reproduced failures classified) and provenance. Classifications are kept in `failures.jsonl`; with
-    `run_missing=False` only those are tabulated (nothing re-runs). A re-run that does not fail as
-    the stored episode did is kept with `reproduced: false` and counted in no class."""
+                    overrides: dict | None = None, checkpoints_root: Path | None = None,
+                    columns: list[tuple] | None = None, run_missing: bool = True, progress: bool = False,
+                    threads: int = 1) -> list[dict]:
+    """Classify every failed episode of `columns` [(label, method, planner overrides)] (default: Table
+    1's MCTD columns with `overrides`) in the store in `out_dir`; write `mctd_failures` (per maze and
+    column: the fraction of failures in each class, n = reproduced failures classified) and
+    provenance. Classifications are kept in `failures.jsonl`; with `run_missing=False` only those are
+    tabulated (nothing re-runs). A re-run that does not fail as the stored episode did is kept with
+    `reproduced: false` and counted in no class."""
     torch.set_num_threads(threads)
     t0, out_dir = time.perf_counter(), Path(out_dir)
+    columns = mctd_columns(overrides) if columns is None else columns
     store, kept = EpisodeStore(out_dir / "episodes.jsonl"), EpisodeStore(out_dir / FAILURES)
     rows, counts = [], {}
     for maze in mazes:
         task_name = f"pointmaze-{maze}"
-        records = run_sweep(store, preset, [task_name], [method], task_ids, seeds, overrides, checkpoints_root,
-                            progress=progress, run_missing=False)
-        failed = [r for r in records if not r["success"]]
-        todo = [r for r in failed if r["key"] not in kept]
-        if todo and run_missing:
-            model, task = load_model_and_task(model_preset(method, preset, task_name), task_name, checkpoints_root)
-            planner, horizon, _ = build_planner(method, model, task, (overrides or {}).get(method))
-            for r in todo:
-                ep = run_episode(task, planner, r["task_id"], r["seed"], horizon, keep_trajectory=True)
-                first = ep["plans"][0]
-                found = classify_failure(task, first["plan"], first["start"], ep["goal"], ep["rollout"])
-                kept.append(dict(found, key=r["key"], task=task_name, task_id=r["task_id"], seed=r["seed"],
-                                 reproduced=not ep["success"]))
-        classified = [kept.records[r["key"]] for r in failed if r["key"] in kept]
-        counts[maze] = dict(failures=len(failed), classified=len(classified),
-                            **failure_counts([c for c in classified if c["reproduced"]]))
-        setting = f"{preset} preset, {len(failed)} failed of {len(records)} episodes"
-        for name in FAILURE_CLASSES:
-            share = [float(c["failure"] == name) for c in classified if c["reproduced"]]
-            if share:
-                rows.append(row(task_name, LABELS[method], setting, name, share))
-    write_table(rows, out_dir, f"{method}_failures", percent=FAILURE_CLASSES)
-    write_provenance(out_dir / f"{method}_failures.provenance.json",
-                     dict(preset=preset, mazes=mazes, task_ids=task_ids, seeds=seeds, overrides=overrides or {},
-                          method=method, run_missing=run_missing), time.perf_counter() - t0, counts=counts)
+        for label, method, params in columns:
+            records = run_sweep(store, preset, [task_name], [], task_ids, seeds, checkpoints_root=checkpoints_root,
+                                progress=progress, variants=[(label, method, params)], run_missing=False)
+            failed = [r for r in records if not r["success"]]
+            todo = [r for r in failed if r["key"] not in kept]
+            if todo and run_missing:
+                model, task = load_model_and_task(model_preset(method, preset, task_name), task_name, checkpoints_root)
+                planner, horizon, _ = build_planner(method, model, task, params)
+                for r in todo:
+                    ep = run_episode(task, planner, r["task_id"], r["seed"], horizon, keep_trajectory=True)
+                    first = ep["plans"][0]
+                    found = classify_failure(task, first["plan"], first["start"], ep["goal"], ep["rollout"])
+                    kept.append(dict(found, key=r["key"], task=task_name, task_id=r["task_id"], seed=r["seed"],
+                                     reproduced=not ep["success"]))
+            classified = [kept.records[r["key"]] for r in failed if r["key"] in kept]
+            counts[f"{maze} {label}"] = dict(failures=len(failed), episodes=len(records), classified=len(classified),
+                                             **failure_counts([c for c in classified if c["reproduced"]]))
+            setting = column_setting(preset, len(task_ids), params) + f"; {len(failed)} failed of {len(records)} episodes"
+            for name in FAILURE_CLASSES:
+                share = [float(c["failure"] == name) for c in classified if c["reproduced"]]
+                if share:
+                    rows.append(row(task_name, label, setting, name, share))
+    write_table(rows, out_dir, "mctd_failures", percent=FAILURE_CLASSES)
+    write_provenance(out_dir / "mctd_failures.provenance.json",
+                     dict(preset=preset, mazes=mazes, task_ids=task_ids, seeds=seeds,
+                          columns=[list(c) for c in columns], run_missing=run_missing),
+                     time.perf_counter() - t0, counts=counts)
     return rows

@@ -8,10 +8,13 @@ visual maze, ant maze) implement the same methods.
 """
 from __future__ import annotations
 
+import copy
 from abc import ABC, abstractmethod
 
 import numpy as np
 import torch
+
+from mctd.errors import choice
 
 
 class Task(ABC):
@@ -51,6 +54,18 @@ class Task(ABC):
     def warps(self, plan: np.ndarray, start: np.ndarray) -> bool:
         """True if the plan jumps impossibly somewhere (the evaluator's "warp"); default never."""
         return False
+
+    evaluator_settings: tuple = ()  # attributes of the plan evaluator a planner may set (with_evaluator)
+
+    def with_evaluator(self, **settings) -> "Task":
+        """A copy of this task whose plan evaluator uses `settings` (e.g. point maze warp_threshold);
+        environment, data and performer are shared. Unknown settings are a ConfigError."""
+        out = copy.copy(self)
+        for key, value in settings.items():
+            if key not in self.evaluator_settings:
+                raise choice(f"{self.name} evaluator setting", key, self.evaluator_settings)
+            setattr(out, key, value)
+        return out
 
     @abstractmethod
     def act(self, observation, plan: np.ndarray, t: int) -> np.ndarray:

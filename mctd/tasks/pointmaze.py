@@ -89,6 +89,7 @@ class PointMaze(Task):
     state_dim = 2
     task_ids = (1, 2, 3, 4, 5)
     episode_steps = EPISODE_STEPS
+    evaluator_settings = ("warp_threshold", "goal_radius")
 
     def __init__(self, maze: str = "medium", dataset: str = "navigate", frame_stride: int = 1,
                  warp_threshold: float | None = None, goal_radius: float = 2.0,
