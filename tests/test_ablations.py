@@ -57,17 +57,14 @@ def test_greedy_search_keeps_the_best_child_at_each_depth(small_ckpt):
 def test_scaling_budgets_map_each_planner_to_its_knob():
     from mctd.sections.scaling import budget_variants
 
-    from mctd.sections.maze import RELEASE_MCTD, TUNED_MCTD
-
     v = budget_variants({"MCTD": [10, 50], "Diffuser": [25], "Diffuser-Random Search": [5]})
-    assert [(m, o) for _, m, o in v] == [("mctd", dict(RELEASE_MCTD, max_search=10)),
-                                         ("mctd", dict(RELEASE_MCTD, max_search=50)),
+    assert [(m, o) for _, m, o in v] == [("mctd", {"max_search": 10}), ("mctd", {"max_search": 50}),
                                          ("diffuser", {"sampling_steps": 25}),
                                          ("diffuser_random_search", {"samples": 5}), ("diffusion_forcing", {})]
     steep = budget_variants({"MCTD (pyramid slope 5)": [25]})[0]
     assert steep == ("MCTD (pyramid slope 5) | max_search=25", "mctd", {"pyramid_slope": 5, "max_search": 25})
-    tuned = budget_variants({"MCTD (tuned)": [25]})[0]  # Table 1's row, its knobs kept
-    assert tuned == ("MCTD (tuned) | max_search=25", "mctd", dict(TUNED_MCTD, max_search=25))
+    stochastic = budget_variants({"MCTD (DDIM eta 1)": [25]})[0]
+    assert stochastic == ("MCTD (DDIM eta 1) | max_search=25", "mctd", {"eta": 1.0, "max_search": 25})
     with pytest.raises(ConfigError, match="'Greedy'.*MCTD"):
         budget_variants({"Greedy": [1]})
 

@@ -77,3 +77,14 @@ def test_failure_section_reruns_each_failed_episode_once_and_tabulates_from_what
     assert sum(r["mean"] for r in rows) == pytest.approx(1.0)  # every reproduced failure in exactly one class
     again = failure_section(*args, run_missing=False)           # from the kept classifications alone
     assert again == rows
+
+
+def test_a_search_that_spent_its_whole_budget_under_the_simulation_stop_found_no_plan():
+    from mctd.sections.maze_failures import exhausted_without_plan
+
+    base = dict(success=0.0, searches=500, params=dict(max_search=500, stop_on="simulation", early_stop=True))
+    assert exhausted_without_plan(base)
+    assert not exhausted_without_plan(dict(base, searches=3))         # it stopped on a goal-reaching plan
+    assert not exhausted_without_plan(dict(base, success=1.0))
+    assert not exhausted_without_plan(dict(base, params=dict(base["params"], stop_on="terminal")))  # may still hold one
+    assert not exhausted_without_plan(dict(base, params=dict(base["params"], early_stop=False)))

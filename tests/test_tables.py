@@ -144,3 +144,23 @@ def test_table1_columns_name_every_knob_and_take_overrides_on_top():
     assert column_setting("cpu", 5, {}) == "cpu preset, 5 tasks per seed"
     with pytest.raises(ConfigError, match="valid choices: table1_pointmaze"):
         table_columns("table9")
+
+
+def test_table1_claims_are_judged_from_our_rows_only():
+    from mctd.sections.maze import check_claims
+
+    def cell(task, method, mean, std, source="ours"):
+        return dict(task=f"pointmaze-{task}", method=method, setting="", metric="success", mean=mean, std=std,
+                    n=10, source=source)
+
+    rows = [cell("large", "MCTD", 0.9, 0.1), cell("large", "Diffusion Forcing", 0.5, 0.1),
+            cell("large", "Diffuser", 0.1, 0.1), cell("giant", "MCTD", 0.5, 0.1),
+            cell("giant", "Diffusion Forcing", 0.6, 0.1), cell("giant", "Diffuser", 0.0, 0.0),
+            cell("medium", "Diffuser", 0.1, 0.05), cell("medium", "Diffuser-Random Search", 0.2, 0.1),
+            cell("large", "Diffuser-Random Search", 0.5, 0.2), cell("giant", "MCTD", 1.0, 0.0, "paper")]
+    got = {(v["claim"].split()[0] + v["claim"].split()[-1], v["maze"]): v["verdict"] for v in check_claims(rows)}
+    assert got[("MCTDDiffuser", "large")] == "confirmed"
+    assert got[("MCTDDiffuser", "giant")] == "not confirmed"      # DF above MCTD; the paper row is ignored
+    assert got[("Diffuser-RandomDiffuser", "medium")] == "confirmed"  # 10 points apart, within a std of 10
+    assert got[("Diffuser-RandomDiffuser", "large")] == "not confirmed"
+    assert got[("Diffuser-RandomDiffuser", "giant")] == "no cell"

@@ -26,5 +26,13 @@ case "$lever" in
   # release's depth, S = 5 subplans: 3905 nodes)
   depth5_large) sweep depth5_large --tasks pointmaze-large --set mctd.partial_denoising_steps=12 ;;
   depth5_medium) sweep depth5_medium --tasks pointmaze-medium --set mctd.partial_denoising_steps=12 ;;
-  *) echo "unknown LEVER '$lever' (valid: scales_set3, budget1000, replanning_medium, warp_medium, depth5_large, depth5_medium)" >&2; exit 2 ;;
+  # at S = 5 large's task 2 still fails, every time after all 500 searches: twice the budget there
+  s5_budget1000_t2) sweep s5_budget1000_t2 --tasks pointmaze-large --task-ids 2 --set mctd.subplans=5 --set mctd.max_search=1000 ;;
+  # medium's wall crossings are tasks 3 and 4: cheap probes on those two only, at S = 5
+  m34) for probe in "jumpy1 mctd.jumpy_interval=1" "terminal mctd.stop_on=terminal" \
+                    "set1 mctd.guidance_scales=[0,0.02,0.05,0.07,0.1]" "warp mctd.warp_threshold=1.414"; do
+         set -- $probe
+         sweep "m34_$1" --tasks pointmaze-medium --task-ids 3 4 --set mctd.subplans=5 --set "$2"
+       done ;;
+  *) echo "unknown LEVER '$lever' (valid: scales_set3, budget1000, replanning_medium, warp_medium, depth5_large, depth5_medium, m34, s5_budget1000_t2)" >&2; exit 2 ;;
 esac

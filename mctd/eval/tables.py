@@ -24,7 +24,7 @@ def row(task: str, method: str, setting: str, metric: str, values, source: str =
                 std=float(v.std()), n=int(v.size), source=source)
 
 
-def _write_text(path: Path, text: str) -> None:
+def write_text(path: Path, text: str) -> None:
     tmp = atomic_path(path)
     try:
         tmp.write_text(text)
@@ -51,8 +51,8 @@ def write_table(rows: list[dict], directory: Path, name: str, percent: tuple[str
     writer.writeheader()
     for r in rows:
         writer.writerow({k: r[k] for k in COLUMNS})
-    _write_text(directory / f"{name}.csv", buf.getvalue())
-    _write_text(directory / f"{name}.md", markdown(rows, percent))
+    write_text(directory / f"{name}.csv", buf.getvalue())
+    write_text(directory / f"{name}.md", markdown(rows, percent))
     return directory / f"{name}.csv"
 
 

@@ -13,7 +13,7 @@ from mctd.eval.paper_numbers import paper_rows
 from mctd.eval.provenance import write_provenance
 from mctd.eval.store import EpisodeStore
 from mctd.eval.sweep import checkpoint_steps, cost_rows, load_model_and_task, missing_models, run_sweep, success_rows
-from mctd.eval.tables import write_table
+from mctd.eval.tables import write_table, write_text
 from mctd.planners.registry import build_planner, model_preset
 
 
@@ -99,6 +99,47 @@ def maze_table(table: str, preset: str, mazes: list[str], task_ids: list[int], s
                      missing_checkpoints=[] if train_if_missing else missing_models(preset, tasks, used,
                                                                                      checkpoints_root))
     return rows
+
+
+# Table 1's qualitative claims (Sec. 5.2), checked on our rows: (claim, mazes, kind, columns). "order":
+# each column's mean above the next; "no better": the first column's mean exceeds the second's by at
+# most the larger of their two seed stds (within seed noise).
+TABLE1_CLAIMS = [
+    ("MCTD > Diffusion Forcing > Diffuser", ("large", "giant"), "order", ("MCTD", "Diffusion Forcing", "Diffuser")),
+    ("Diffuser-Random Search no better than Diffuser", ("medium", "large", "giant"), "no better",
+     ("Diffuser-Random Search", "Diffuser")),
+    ("Diffuser-Replanning no better than Diffuser", ("medium", "large", "giant"), "no better",
+     ("Diffuser-Replanning", "Diffuser")),
+]
+
+
+def check_claims(rows: list[dict], claims=TABLE1_CLAIMS) -> list[dict]:
+    """One verdict per (claim, maze) from our success rows: confirmed / not confirmed, with the
+    columns' "mean ± std (n)" in %; a maze lacking one of the columns is "no cell"."""
+    cells = {(r["task"], r["method"]): r for r in rows if r["source"] == "ours" and r["metric"] == "success"}
+    out = []
+    for claim, mazes, kind, cols in claims:
+        for maze in mazes:
+            got = [cells.get((f"pointmaze-{maze}", c)) for c in cols]
+            values = "; ".join(f"{c} {100 * r['mean']:.0f} ± {100 * r['std']:.0f} ({r['n']})" if r else f"{c} —"
+                               for c, r in zip(cols, got))
+            if not all(got):
+                verdict = "no cell"
+            elif kind == "order":
+                verdict = all(a["mean"] > b["mean"] for a, b in zip(got, got[1:]))
+            else:
+                verdict = got[0]["mean"] - got[1]["mean"] <= max(got[0]["std"], got[1]["std"])
+            if verdict != "no cell":
+                verdict = "confirmed" if verdict else "not confirmed"
+            out.append(dict(claim=claim, maze=maze, verdict=verdict, values=values))
+    return out
+
+
+def write_claims(verdicts: list[dict], path: Path) -> None:
+    """`check_claims`' verdicts as a Markdown table (atomic write)."""
+    lines = ["| claim (paper Sec. 5.2) | maze | verdict | ours: success % (seeds) |", "|---|---|---|---|"]
+    lines += [f"| {v['claim']} | {v['maze']} | {v['verdict']} | {v['values']} |" for v in verdicts]
+    write_text(Path(path), "\n".join(lines) + "\n")
 
 
 FIGURE_COLUMNS = ("Diffusion Forcing (tuned)", "MCTD (tuned)")  # the Table 1 columns the two figures show

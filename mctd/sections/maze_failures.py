@@ -19,6 +19,15 @@ from mctd.sections.maze import column_setting, table_columns
 FAILURES = "failures.jsonl"  # one classified failure per line, keyed as the episode it re-ran
 
 
+def exhausted_without_plan(record: dict) -> bool:
+    """A failed episode whose search stopped on simulations and ran its whole budget: no simulation
+    ever reached the goal without warping (any one would have stopped it), so its class is
+    `no_goal_plan` without re-running it (such searches are the slowest to re-run)."""
+    params = record["params"]
+    return (not record["success"] and params.get("early_stop", True) and params.get("stop_on") == "simulation"
+            and record["searches"] >= params["max_search"])
+
+
 def mctd_columns(overrides: dict | None = None) -> list[tuple]:
     """Table 1's MCTD columns (the release's configuration and ours), `overrides` applied."""
     return [c for c in table_columns("table1_pointmaze", overrides=overrides) if c[1] == "mctd"]
@@ -46,6 +55,10 @@ def failure_section(preset: str, mazes: list[str], task_ids: list[int], seeds: l
                                 progress=progress, variants=[(label, method, params)], run_missing=False)
             failed = [r for r in records if not r["success"]]
             todo = [r for r in failed if r["key"] not in kept]
+            for r in [r for r in todo if exhausted_without_plan(r)] if run_missing else []:
+                kept.append(dict(failure="no_goal_plan", goal_frame=None, inferred="whole budget searched", key=r["key"],
+                                 task=task_name, task_id=r["task_id"], seed=r["seed"], reproduced=True))
+            todo = [r for r in todo if r["key"] not in kept]
             if todo and run_missing:
                 model, task = load_model_and_task(model_preset(method, preset, task_name), task_name, checkpoints_root)
                 planner, horizon, _ = build_planner(method, model, task, params)

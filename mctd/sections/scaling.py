@@ -21,17 +21,15 @@ from mctd.eval.provenance import write_provenance
 from mctd.eval.store import EpisodeStore
 from mctd.eval.sweep import checkpoint_steps, run_sweep, seed_success
 from mctd.eval.tables import row, write_table
-from mctd.sections.maze import RELEASE_MCTD, TUNED_MCTD
 
 
-# planner label -> (method, budget knob, fixed overrides). MCTD's arms are Table 1's two MCTD rows
-# (the paper's configuration as the release runs it, and ours: mctd.sections.maze).
-BUDGETS = {"MCTD": ("mctd", "max_search", RELEASE_MCTD), "Diffuser": ("diffuser", "sampling_steps", {}),
+# planner label -> (method, budget knob, fixed overrides)
+BUDGETS = {"MCTD": ("mctd", "max_search", {}), "Diffuser": ("diffuser", "sampling_steps", {}),
            "Diffuser-Random Search": ("diffuser_random_search", "samples", {}),
-           "MCTD (tuned)": ("mctd", "max_search", TUNED_MCTD),
-           # beyond the paper: the steeper pyramid of the sparse cpu model (05_ablations, "pyramid slope"),
-           # at MCTD's defaults (Algorithm 1's stop)
-           "MCTD (pyramid slope 5)": ("mctd", "max_search", {"pyramid_slope": 5})}
+           # beyond the paper: the steeper pyramid of the sparse cpu model (05_ablations, "pyramid slope")
+           "MCTD (pyramid slope 5)": ("mctd", "max_search", {"pyramid_slope": 5}),
+           # beyond the paper: stochastic DDIM, the largest lever measured (05_ablations, "DDIM eta")
+           "MCTD (DDIM eta 1)": ("mctd", "max_search", {"eta": 1.0})}
 SEP = " | "  # variant labels are "<planner> | <budget knob>=<value>"
 
 
