@@ -164,3 +164,17 @@ def test_table1_claims_are_judged_from_our_rows_only():
     assert got[("Diffuser-RandomDiffuser", "medium")] == "confirmed"  # 10 points apart, within a std of 10
     assert got[("Diffuser-RandomDiffuser", "large")] == "not confirmed"
     assert got[("Diffuser-RandomDiffuser", "giant")] == "no cell"
+
+
+def test_paper_layout_puts_ours_beside_the_papers_per_maze():
+    from mctd.sections.maze import paper_layout
+
+    rows = [row("pointmaze-large", "MCTD", "s", "success", [1.0, 0.5]),
+            row("pointmaze-large", "MCTD (tuned)", "s", "success", [1.0]),
+            dict(task="pointmaze-large", method="MCTD", setting="paper", metric="success", mean=0.98, std=0.06, n=10,
+                 source="paper"),
+            row("pointmaze-large", "MCTD", "s", "nfe", [10.0])]
+    lines = paper_layout(rows).splitlines()
+    assert lines[0] == "| method | large (ours) | large (paper) |"
+    assert lines[2] == "| MCTD | 75 ± 25 (2) | 98 ± 6 (10) |" and lines[3] == "| MCTD (tuned) | 100 ± 0 (1) | — |"
+    assert len(lines) == 4  # the nfe row is not a success cell

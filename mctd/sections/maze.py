@@ -90,6 +90,7 @@ def maze_table(table: str, preset: str, mazes: list[str], task_ids: list[int], s
     rows = [dict(r, setting=settings[r["method"]]) for r in success_rows(records, "", task_ids)]
     rows += paper_rows(table, tasks, list(settings))
     write_table(rows, out_dir, table, percent=("success",))
+    write_text(out_dir / f"{table}_layout.md", paper_layout(rows))
     write_table([dict(r, setting=settings[r["method"]]) for r in cost_rows(records, "")], out_dir, f"{table}_cost")
     used = sorted({m for _, m, _ in columns})
     write_provenance(out_dir / f"{table}.provenance.json",
@@ -133,6 +134,25 @@ def check_claims(rows: list[dict], claims=TABLE1_CLAIMS) -> list[dict]:
                 verdict = "confirmed" if verdict else "not confirmed"
             out.append(dict(claim=claim, maze=maze, verdict=verdict, values=values))
     return out
+
+
+def paper_layout(rows: list[dict]) -> str:
+    """A success table laid out as the paper prints Table 1, for reading: a row per column (method),
+    for each maze our cell beside the paper's, "mean ± std (n)" in %, "—" where there is none."""
+    cells = {(r["task"], r["method"], r["source"]): r for r in rows if r["metric"] == "success"}
+    tasks = list(dict.fromkeys(r["task"] for r in rows))
+    methods = list(dict.fromkeys(r["method"] for r in rows if r["source"] == "ours"))
+    methods += [m for m in dict.fromkeys(r["method"] for r in rows) if m not in methods]
+    head = [f"{t.removeprefix('pointmaze-')} ({src})" for t in tasks for src in ("ours", "paper")]
+    lines = ["| method | " + " | ".join(head) + " |", "|---" * (len(head) + 1) + "|"]
+    for m in methods:
+        out = []
+        for t in tasks:
+            for src in ("ours", "paper"):
+                r = cells.get((t, m, src))
+                out.append("—" if r is None else f"{100 * r['mean']:.0f} ± {100 * r['std']:.0f} ({r['n']})")
+        lines.append(f"| {m} | " + " | ".join(out) + " |")
+    return "\n".join(lines) + "\n"
 
 
 def write_claims(verdicts: list[dict], path: Path) -> None:
