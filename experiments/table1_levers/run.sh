@@ -28,11 +28,17 @@ case "$lever" in
   depth5_medium) sweep depth5_medium --tasks pointmaze-medium --set mctd.partial_denoising_steps=12 ;;
   # at S = 5 large's task 2 still fails, every time after all 500 searches: twice the budget there
   s5_budget1000_t2) sweep s5_budget1000_t2 --tasks pointmaze-large --task-ids 2 --set mctd.subplans=5 --set mctd.max_search=1000 ;;
+  # Fast-MCTD's breadth beat sequential UCT on large: a larger exploration weight W at S = 5, seeds
+  # 0-4 and 5-9 side by side (uct_a, uct_b)
+  uct_a) python -m mctd sweep --preset cpu --methods mctd --seeds 0 1 2 3 4 --set mctd.eta=1.0 --set mctd.stop_on=simulation \
+      --tasks pointmaze-large --set mctd.subplans=5 --set mctd.uct_weight=5 --store "$here/stores/uct5_large.jsonl" ;;
+  uct_b) python -m mctd sweep --preset cpu --methods mctd --seeds 5 6 7 8 9 --set mctd.eta=1.0 --set mctd.stop_on=simulation \
+      --tasks pointmaze-large --set mctd.subplans=5 --set mctd.uct_weight=5 --store "$here/stores/uct5_large_b.jsonl" ;;
   # medium's wall crossings are tasks 3 and 4: cheap probes on those two only, at S = 5
   m34) for probe in "jumpy1 mctd.jumpy_interval=1" "terminal mctd.stop_on=terminal" \
                     "set1 mctd.guidance_scales=[0,0.02,0.05,0.07,0.1]" "warp mctd.warp_threshold=1.414"; do
          set -- $probe
          sweep "m34_$1" --tasks pointmaze-medium --task-ids 3 4 --set mctd.subplans=5 --set "$2"
        done ;;
-  *) echo "unknown LEVER '$lever' (valid: scales_set3, budget1000, replanning_medium, warp_medium, depth5_large, depth5_medium, m34, s5_budget1000_t2)" >&2; exit 2 ;;
+  *) echo "unknown LEVER '$lever' (valid: scales_set3, budget1000, replanning_medium, warp_medium, depth5_large, depth5_medium, m34, s5_budget1000_t2, uct_a, uct_b)" >&2; exit 2 ;;
 esac
