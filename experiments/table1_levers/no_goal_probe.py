@@ -3,24 +3,12 @@ episode with the tree kept and prints the start-goal path length through the maz
 for measurement only), then over every simulated plan: how close it gets to the goal, its length,
 the share that warp (and at which step size), the share crossing walls.
 Usage: python experiments/table1_levers/no_goal_probe.py MAZE TASK_ID SEED [KEY=VALUE ...]"""
-import sys
 from collections import deque
 
 import numpy as np
+from probe_args import probe_episode
 
-from mctd.eval.episodes import run_episode
-from mctd.eval.sweep import load_model_and_task
-from mctd.planners.registry import build_planner, model_preset
-
-maze, task_id, seed = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
-over = dict(eta=1.0, stop_on="simulation")
-for kv in sys.argv[4:]:
-    k, v = kv.split("=")
-    over[k] = eval(v)
-name = f"pointmaze-{maze}"
-model, task = load_model_and_task(model_preset("mctd", "cpu", name), name)
-planner, horizon, _ = build_planner("mctd", model, task, over)
-ep = run_episode(task, planner, task_id, seed, horizon, keep_trajectory=True)
+task, ep = probe_episode()
 first = ep["plans"][0]
 start, goal, g = np.asarray(first["start"])[:2], np.asarray(ep["goal"])[:2], task.geometry
 s_ij, g_ij = tuple(g.xy_to_ij(start)), tuple(g.xy_to_ij(goal))

@@ -2,24 +2,12 @@
 seed) re-run one episode with the plan kept; print the plan's largest frame step, the reachable step,
 the wall depth and where the first wall-touching segment is, against the evaluator's warp threshold.
 Usage: python experiments/table1_levers/wall_probe.py MAZE TASK_ID SEED [KEY=VALUE ...]"""
-import sys
-
 import numpy as np
+from probe_args import probe_episode
 
-from mctd.eval.episodes import run_episode
 from mctd.eval.failures import top_frame_step
-from mctd.eval.sweep import load_model_and_task
-from mctd.planners.registry import build_planner, model_preset
 
-maze, task_id, seed = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
-over = dict(eta=1.0, stop_on="simulation")
-for kv in sys.argv[4:]:
-    k, v = kv.split("=")
-    over[k] = eval(v)
-name = f"pointmaze-{maze}"
-model, task = load_model_and_task(model_preset("mctd", "cpu", name), name)
-planner, horizon, _ = build_planner("mctd", model, task, over)
-ep = run_episode(task, planner, task_id, seed, horizon, keep_trajectory=True)
+task, ep = probe_episode()
 first = ep["plans"][0]
 plan, start = np.asarray(first["plan"])[:, :2], np.asarray(first["start"])[:2]
 t = task.goal_step(plan, start, np.asarray(ep["goal"])[:2])
