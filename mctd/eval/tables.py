@@ -62,6 +62,14 @@ def read_table(path: Path) -> list[dict]:
         return [dict(r, mean=float(r["mean"]), std=float(r["std"]), n=int(r["n"])) for r in csv.DictReader(f)]
 
 
+def cell_text(r: dict | None, percent: bool = True) -> str:
+    """One table cell as the paper prints it: 'mean ± std (n)' (in % if `percent`), '—' for no row."""
+    if r is None:
+        return "—"
+    scale = 100.0 if percent else 1.0
+    return f"{r['mean'] * scale:.0f} ± {r['std'] * scale:.0f} ({r['n']})"
+
+
 def wide_markdown(rows: list[dict], metric: str = "success", percent: bool = True) -> str:
     """One metric as the paper prints it: a row per (task, source), a column per method, cells
     'mean ± std (n)' in % ('—' where a cell has no row); tasks, methods and sources in first-seen order."""
@@ -69,15 +77,11 @@ def wide_markdown(rows: list[dict], metric: str = "success", percent: bool = Tru
     tasks = list(dict.fromkeys(t for t, _, _ in cells))
     sources = list(dict.fromkeys(s for _, s, _ in cells))
     methods = list(dict.fromkeys(m for _, _, m in cells))
-    scale = 100.0 if percent else 1.0
     lines = ["| task | " + " | ".join(methods) + " |", "|---" * (len(methods) + 1) + "|"]
     for task in tasks:
         for source in sources:
             if not any((task, source, m) in cells for m in methods):
                 continue
-            out = []
-            for m in methods:
-                r = cells.get((task, source, m))
-                out.append("—" if r is None else f"{r['mean'] * scale:.0f} ± {r['std'] * scale:.0f} ({r['n']})")
+            out = [cell_text(cells.get((task, source, m)), percent) for m in methods]
             lines.append(f"| {task.removeprefix('pointmaze-')} ({source}) | " + " | ".join(out) + " |")
     return "\n".join(lines) + "\n"

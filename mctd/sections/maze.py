@@ -13,7 +13,7 @@ from mctd.eval.paper_numbers import paper_rows
 from mctd.eval.provenance import write_provenance
 from mctd.eval.store import EpisodeStore
 from mctd.eval.sweep import checkpoint_steps, cost_rows, load_model_and_task, missing_models, run_sweep, success_rows
-from mctd.eval.tables import write_table, write_text
+from mctd.eval.tables import cell_text, write_table, write_text
 from mctd.planners.registry import build_planner, model_preset
 
 
@@ -122,8 +122,7 @@ def check_claims(rows: list[dict], claims=TABLE1_CLAIMS) -> list[dict]:
     for claim, mazes, kind, cols in claims:
         for maze in mazes:
             got = [cells.get((f"pointmaze-{maze}", c)) for c in cols]
-            values = "; ".join(f"{c} {100 * r['mean']:.0f} ± {100 * r['std']:.0f} ({r['n']})" if r else f"{c} —"
-                               for c, r in zip(cols, got))
+            values = "; ".join(f"{c} {cell_text(r)}" for c, r in zip(cols, got))
             if not all(got):
                 verdict = "no cell"
             elif kind == "order":
@@ -146,11 +145,7 @@ def paper_layout(rows: list[dict]) -> str:
     head = [f"{t.removeprefix('pointmaze-')} ({src})" for t in tasks for src in ("ours", "paper")]
     lines = ["| method | " + " | ".join(head) + " |", "|---" * (len(head) + 1) + "|"]
     for m in methods:
-        out = []
-        for t in tasks:
-            for src in ("ours", "paper"):
-                r = cells.get((t, m, src))
-                out.append("—" if r is None else f"{100 * r['mean']:.0f} ± {100 * r['std']:.0f} ({r['n']})")
+        out = [cell_text(cells.get((t, m, src))) for t in tasks for src in ("ours", "paper")]
         lines.append(f"| {m} | " + " | ".join(out) + " |")
     return "\n".join(lines) + "\n"
 
