@@ -30,9 +30,12 @@ def _method_overrides(pairs) -> dict:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m mctd", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
-    g = sub.add_parser("generate", help="generate offline OGBench point-maze datasets")
-    g.add_argument("mazes", nargs="+")
-    g.add_argument("--dataset", default="navigate")
+    g = sub.add_parser("generate", help="generate offline OGBench datasets (resumable)")
+    g.add_argument("mazes", nargs="+", metavar="NAME",
+                   help="point mazes (medium, large, giant) or cube tasks (cube-single ... cube-quadruple)")
+    g.add_argument("--dataset", default="navigate", help="point maze: navigate or stitch")
+    g.add_argument("--size", default="paper", help="cubes: paper (OGBench's episode counts) or cpu (ours, smaller)")
+    g.add_argument("--splits", nargs="+", default=["train", "val"])
     g.add_argument("--root", default=None, help="dataset cache root (default: $MCTD_CACHE or ~/.cache/mctd)")
     t = sub.add_parser("train", help="train (or resume) a denoiser from a preset")
     t.add_argument("--preset", required=True)
@@ -96,11 +99,16 @@ def main(argv=None) -> int:
     try:  # each command imports what it needs (torch, environments) only when it runs
 
         if args.command == "generate":
-            from mctd.tasks import pointmaze_data as data
+            from mctd.tasks import cube_data, pointmaze_data
 
-            for maze in args.mazes:
-                for split in ("train", "val"):
-                    print(data.generate(data.recipe(maze, args.dataset, split=split), args.root), flush=True)
+            for name in args.mazes:
+                for split in args.splits:
+                    if name.startswith("cube-"):
+                        rec = cube_data.recipe(name.removeprefix("cube-"), args.size, split=split)
+                        print(cube_data.generate(rec, args.root), flush=True)
+                    else:
+                        rec = pointmaze_data.recipe(name, args.dataset, split=split)
+                        print(pointmaze_data.generate(rec, args.root), flush=True)
         elif args.command == "train":
             from mctd.checkpoints import train_checkpoint
 

@@ -43,7 +43,7 @@ def is_committed(directory: Path) -> bool:
 def preset_dataset(preset: Preset, task: str, dataset_root: Path | None = None, progress: bool = True) -> PlanDataset:
     """`task`'s dataset as `preset` trains on it (its data section: frame stride, size, seed)."""
     return get_dataset(task, frame_stride=preset.data.frame_stride, episodes=preset.data.episodes,
-                       seed=preset.data.dataset_seed, root=dataset_root, progress=progress)
+                       seed=preset.data.dataset_seed, root=dataset_root, progress=progress, size=preset.data.size)
 
 
 def train_checkpoint(preset: Preset, task: str, out_dir: Path, dataset_root: Path | None = None,

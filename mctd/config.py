@@ -92,7 +92,8 @@ def model_preset_for(preset: str, task: str) -> str:
 class DataConfig:
     frame_stride: int = 1          # env steps between planned frames (release 1; Fast-MCTD sparse: 5)
     frame_stack: int = 10          # planned frames per token (release: 10)
-    episodes: int | None = None    # dataset episodes (None: OGBench's size); small preset shrinks it
+    episodes: int | None = None    # dataset episodes (None: `size`'s); small preset shrinks it
+    size: str = "paper"            # paper (OGBench's episode counts) or cpu (cubes: ours, cube_data.CUBES)
     dataset_seed: int = 0          # seed of the offline dataset generator
 
 

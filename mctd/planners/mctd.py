@@ -32,6 +32,7 @@ from mctd.planners.tree import BACKUPS, Node, backpropagate, select_child
 
 POINTMAZE_GUIDANCE = (0.0, 0.1, 0.5, 1.0, 2.0)   # release, point maze medium/large
 GIANT_GUIDANCE = (0.5, 1.0, 2.0, 3.0, 4.0)       # paper, giant maze
+CUBE_GUIDANCE = (1.0, 2.0, 4.0)                  # paper, cubes: per cube (Appendix "Guidance Set")
 STOP_RULES = ("terminal", "simulation")          # which goal-reaching plans end the search early
 
 
@@ -68,6 +69,9 @@ class MCTD(Planner):
         warp_threshold: the evaluator's largest step between planned frames (None: the task's,
             release 2.0 on 5-step frames). Ours: the point's top speed, 5 x 0.2 x sqrt(2) = 1.41,
             so plans faster than the point can move score 0 (a property of the agent, not the map).
+        object_wise: meta-actions are (object, scale) pairs, guidance acting on that object alone
+            (Sec. 5.3, Appendix "Object-Wise Guidance": cubes, a set of 3 scales per cube); needs a
+            task with `guidance_objects`. False: one holistic J per scale.
     """
 
     name = "mctd"
@@ -78,7 +82,7 @@ class MCTD(Planner):
                  parallel_selections: int = 1, guidance_gradient: str = "network",
                  pyramid_slope: int | None = None, stop_on: str = "terminal", eta: float = 0.0,
                  gradient_every: int = 1, sampling_steps: int | None = None, warp_threshold: float | None = None,
-                 subplans: int | None = None):
+                 subplans: int | None = None, object_wise: bool = False):
         super().__init__(model if sampling_steps is None else model.with_sampling_steps(sampling_steps),
                          evaluator=None if warp_threshold is None else {"warp_threshold": float(warp_threshold)})
         model = self.model
@@ -114,6 +118,16 @@ class MCTD(Planner):
         self.max_search, self.uct_weight = int(max_search), float(uct_weight)
         self.backup, self.schedule, self.early_stop = backup, schedule, bool(early_stop)
         self.parallel_selections, self.gradient_every = int(parallel_selections), int(gradient_every)
+        self.object_wise = bool(object_wise)
+        self.actions = [(None, s) for s in self.guidance_scales]  # (focus object, scale); set per task by _plan
+
+    def meta_actions(self, task) -> list[tuple[int | None, float]]:
+        """The children of every node: (object or None, guidance scale) (Sec. 3.2; object-wise Sec. 5.3)."""
+        if not self.object_wise:
+            return [(None, s) for s in self.guidance_scales]
+        if task.guidance_objects < 1:
+            raise ConfigError(f"object_wise guidance needs a task with objects to guide; {task.name} has none")
+        return [(obj, s) for obj in range(task.guidance_objects) for s in self.guidance_scales]
 
     @property
     def max_depth(self) -> int:
@@ -129,7 +143,7 @@ class MCTD(Planner):
         depth = 0 if parent is None else parent.depth + 1
         terminal = row >= self.last_row
         return Node(depth=depth, row=row, terminal=terminal, parent=parent, action=action, tokens=tokens,
-                    untried=[] if terminal else list(range(len(self.guidance_scales))))
+                    untried=[] if terminal else list(range(len(self.actions))))
 
     def _select(self, root: Node, budget: int, generator) -> list[tuple[Node, int | None, torch.Tensor | None]]:
         """Up to `budget` selections against the frozen tree (Fast-MCTD's parallel selection).
@@ -159,13 +173,16 @@ class MCTD(Planner):
         return picks
 
     def _expand_and_simulate(self, picks, ctx, guide, generator) -> list[tuple[Node, torch.Tensor, torch.Tensor]]:
-        """Expansion (partial denoising) and simulation (jumpy denoising) of all picks in one batch."""
-        scales = torch.tensor([self.guidance_scales[a] for _, a, _ in picks])
+        """Expansion (partial denoising) and simulation (jumpy denoising) of all picks in one batch.
+
+        guide(focus): the guidance J for the batch's objects (None: holistic)."""
+        scales = torch.tensor([self.actions[a][1] for _, a, _ in picks])
+        focus = None if not self.object_wise else torch.tensor([self.actions[a][0] for _, a, _ in picks])
         rows = [self.rows_of_depth(node.depth + 1) for node, _, _ in picks]
         row_from, row_to = torch.tensor([r[0] for r in rows]), torch.tensor([r[1] for r in rows])
         tokens = torch.cat([t for _, _, t in picks])
         context = ctx.expand(len(picks), -1, -1)
-        guidance = guide if bool((scales != 0).any()) else None
+        guidance = guide(focus) if bool((scales != 0).any()) else None
         how = dict(eta=self.eta, generator=generator, guidance_gradient=self.guidance_gradient,
                    gradient_every=self.gradient_every)
         partial = denoise(self.model, tokens, context, self.matrix, row_from, row_to, guidance, scales, **how)
@@ -175,7 +192,11 @@ class MCTD(Planner):
 
     def _plan(self, task, start, goal, generator):
         ctx = self.model.start_token(start)
-        guide = goal_guidance(task, self.model, start, goal)
+        self.actions = self.meta_actions(task)
+
+        def guide(focus):
+            return goal_guidance(task, self.model, start, goal, focus)
+
         start_np, goal_np = start[0].numpy(), goal[0].numpy()
         root = self._new_node(None, None, 0, None)
         solved, searches, rounds = None, 0, 0

@@ -10,7 +10,7 @@ from mctd.errors import ConfigError, choice
 from mctd.planners.diffuser import RANDOM_SEARCH_SCALES, Diffuser
 from mctd.planners.diffusion_forcing import DiffusionForcing
 from mctd.planners.greedy import GreedySearch
-from mctd.planners.mctd import GIANT_GUIDANCE, MCTD, POINTMAZE_GUIDANCE
+from mctd.planners.mctd import CUBE_GUIDANCE, GIANT_GUIDANCE, MCTD, POINTMAZE_GUIDANCE
 
 METHODS = ("diffusion_forcing", "mctd", "mctd_replanning", "parallel_mctd", "greedy", "diffuser",
            "diffuser_replanning", "diffuser_random_search", "diffuser_inpainting", "diffuser_inpainting_replanning")
@@ -30,7 +30,7 @@ REPLAN_HORIZON = 50
 # pyramid_slope and partial_denoising_steps resolved (None = the model's), so a model trained for
 # another slope or tree depth never shares keys.
 NEUTRAL_DEFAULTS = {"guidance_gradient": "network", "pyramid_slope": 1, "stop_on": "terminal", "eta": 0.0,
-                    "gradient_every": 1, "warp_threshold": None, "subplans": None}
+                    "gradient_every": 1, "warp_threshold": None, "subplans": None, "object_wise": False}
 # ... and those of one family only (Diffuser's `sampling_steps` was stored from the start).
 NEUTRAL_DEFAULTS_OF = {m: {"sampling_steps": None} for m in ("mctd", "mctd_replanning", "parallel_mctd")}
 
@@ -60,10 +60,11 @@ def default_params(method: str, task) -> dict:
                     scale_set=list(RANDOM_SEARCH_SCALES) if method == "diffuser_random_search" else None,
                     goal_inpainting="inpainting" in method, eta=1.0, sampling_steps=None, guidance_gradient="network",
                     open_loop_horizon=REPLAN_HORIZON if replan else task.episode_steps)
+    maze = getattr(task, "maze", None)     # point mazes; cubes have objects to guide one at a time
     if method == "diffusion_forcing":
-        return dict(guidance_scale=3.0 if task.maze == "medium" else 2.0, schedule="pyramid", pyramid_slope=None,
+        return dict(guidance_scale=3.0 if maze == "medium" else 2.0, schedule="pyramid", pyramid_slope=None,
                     guidance_gradient="network", eta=0.0, open_loop_horizon=REPLAN_HORIZON)
-    scales = GIANT_GUIDANCE if task.maze == "giant" else POINTMAZE_GUIDANCE
+    scales = CUBE_GUIDANCE if task.guidance_objects else GIANT_GUIDANCE if maze == "giant" else POINTMAZE_GUIDANCE
     if method == "greedy":
         return dict(children=5, guidance_scales=list(scales), partial_denoising_steps=None, jumpy_interval=10,
                     eta=1.0, schedule="pyramid", pyramid_slope=None, guidance_gradient="network",
@@ -72,7 +73,8 @@ def default_params(method: str, task) -> dict:
                 uct_weight=2 ** 0.5, backup="max", schedule="pyramid", pyramid_slope=None, early_stop=True,
                 stop_on="terminal", eta=0.0,
                 parallel_selections=PARALLEL_SELECTIONS if method == "parallel_mctd" else 1, guidance_gradient="network",
-                gradient_every=1, sampling_steps=None, warp_threshold=None, open_loop_horizon=REPLAN_HORIZON if method == "mctd_replanning" else task.episode_steps)
+                gradient_every=1, sampling_steps=None, warp_threshold=None, object_wise=task.guidance_objects > 0,
+                open_loop_horizon=REPLAN_HORIZON if method == "mctd_replanning" else task.episode_steps)
 
 
 def build_planner(method: str, model, task, overrides: dict | None = None):

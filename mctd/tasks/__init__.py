@@ -9,27 +9,38 @@ from pathlib import Path
 
 from mctd.diffusion.data import PlanDataset
 from mctd.errors import choice
-from mctd.tasks import pointmaze_data
+from mctd.tasks import cube_data, pointmaze_data
 from mctd.tasks.base import Task
+from mctd.tasks.cubes import Cubes
 from mctd.tasks.pointmaze import PointMaze
 
+CUBE_TASKS = tuple(f"cube-{c}" for c in cube_data.CUBES)
 TASKS = ("pointmaze-medium", "pointmaze-large", "pointmaze-giant",
-         "pointmaze-medium-stitch", "pointmaze-large-stitch")
+         "pointmaze-medium-stitch", "pointmaze-large-stitch") + CUBE_TASKS
 
 
 def get_task(name: str, **kwargs) -> Task:
     """Build the task called `name` (one of TASKS); kwargs go to its constructor."""
     if name not in TASKS:
         raise choice("task", name, TASKS)
+    if name in CUBE_TASKS:
+        return Cubes(cubes=name.removeprefix("cube-"), **kwargs)
     maze, _, dataset = name.partition("-")[2].partition("-")
     return PointMaze(maze=maze, dataset=dataset or "navigate", **kwargs)
 
 
 def get_dataset(name: str, frame_stride: int = 1, episodes: int | None = None, seed: int = 0,
-                root: Path | None = None, progress: bool = True) -> PlanDataset:
+                root: Path | None = None, progress: bool = True, size: str = "paper") -> PlanDataset:
     """Task `name`'s offline dataset (loaded, generated first if missing) as plan windows.
 
-    frame_stride: env steps between planned frames; episodes: dataset size (None: the benchmark's);
-    seed: the dataset generator's seed; root: dataset cache root (None: `mctd.io.cache_dir()`).
+    frame_stride: env steps between planned frames; episodes: dataset size (None: the size `size`
+    names); seed: the dataset generator's seed; root: dataset cache root (None:
+    `mctd.io.cache_dir()`); size: "paper" (the benchmark's) or, for tasks that have one (cubes),
+    "cpu" (`cube_data.CUBES`; point mazes have one size).
     """
-    return pointmaze_data.plan_dataset(get_task(name, frame_stride=frame_stride), episodes, seed, root, progress)
+    task = get_task(name, frame_stride=frame_stride)
+    if name in CUBE_TASKS:
+        return cube_data.plan_dataset(task, size, episodes, seed, root, progress)
+    if size not in cube_data.SIZES:
+        raise choice("dataset size", size, cube_data.SIZES)
+    return pointmaze_data.plan_dataset(task, episodes, seed, root, progress)

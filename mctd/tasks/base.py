@@ -45,6 +45,7 @@ class Task(ABC):
         `start` and `goal` (batch, state_dim) are normalised the same way.
 
         Its gradient, scaled by a guidance level, steers denoising (Sec. 3.2 meta-actions).
+        Tasks with `guidance_objects` > 0 also take `focus` (B,) long: the object plan b's J acts on.
         """
 
     @abstractmethod
@@ -55,6 +56,7 @@ class Task(ABC):
         """True if the plan jumps impossibly somewhere (the evaluator's "warp"); default never."""
         return False
 
+    guidance_objects: int = 0      # objects J can act on one at a time (cubes: the cube count; 0: holistic only)
     evaluator_settings: tuple = ()  # attributes of the plan evaluator a planner may set (with_evaluator)
 
     def with_evaluator(self, **settings) -> "Task":

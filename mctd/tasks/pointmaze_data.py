@@ -11,17 +11,14 @@ from its last finished chunk) and published atomically as one `.npz`.
 """
 from __future__ import annotations
 
-import fcntl
-import shutil
-import zipfile
 from pathlib import Path
 
 import numpy as np
-from tqdm.auto import tqdm
 
 from mctd.diffusion.windows import PlanWindows
-from mctd.errors import ConfigError, choice
-from mctd.io import atomic_path, cache_dir, commit
+from mctd.errors import choice
+from mctd.io import cache_dir
+from mctd.tasks import episode_files
 from mctd.tasks.maze_geometry import MazeGeometry
 from mctd.tasks.pointmaze import DATASETS, MAZES, STITCH, PointMaze, make_ogbench_env
 
@@ -100,48 +97,17 @@ def _episode(env, geometry: MazeGeometry, rec: dict, rng: np.random.Generator) -
 
 def generate(rec: dict, root: Path | None = None, chunk_episodes: int = 50, progress: bool = True) -> Path:
     """Generate the dataset `rec` (see `recipe`) unless it exists; return its path. Resumable."""
-    final = dataset_path(rec, root)
-    if final.exists():
-        return final
-    final.parent.mkdir(parents=True, exist_ok=True)
-    # One generator per dataset at a time: a second process (two trainings started together) waits
-    # here and then finds the finished file, instead of racing over the same chunk files.
-    with open(final.with_suffix(".lock"), "w") as lock:
-        fcntl.flock(lock, fcntl.LOCK_EX)
-        if final.exists():
-            return final
-        return _generate(rec, final, chunk_episodes, progress)
+    geometry = {}
 
+    def make_env():
+        env = make_ogbench_env(rec["maze"], noise=True, max_episode_steps=rec["episode_length"] + 1,
+                               terminate_at_goal=False)
+        geometry["maze"] = MazeGeometry(np.array(env.unwrapped.maze_map, dtype=int))
+        return env
 
-def _generate(rec: dict, final: Path, chunk_episodes: int, progress: bool) -> Path:
-    parts = final.with_suffix(".parts")
-    parts.mkdir(parents=True, exist_ok=True)
-    env = make_ogbench_env(rec["maze"], noise=True, max_episode_steps=rec["episode_length"] + 1,
-                           terminate_at_goal=False)
-    geometry = MazeGeometry(np.array(env.unwrapped.maze_map, dtype=int))
-    n_chunks = -(-rec["episodes"] // chunk_episodes)
-    bar = tqdm(total=rec["episodes"], desc=final.name, disable=not progress, unit="ep")
-    for c in range(n_chunks):
-        part = parts / f"{c:05d}.npz"
-        count = min(chunk_episodes, rec["episodes"] - c * chunk_episodes)
-        if not part.exists():
-            # Each chunk has its own seed stream, so a resumed run equals an uninterrupted one.
-            rng = np.random.default_rng([rec["seed"], c])
-            eps = [_episode(env, geometry, rec, rng) for _ in range(count)]
-            tmp = atomic_path(part)
-            with open(tmp, "wb") as f:
-                np.savez(f, **{k: np.stack([e[k] for e in eps]) for k in KEYS})
-            commit(tmp, part)
-        bar.update(count)
-    bar.close()
-    env.close()
-    chunks = [np.load(parts / f"{c:05d}.npz") for c in range(n_chunks)]
-    tmp = atomic_path(final)
-    with open(tmp, "wb") as f:
-        np.savez_compressed(f, **{k: np.concatenate([ch[k] for ch in chunks]) for k in KEYS})
-    commit(tmp, final)
-    shutil.rmtree(parts)
-    return final
+    return episode_files.generate(dataset_path(rec, root), rec["episodes"], rec["seed"], KEYS, make_env,
+                                  lambda env, rng: _episode(env, geometry["maze"], rec, rng),
+                                  chunk_episodes, progress)
 
 
 def load(path: Path, rec: dict | None = None) -> dict[str, np.ndarray]:
@@ -149,29 +115,9 @@ def load(path: Path, rec: dict | None = None) -> dict[str, np.ndarray]:
 
     Raises ConfigError naming the problem for a missing, truncated or malformed file.
     """
-    path = Path(path)
-    if not path.exists():
-        raise ConfigError(f"dataset file {path} does not exist; generate it with mctd.tasks.pointmaze_data.generate")
-    try:
-        with np.load(path) as f:
-            data = {k: f[k] for k in f.files}
-    except (zipfile.BadZipFile, EOFError, ValueError, OSError) as e:
-        raise ConfigError(f"dataset file {path} is truncated or not an .npz ({e}); delete it and regenerate") from None
-    missing = sorted(set(KEYS) - set(data))
-    if missing:
-        raise ConfigError(f"dataset file {path} lacks keys {missing}; it has {sorted(data)}")
-    obs = data["observations"]
-    if obs.ndim != 3 or obs.shape[-1] != 2:
-        raise ConfigError(f"dataset {path}: observations have shape {obs.shape}, expected (episodes, length, 2)")
-    for k, dtype in KEYS.items():
-        if data[k].dtype != dtype:
-            raise ConfigError(f"dataset {path}: {k} has dtype {data[k].dtype}, expected {np.dtype(dtype)}")
-        if data[k].shape[:2] != obs.shape[:2]:
-            raise ConfigError(f"dataset {path}: {k} has shape {data[k].shape}, expected {obs.shape[:2]} leading")
-    if rec is not None and obs.shape[:2] != (rec["episodes"], rec["episode_length"]):
-        raise ConfigError(f"dataset {path}: shape {obs.shape[:2]} does not match its recipe "
-                          f"({rec['episodes']}, {rec['episode_length']})")
-    return data
+    return episode_files.load(path, KEYS, feature_dims={"observations": 2},
+                              shape=None if rec is None else (rec["episodes"], rec["episode_length"]),
+                              how_to_make="generate it with mctd.tasks.pointmaze_data.generate")
 
 
 def load_or_generate(rec: dict, root: Path | None = None, progress: bool = True) -> dict[str, np.ndarray]:

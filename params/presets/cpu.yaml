@@ -14,4 +14,4 @@ train: {steps: 15000, batch_size: 256, lr: 5.0e-4, weight_decay: 1.0e-4, warmup_
 # On giant the canonical model is the Diffusion-Forcing U-Net: MCTD measured higher with it than with
 # this transformer (experiments/canonical_model/table.md). This transformer's giant recipe is still
 # `train --preset cpu --task pointmaze-giant`.
-tasks: {pointmaze-giant: cpu_unet_low_lr_ema_snr100}
+tasks: {pointmaze-giant: cpu_unet_low_lr_ema_snr100, cube-single: cube_cpu, cube-double: cube_cpu, cube-triple: cube_cpu, cube-quadruple: cube_cpu}

@@ -5,3 +5,5 @@
 base: diffuser_paper
 data: {frame_stride: 5}
 schedule: {sampling_steps: 50}
+# Cube tasks plan with their own cpu-sized models.
+tasks: {cube-single: diffuser_cube_cpu, cube-double: diffuser_cube_cpu, cube-triple: diffuser_cube_cpu, cube-quadruple: diffuser_cube_cpu}

@@ -1,0 +1,148 @@
+"""Train (or resume) the cube performer on a play dataset; save and load its checkpoint.
+
+A checkpoint directory holds `model.safetensors` (actor and target critics, what acting uses),
+`config.json` (`kind`, the DQL config, the data recipe, the training settings, step) and, while
+training, `train_state.pt` (weights, optimiser, RNG states) so a killed run resumes exactly.
+"""
+from __future__ import annotations
+
+import copy
+import json
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from mctd.diffusion import checkpoint
+from mctd.errors import ConfigError, choice
+from mctd.io import atomic_path, commit
+from mctd.performer.dql import DQLConfig, DQLPolicy
+from mctd.performer.goal_data import GoalTransitions
+from mctd.tasks import cube_data
+
+KIND = "cube performer"
+
+
+@dataclass
+class PerformerTrainConfig:
+    steps: int = 200_000           # gradient steps (authors: 200k single, 2M multi-cube)
+    batch_size: int = 256          # authors: 256
+    lr: float = 3e-4               # actor and critics (authors: 3e-4, effectively constant)
+    gamma: float = 0.99
+    tau: float = 0.005             # Polyak rate of the target critics
+    grad_clip: float = 7.0
+    checkpoint_every: int = 2000
+    log_every: int = 500
+    seed: int = 0
+    threads: int = 1
+
+
+RECIPES = {   # name -> (DQL config, training config, dataset size)
+    "paper": (DQLConfig(critics=64, candidates=50), PerformerTrainConfig(), "paper"),
+    "cpu": (DQLConfig(), PerformerTrainConfig(steps=60_000), "cpu"),
+    "small": (DQLConfig(hidden=32, candidates=4), PerformerTrainConfig(steps=40, batch_size=32, checkpoint_every=20,
+                                                                        log_every=10), "cpu"),
+}
+
+
+def train_performer(recipe_name: str, cubes: str, out_dir: Path, dataset_root: Path | None = None,
+                    episodes: int | None = None, max_steps: int | None = None, time_limit: float | None = None,
+                    progress: bool = True) -> dict:
+    """Train (or resume) the `recipe_name` performer on `cubes`' play data into `out_dir`."""
+    if recipe_name not in RECIPES:
+        raise choice("performer recipe", recipe_name, RECIPES)
+    dql_cfg, cfg, size = RECIPES[recipe_name]
+    rec = cube_data.recipe(cubes, size, episodes=episodes)
+    data = cube_data.load_or_generate(rec, dataset_root, progress=progress)
+    samples = GoalTransitions(data["observations"], data["actions"])
+    torch.set_num_threads(cfg.threads)
+    torch.manual_seed(cfg.seed)
+    policy = DQLPolicy(dql_cfg)
+    target = copy.deepcopy(policy.critics).requires_grad_(False)
+    opt_actor = torch.optim.Adam(policy.actor.parameters(), lr=cfg.lr)
+    opt_critic = torch.optim.Adam(policy.critics.parameters(), lr=cfg.lr)
+    gen = torch.Generator().manual_seed(cfg.seed)
+    rng = np.random.default_rng(cfg.seed)
+    config = dict(kind=KIND, recipe=recipe_name, dql=dql_cfg.to_dict(), train=asdict(cfg), data=rec, step=0)
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    state_path, step, elapsed = out_dir / "train_state.pt", 0, 0.0
+    if state_path.exists():
+        state = torch.load(state_path, weights_only=False)
+        if state["config"]["dql"] != config["dql"] or state["config"]["data"] != config["data"]:
+            raise ConfigError(f"{state_path} was trained with another performer or dataset; use a new directory")
+        policy.load_state_dict(state["policy"])
+        target.load_state_dict(state["target"])
+        opt_actor.load_state_dict(state["opt_actor"])
+        opt_critic.load_state_dict(state["opt_critic"])
+        gen.set_state(state["torch_rng"])
+        rng.bit_generator.state = state["numpy_rng"]
+        step, elapsed = state["step"], state["elapsed"]
+    stop = min(cfg.steps, max_steps) if max_steps is not None else cfg.steps
+
+    def save():
+        config.update(step=step, train_seconds=round(elapsed, 1))
+        acting = copy.deepcopy(policy)
+        acting.critics.load_state_dict(target.state_dict())   # acting ranks with the target critics (authors)
+        checkpoint.save(out_dir, acting, config)
+        tmp = atomic_path(state_path)
+        torch.save(dict(policy=policy.state_dict(), target=target.state_dict(), opt_actor=opt_actor.state_dict(),
+                        opt_critic=opt_critic.state_dict(), torch_rng=gen.get_state(),
+                        numpy_rng=rng.bit_generator.state, step=step, elapsed=elapsed, config=config), tmp)
+        commit(tmp, state_path)
+
+    began, log = time.perf_counter(), []
+    while step < stop:
+        t0 = time.perf_counter()
+        b = {k: torch.from_numpy(v) for k, v in samples.sample(rng, cfg.batch_size).items()}
+        with torch.no_grad():   # TD target: r + gamma (1 - done) Q'_k(s', a'), a' from the actor, per member
+            nxt = policy.actor.sample(b["next_state"], gen)
+            y = b["reward"][:, None] + cfg.gamma * (1 - b["done"][:, None]) * target(b["next_state"], nxt)
+        critic_loss = ((policy.critics(b["state"], b["action"]) - y) ** 2).mean()
+        opt_critic.zero_grad(set_to_none=True)
+        critic_loss.backward()
+        torch.nn.utils.clip_grad_norm_(policy.critics.parameters(), cfg.grad_clip)
+        opt_critic.step()
+        actor_loss = policy.actor.loss(b["action"], b["state"], gen)
+        opt_actor.zero_grad(set_to_none=True)
+        actor_loss.backward()
+        torch.nn.utils.clip_grad_norm_(policy.actor.parameters(), cfg.grad_clip)
+        opt_actor.step()
+        with torch.no_grad():
+            for pt, p in zip(target.parameters(), policy.critics.parameters()):
+                pt.lerp_(p, cfg.tau)
+        step += 1
+        elapsed += time.perf_counter() - t0
+        log.append((actor_loss.item(), critic_loss.item()))
+        if step % cfg.log_every == 0 or step == stop:
+            a, c = np.mean(log, axis=0)
+            line = dict(step=step, actor_loss=float(a), critic_loss=float(c), seconds=round(elapsed, 1))
+            with open(out_dir / "train_log.jsonl", "a") as f:
+                f.write(json.dumps(line) + "\n")
+            if progress:
+                print(line, flush=True)
+            log = []
+        out_of_time = time_limit is not None and time.perf_counter() - began > time_limit
+        if step % cfg.checkpoint_every == 0 or step == stop or out_of_time:
+            save()
+        if out_of_time:
+            break
+    if not (out_dir / "model.safetensors").exists():
+        save()
+    return config
+
+
+def load_performer(directory: Path) -> tuple[DQLPolicy, dict]:
+    """A trained performer and its config; a ConfigError for a checkpoint of anything else."""
+    path = Path(directory) / "config.json"
+    if not path.exists():
+        raise ConfigError(f"no performer checkpoint at {directory}: {path.name} is missing")
+    config = json.loads(path.read_text())
+    if config.get("kind") != KIND:
+        raise ConfigError(f"{directory} is not a {KIND} checkpoint (kind {config.get('kind')!r}; "
+                          f"a planner's denoiser? train one with `python -m mctd performer`)")
+    policy = DQLPolicy(DQLConfig(**config["dql"]))
+    policy.load_state_dict({k: v.float() for k, v in checkpoint.read_weights(directory).items()})
+    return policy.eval(), config

@@ -1,0 +1,145 @@
+"""Executing a plan of cube positions with the arm (Appendix "Value-Learning Policy" and "Handling
+Redundant Operations in Object-Wise Planning").
+
+A plan is cut into moves, each a run of frames in which one cube moves (`plan_moves`). A move is
+executed in three phases:
+1. pre-positioning (scripted, `preposition_steps`): the open gripper goes above the cube;
+2. following (the learned policy): its goal is the planned cube position `subgoal_ahead` frames
+   beyond the current plan point (paper: the planned state 10 env steps ahead); the point moves on
+   when the cube comes within `advance_radius` of that goal; the move is done when the cube is
+   within `done_radius` of the move's last planned position (or after `move_steps` steps);
+3. automatic drop (scripted, `drop_steps`): lift and open the gripper.
+After the last move the arm lifts and opens until the episode ends (the authors' execution). A new
+plan (replanning) starts over at its first move, skipping pre-positioning when the gripper already
+holds that cube.
+"""
+from __future__ import annotations
+
+import numpy as np
+import torch
+
+from mctd.performer.goal_data import features
+from mctd.tasks.cube_data import PROPRIO_DIMS
+
+EFFECTOR = slice(12, 15)          # observation dims of the effector position (cube units)
+GRIPPER = 17                       # gripper closure x 3 (0 open .. 3 closed)
+POSITION_ACTION_SCALE = 0.5        # an action of 1 moves the effector 5 cm = 0.5 units (OGBench's range)
+
+
+def plan_moves(plan: np.ndarray, start: np.ndarray, n_cubes: int, moving_step: float, min_travel: float):
+    """[(cube, first frame, last frame)] of the plan's moves, in order.
+
+    Between consecutive frames the cube that shifts most "moves" if it shifts more than
+    `moving_step`; consecutive moving frames of one cube form a move (still frames in between do
+    not split it); moves whose cube travels less than `min_travel` are dropped (plan noise).
+    """
+    frames = np.concatenate([np.asarray(start)[None], np.asarray(plan)], axis=0).reshape(-1, n_cubes, 3)
+    steps = np.linalg.norm(np.diff(frames, axis=0), axis=-1)            # (T, n)
+    moves = []
+    for k in range(len(steps)):
+        cube = int(steps[k].argmax())
+        if steps[k, cube] <= moving_step:
+            continue
+        if moves and moves[-1][0] == cube:
+            moves[-1][2] = k
+        else:
+            moves.append([cube, k, k])
+    out = []
+    for cube, lo, hi in moves:
+        if np.linalg.norm(frames[hi + 1, cube] - frames[lo, cube]) >= min_travel:
+            if out and out[-1][0] == cube:
+                out[-1] = (cube, out[-1][1], hi)
+            else:
+                out.append((cube, lo, hi))
+    return out
+
+
+class CubePerformer:
+    """The performer `Cubes.act` calls: scripted pre-positioning and drops around a learned policy.
+
+    policy: a `DQLPolicy` (31 inputs: arm, one cube, its goal); n_cubes: cubes in the env.
+    subgoal_ahead: plan frames between the cube and its goal (2 frames of 5 env steps = 10 steps).
+    hover: height above the cube the gripper pre-positions at (units; 0.5 = 5 cm).
+    moving_step, min_travel: `plan_moves`' thresholds (units per frame, units).
+    """
+
+    def __init__(self, policy, n_cubes: int, subgoal_ahead: int = 2, advance_radius: float = 0.5,
+                 done_radius: float = 0.2, preposition_steps: int = 25, drop_steps: int = 5, move_steps: int = 150,
+                 hover: float = 0.5, moving_step: float = 0.1, min_travel: float = 0.3, seed: int = 0):
+        self.policy, self.n = policy, n_cubes
+        self.subgoal_ahead, self.advance_radius, self.done_radius = subgoal_ahead, advance_radius, done_radius
+        self.preposition_steps, self.drop_steps, self.move_steps = preposition_steps, drop_steps, move_steps
+        self.hover, self.moving_step, self.min_travel = hover, moving_step, min_travel
+        self.seed = seed
+        self.reset()
+
+    def reset(self):
+        """Forget the current plan (a new episode)."""
+        self._plan, self.generator = None, torch.Generator().manual_seed(self.seed)
+
+    def cube(self, observation, i: int) -> np.ndarray:
+        return np.asarray(observation[PROPRIO_DIMS + 9 * i: PROPRIO_DIMS + 9 * i + 3], dtype=np.float64)
+
+    def _holding(self, observation, i: int) -> bool:
+        near = np.linalg.norm(self.cube(observation, i) - observation[EFFECTOR]) < 0.3
+        return bool(near and observation[GRIPPER] > 1.5)
+
+    def _begin(self, observation, plan):
+        self._plan = plan
+        self._points = np.asarray(plan).reshape(len(plan), self.n, 3)
+        start = np.concatenate([self.cube(observation, i) for i in range(self.n)])
+        self._moves = plan_moves(plan, start, self.n, self.moving_step, self.min_travel)
+        self._move = -1
+        self._next_move(observation, first=True)
+
+    def _next_move(self, observation, first: bool = False):
+        self._move += 1
+        self._phase_steps = 0
+        if self._move >= len(self._moves):
+            self._phase = "finish"
+            return
+        cube, lo, _ = self._moves[self._move]
+        self._point = lo
+        holding = self._holding(observation, cube)
+        self._phase = "follow" if holding else ("preposition" if first else "drop")
+
+    def _scripted(self, observation, target: np.ndarray, grip: float) -> np.ndarray:
+        action = np.zeros(5)
+        action[:3] = np.clip((target - observation[EFFECTOR]) / POSITION_ACTION_SCALE, -1.0, 1.0)
+        action[4] = grip
+        return action
+
+    def act(self, observation, plan, t: int) -> np.ndarray:
+        if t == 0 or self._plan is not plan:
+            self._begin(observation, plan)
+        observation = np.asarray(observation, dtype=np.float64)
+        self._phase_steps += 1
+        if self._phase == "drop":          # lift and open, then pre-position for the next move
+            if self._phase_steps > self.drop_steps:
+                self._phase, self._phase_steps = "preposition", 1
+            else:
+                return np.array([0.0, 0.0, 1.0, 0.0, -1.0])
+        if self._phase == "finish":
+            return np.array([0.0, 0.0, 1.0, 0.0, -1.0])
+        cube, lo, hi = self._moves[self._move]
+        if self._phase == "preposition":
+            if self._phase_steps > self.preposition_steps:
+                self._phase, self._phase_steps = "follow", 1
+            else:
+                return self._scripted(observation, self.cube(observation, cube) + [0.0, 0.0, self.hover], -1.0)
+        here = self.cube(observation, cube)
+        end = self._points[hi, cube]
+        if np.linalg.norm(here - end) < self.done_radius or self._phase_steps > self.move_steps:
+            self._next_move(observation)
+            return self.act(observation, plan, t) if self._phase != "follow" else self._follow(observation)
+        return self._follow(observation)
+
+    def _follow(self, observation) -> np.ndarray:
+        cube, _, hi = self._moves[self._move]
+        here = self.cube(observation, cube)
+        goal = self._points[min(self._point + self.subgoal_ahead, hi), cube]
+        while np.linalg.norm(here - goal) < self.advance_radius and self._point + self.subgoal_ahead < hi:
+            self._point += self.subgoal_ahead
+            goal = self._points[min(self._point + self.subgoal_ahead, hi), cube]
+        state = features(observation, cube, goal)
+        return self.policy.act(torch.from_numpy(state), self.generator).numpy().astype(np.float64)

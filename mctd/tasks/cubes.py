@@ -1,0 +1,183 @@
+"""OGBench robot-arm cube manipulation (paper Sec. 5.3, Appendix "Robot Arm Cube Manipulation").
+
+The planner plans cube positions only (3 values per cube, OGBench's units: (p - [0.425, 0, 0]) x 10,
+so 1 unit = 10 cm, a cube is 0.4 wide and rests on the table at z = 0.2); the arm is the performer's
+(`mctd.tasks.cube_performer`). Success is the env's own signal: every cube within 0.04 m of its target.
+
+Object-wise guidance (Appendix "Object-Wise Guidance"): `guidance_objects` = the cube count, and a
+guidance objective with `focus` = i pulls cube i alone to its goal; MCTD's meta-action is then
+(cube, scale). Without `focus` the objective pulls every cube at once (a holistic plan, as single-pass
+planners make). The plan evaluator adds the appendix's four rules to the maze evaluator.
+"""
+from __future__ import annotations
+
+import numpy as np
+import torch
+
+from mctd.errors import choice
+from mctd.tasks.base import Task
+from mctd.tasks.cube_data import CUBES, cube_positions, make_env
+
+TABLE_Z = 0.2       # a cube's centre resting on the table (OGBench units)
+CUBE_EDGE = 0.4     # a cube's width, also the height one cube adds to a tower
+
+
+class Cubes(Task):
+    """A robot arm moving 1-4 cubes to target positions (OGBench `cube-<cubes>-play`).
+
+    Args:
+        cubes: "single", "double", "triple" or "quadruple".
+        frame_stride: env steps between planned frames (cpu recipe: 5, as the maze's sparse plans).
+        horizon: env steps one plan covers (None: the paper's 200 single, 500 multi-cube).
+        goal_radius: a planned cube within this distance of its target has reached it (units; 0.3 = 3 cm).
+        warp_threshold: largest planned move of a cube between frames (units per frame; the arm
+            carries a cube at up to ~0.1 units per env step in the play data).
+        moving_step: a cube "moves" between two frames when it shifts more than this (rule "no
+            simultaneous movements": two cubes may not move between the same two frames).
+        support_tolerance: vertical and horizontal slack of the "rests on the table / on a cube" test.
+        guidance_start_weight, guidance_tanh_scale, start_frames: the maze guidance J's constants.
+        performer: the low-level policy that executes plans (`cube_performer.CubePerformer`); None
+            until one is attached (planning and plan scoring need none).
+    """
+
+    task_ids = (1, 2, 3, 4, 5)
+    evaluator_settings = ("warp_threshold", "goal_radius")
+
+    def __init__(self, cubes: str = "single", frame_stride: int = 5, horizon: int | None = None,
+                 goal_radius: float = 0.3, warp_threshold: float = 0.6, moving_step: float = 0.1,
+                 support_tolerance: float = 0.15, guidance_start_weight: float = 20.0,
+                 guidance_tanh_scale: float = 2.0, start_frames: int = 2, performer=None):
+        if cubes not in CUBES:
+            raise choice("cube count", cubes, CUBES)
+        if int(frame_stride) < 1:
+            raise ValueError(f"frame_stride must be >= 1, got {frame_stride!r}")
+        self.cubes, self.n = cubes, CUBES[cubes]["n"]
+        self.name = f"cube-{cubes}"
+        self.state_dim = 3 * self.n
+        self.frame_stride = int(frame_stride)
+        self.horizon = int(horizon or (200 if self.n == 1 else 500))
+        self.episode_steps = CUBES[cubes]["episode_steps"]
+        self.guidance_objects = self.n
+        self.goal_radius, self.warp_threshold = float(goal_radius), float(warp_threshold)
+        self.moving_step, self.support_tolerance = float(moving_step), float(support_tolerance)
+        self.guidance_start_weight, self.guidance_tanh_scale = guidance_start_weight, guidance_tanh_scale
+        self.start_frames = int(start_frames)
+        self.performer = performer
+
+    # ----- environment -------------------------------------------------------------------------
+    def make_env(self):
+        return make_env(self.cubes, "task", self.episode_steps, terminate_at_goal=True)
+
+    def reset(self, env, task_id: int, seed: int):
+        if task_id not in self.task_ids:
+            raise choice("task id", task_id, self.task_ids)
+        np.random.seed(seed)
+        env.action_space.seed(seed)
+        obs, info = env.reset(seed=seed, options=dict(task_id=task_id))
+        if self.performer is not None:
+            self.performer.reset()
+        return obs, self.planned_state(info["goal"])
+
+    def planned_state(self, observation) -> np.ndarray:
+        return cube_positions(np.asarray(observation, dtype=np.float64), self.cubes)
+
+    def positions(self, states: np.ndarray) -> np.ndarray:
+        """(..., 3n) planned states as (..., n, 3) cube positions."""
+        states = np.asarray(states)
+        return states.reshape(*states.shape[:-1], self.n, 3)
+
+    # ----- planning ----------------------------------------------------------------------------
+    def guidance_objective(self, x0, start, goal, focus: torch.Tensor | None = None):
+        """The maze J per cube (Appendix "Guidance Function"), on normalised plans (B, T, 3n).
+
+        Per cube: mean_t w_t tanh(||x0_t - target_t|| / scale) * 1000/16 with the first
+        `start_frames` frames pulled to the start (w = guidance_start_weight) and later frames to
+        the goal (w = 1). focus (B,) long: plan b's J is cube focus[b]'s alone (object-wise
+        guidance); None: the mean over cubes (holistic).
+        """
+        b, frames, _ = x0.shape
+        n_start = min(self.start_frames, frames)
+        target = goal[:, None, :].expand(-1, frames, -1).clone()
+        target[:, :n_start] = start[:, None, :]
+        weight = torch.ones(frames, dtype=x0.dtype, device=x0.device)
+        weight[:n_start] = self.guidance_start_weight
+        dist = torch.linalg.vector_norm((x0 - target).reshape(b, frames, self.n, 3), dim=-1)   # (B, T, n)
+        per_cube = (weight[None, :, None] * torch.tanh(dist / self.guidance_tanh_scale)).mean(dim=1) * (1000.0 / 16.0)
+        if focus is None:
+            return per_cube.mean(dim=-1)
+        return per_cube.gather(1, focus.long().reshape(b, 1))[:, 0]
+
+    def _frames(self, plan, start) -> np.ndarray:
+        """(1 + T, n, 3) cube positions: the start, then the plan."""
+        return self.positions(np.concatenate([np.asarray(start)[None], np.asarray(plan)], axis=0))
+
+    def warps(self, plan, start) -> bool:
+        """Some cube jumps farther than warp_threshold between frames (start included)."""
+        steps = np.linalg.norm(np.diff(self._frames(plan, start), axis=0), axis=-1)
+        return bool((steps > self.warp_threshold).any())
+
+    def moved_cubes(self, plan, start) -> np.ndarray:
+        """(n,) bool: cubes the plan moves (some frame farther than goal_radius from its start)."""
+        p = self._frames(plan, start)
+        return (np.linalg.norm(p - p[:1], axis=-1) > self.goal_radius).any(axis=0)
+
+    def _on_top(self, p: np.ndarray) -> np.ndarray:
+        """(n, n) bool for one frame (n, 3): [i, j] = cube i rests on cube j."""
+        dz = p[:, None, 2] - p[None, :, 2]
+        dxy = np.linalg.norm(p[:, None, :2] - p[None, :, :2], axis=-1)
+        out = (np.abs(dz - CUBE_EDGE) < self.support_tolerance) & (dxy < CUBE_EDGE / 2 + self.support_tolerance)
+        np.fill_diagonal(out, False)
+        return out
+
+    def violations(self, plan, start) -> list[str]:
+        """The appendix's rules this plan breaks (Appendix "Reward Function"; [] = realistic)."""
+        p = self._frames(plan, start)
+        out = []
+        moving = np.linalg.norm(np.diff(p, axis=0), axis=-1) > self.moving_step          # (T, n)
+        if (moving.sum(axis=1) > 1).any():
+            out.append("simultaneous movement")
+        end = p[-1]
+        supported = (np.abs(end[:, 2] - TABLE_Z) < self.support_tolerance) | self._on_top(end).any(axis=1)
+        if not supported.all():
+            out.append("floating cube")
+        dxy = np.linalg.norm(end[:, None, :2] - end[None, :, :2], axis=-1)
+        dz = np.abs(end[:, None, 2] - end[None, :, 2])
+        clash = (dxy < CUBE_EDGE - self.support_tolerance) & (dz < CUBE_EDGE - self.support_tolerance)
+        np.fill_diagonal(clash, False)
+        if clash.any():
+            out.append("collision")
+        covered = self._on_top(p[0]).any(axis=0)      # cube j has some cube on top at the start
+        if (covered & self.moved_cubes(plan, start)).any():
+            out.append("moves a covered cube")
+        if self.warps(plan, start):
+            out.append("warp")
+        return out
+
+    def at_goal(self, plan, goal) -> np.ndarray:
+        """(T, n) bool: each planned cube within goal_radius of its target."""
+        return np.linalg.norm(self.positions(plan) - self.positions(goal)[None], axis=-1) < self.goal_radius
+
+    def goal_step(self, plan, start, goal) -> int | None:
+        """First frame with every cube at its target, in a plan breaking no rule; else None."""
+        if self.violations(plan, start):
+            return None
+        done = np.nonzero(self.at_goal(plan, goal).all(axis=1))[0]
+        return int(done[0]) if len(done) else None
+
+    def evaluate_plan(self, plan, start, goal) -> float:
+        """r(x) in [0, 1]: 0 for a plan breaking a rule; 0.5 + 0.5 (H - t) / H when every cube is at
+        its target from frame t on the first time; else 0.5 x the fraction of cubes at their target
+        at the plan's end (progress, so the tree prefers plans that place more cubes)."""
+        if self.violations(plan, start):
+            return 0.0
+        t = self.goal_step(plan, start, goal)
+        if t is not None:
+            return 0.5 + 0.5 * (len(plan) - t) / len(plan)
+        return 0.5 * float(self.at_goal(plan, goal)[-1].mean())
+
+    # ----- execution ---------------------------------------------------------------------------
+    def act(self, observation, plan, t):
+        """The performer's action for plan step t (`cube_performer.CubePerformer.act`)."""
+        if self.performer is None:
+            raise RuntimeError(f"{self.name} has no performer; attach one (Cubes(performer=...)) to execute plans")
+        return self.performer.act(observation, plan, t)

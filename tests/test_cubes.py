@@ -1,0 +1,191 @@
+"""Cube manipulation: the plan evaluator's rules, object-wise guidance, plan moves, datasets, performer."""
+import numpy as np
+import pytest
+import torch
+
+from mctd.errors import ConfigError
+from mctd.performer.goal_data import FEATURE_DIM, GoalTransitions, features
+from mctd.tasks import cube_data, get_dataset, get_task
+from mctd.tasks.cube_performer import plan_moves
+from mctd.tasks.cubes import TABLE_Z, Cubes
+
+Z = TABLE_Z
+
+
+def line(a, b, frames):
+    """Frames (frames, 3) from a to b (excluded a, included b)."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    return a + (b - a) * (np.arange(1, frames + 1) / frames)[:, None]
+
+
+def two_cube_plan(moves, start, frames_per_move=10):
+    """A double-cube plan moving one cube at a time: moves = [(cube, target)], start (2, 3)."""
+    pos, out = np.array(start, float), []
+    for cube, target in moves:
+        seg = np.repeat(pos[None], frames_per_move, axis=0)
+        seg[:, cube] = line(pos[cube], target, frames_per_move)
+        out.append(seg)
+        pos = seg[-1].copy()
+    return np.concatenate(out).reshape(-1, 6)
+
+
+@pytest.fixture
+def task():
+    return Cubes("double")
+
+
+START = np.array([[0.0, -1.0, Z], [0.0, 1.0, Z]])
+GOAL = np.array([[1.0, 0.0, Z], [0.0, 1.0, Z]])
+
+
+def test_a_one_cube_at_a_time_plan_reaching_the_goal_scores_above_half(task):
+    plan = two_cube_plan([(0, GOAL[0])], START)
+    assert task.violations(plan, START.ravel()) == []
+    assert task.goal_step(plan, START.ravel(), GOAL.ravel()) is not None
+    value = task.evaluate_plan(plan, START.ravel(), GOAL.ravel())
+    assert 0.5 < value <= 1.0
+    # progress only: cube 1 is already at its target, cube 0 is not moved
+    still = np.repeat(START.reshape(1, 6), 20, axis=0)
+    assert task.evaluate_plan(still, START.ravel(), GOAL.ravel()) == pytest.approx(0.25)
+
+
+def test_each_rule_of_the_appendix_zeroes_the_plan(task):
+    s = START.ravel()
+    both = np.concatenate([line(START[0], GOAL[0], 10), line(START[1], [0.0, 2.0, Z], 10)], axis=1)
+    assert "simultaneous movement" in task.violations(both, s)
+    floating = two_cube_plan([(0, [1.0, 0.0, Z + 0.5])], START)
+    assert task.violations(floating, s) == ["floating cube"]
+    clash = two_cube_plan([(0, [0.1, 1.0, Z])], START)
+    assert "collision" in task.violations(clash, s)
+    stacked = two_cube_plan([(0, [0.0, 1.0, Z + 0.4])], START)   # a cube on top of another is fine
+    assert task.violations(stacked, s) == []
+    tower = np.array([[0.0, 1.0, Z + 0.4], [0.0, 1.0, Z]])        # cube 0 on cube 1
+    covered = two_cube_plan([(0, [0.0, 1.2, Z + 0.4]), (1, [1.0, -1.0, Z])], tower, 10)
+    assert "moves a covered cube" in task.violations(covered, tower.ravel())
+    jump = two_cube_plan([(0, GOAL[0])], START, frames_per_move=1)
+    assert task.violations(jump, s) == ["warp"]
+    for plan in (both, floating, clash, covered, jump):
+        start = tower.ravel() if plan is covered else s
+        assert task.evaluate_plan(plan, start, GOAL.ravel()) == 0.0
+
+
+def test_object_wise_guidance_acts_on_the_focused_cube_alone(task):
+    x0 = torch.randn(2, 8, 6, requires_grad=True)
+    start, goal = torch.zeros(2, 6), torch.ones(2, 6)
+    j = task.guidance_objective(x0, start, goal, focus=torch.tensor([0, 1]))
+    (g,) = torch.autograd.grad(j.sum(), x0)
+    assert g[0, :, 3:].abs().max() == 0 and g[0, :, :3].abs().max() > 0
+    assert g[1, :, :3].abs().max() == 0 and g[1, :, 3:].abs().max() > 0
+    holistic = task.guidance_objective(x0, start, goal)
+    per_cube = [task.guidance_objective(x0, start, goal, focus=torch.tensor([c, c])) for c in (0, 1)]
+    assert torch.allclose(holistic, (per_cube[0] + per_cube[1]) / 2)
+
+
+def test_plan_moves_cuts_a_plan_into_one_cube_runs_in_order():
+    plan = two_cube_plan([(1, [1.0, 1.0, Z]), (0, [0.0, 0.0, Z])], START)
+    moves = plan_moves(plan, START.ravel(), 2, moving_step=0.05, min_travel=0.3)
+    assert [m[0] for m in moves] == [1, 0]
+    assert moves[0][1] == 0 and moves[0][2] == 9 and moves[1][1] == 10 and moves[1][2] == 19
+    noise = np.repeat(START.reshape(1, 6), 5, axis=0) + 0.01
+    assert plan_moves(noise, START.ravel(), 2, moving_step=0.05, min_travel=0.3) == []
+
+
+def test_performer_inputs_are_the_arm_one_cube_and_its_goal():
+    obs = np.arange(37, dtype=np.float32)
+    f = features(obs, 1, np.array([7.0, 8.0, 9.0]))
+    assert f.shape == (FEATURE_DIM,) and FEATURE_DIM == 31
+    assert np.array_equal(f[:19], obs[:19]) and np.array_equal(f[19:28], obs[28:37]) and list(f[28:]) == [7, 8, 9]
+    batch = features(np.stack([obs, obs]), np.array([0, 1]), np.zeros((2, 3)))
+    assert np.array_equal(batch[0, 19:28], obs[19:28]) and np.array_equal(batch[1, 19:28], obs[28:37])
+
+
+def test_relabelled_goals_follow_the_cube_that_moves():
+    obs = np.zeros((1, 60, 37), np.float32)
+    obs[0, :, 28] = np.linspace(0, 5, 60)          # cube 1 slides along x; cube 0 stays
+    data = GoalTransitions(obs, np.zeros((1, 60, 5), np.float32))
+    b = data.sample(np.random.default_rng(0), 64)
+    goal_x = b["state"][:, 28]                      # features: arm 0:19, the moved cube 19:28, goal 28:31
+    cube_x = b["state"][:, 19]
+    assert (b["state"][:, 19] == 0).mean() < 0.5    # the sliding cube is the one chosen
+    assert (goal_x >= cube_x - 1e-6).all()          # goals lie ahead on the slide
+    assert ((b["done"] == 1) == (np.abs(b["next_state"][:, 19] - goal_x) < 0.1)).all()
+    assert (b["reward"] <= 0).all() and (b["reward"] > -1).all()
+
+
+def test_mctd_object_wise_meta_actions_are_cubes_times_scales(task):
+    from mctd.planners.mctd import MCTD
+
+    class Stub:
+        plan_tokens, pyramid_slope, partial_denoising_steps = 4, 1, 20
+
+        class schedule:
+            sampling_steps = 20
+
+    planner = MCTD(Stub(), guidance_scales=(1.0, 2.0, 4.0), object_wise=True)
+    acts = planner.meta_actions(task)
+    assert len(acts) == 6 and acts[:3] == [(0, 1.0), (0, 2.0), (0, 4.0)] and acts[3][0] == 1
+    with pytest.raises(ConfigError, match="no objects|has none"):
+        planner.meta_actions(get_task("pointmaze-medium"))
+    assert len(MCTD(Stub(), guidance_scales=(1.0, 2.0, 4.0)).meta_actions(task)) == 3
+
+
+def test_cube_recipes_and_bad_input():
+    assert cube_data.recipe("quadruple")["episodes"] == 5000
+    assert cube_data.recipe("triple", "cpu")["episodes"] == cube_data.CUBES["triple"]["cpu_episodes"]
+    assert cube_data.recipe("double", split="val")["episodes"] == 100
+    with pytest.raises(ConfigError, match="unknown cube count 'quintuple'.*single"):
+        cube_data.recipe("quintuple")
+    with pytest.raises(ConfigError, match="unknown dataset size 'huge'.*cpu"):
+        cube_data.recipe("single", "huge")
+    with pytest.raises(ConfigError, match="unknown task 'cube-quintuple'"):
+        get_task("cube-quintuple")
+    t = get_task("cube-triple")
+    assert (t.state_dim, t.horizon, t.episode_steps, t.guidance_objects) == (9, 500, 1000, 3)
+
+
+@pytest.fixture(scope="module")
+def tiny_cubes(data_root):
+    rec = cube_data.recipe("double", episodes=3, episode_length=60, seed=2)
+    path = cube_data.generate(rec, data_root, chunk_episodes=2, progress=False)
+    return rec, path
+
+
+def test_play_data_has_ogbench_layout_and_a_resumed_run_equals_an_uninterrupted_one(tiny_cubes, tmp_path):
+    rec, path = tiny_cubes
+    d = cube_data.load(path, rec)
+    assert d["observations"].shape == (3, 60, 37) and d["actions"].shape == (3, 60, 5)
+    assert d["qpos"].shape[-1] == 28 and np.abs(d["actions"]).max() <= 1.0
+    z = cube_data.cube_positions(d["observations"], "double")[..., 2]
+    assert abs(float(np.median(z)) - TABLE_Z) < 0.05            # cubes rest on the table most of the time
+    root = tmp_path / "killed"
+    final = cube_data.dataset_path(rec, root)
+    parts = final.with_suffix(".parts")
+    cube_data.generate(rec, root, chunk_episodes=2, progress=False)
+    kept = np.load(final)["observations"]
+    final.unlink()                                                # as if killed after chunk 0 of 2
+    parts.mkdir()
+    first = cube_data.generate(dict(rec, episodes=2), tmp_path / "one", chunk_episodes=2, progress=False)
+    with np.load(first) as f:
+        np.savez(parts / "00000.npz", **{k: f[k] for k in cube_data.KEYS})
+    resumed = cube_data.load(cube_data.generate(rec, root, chunk_episodes=2, progress=False), rec)
+    assert np.array_equal(resumed["observations"], kept)
+
+
+def test_a_cut_short_cube_dataset_is_refused(tiny_cubes, tmp_path):
+    rec, path = tiny_cubes
+    bad = tmp_path / "cut.npz"
+    bad.write_bytes(path.read_bytes()[:1000])
+    with pytest.raises(ConfigError, match="truncated"):
+        cube_data.load(bad, rec)
+    with pytest.raises(ConfigError, match=r"expected \(episodes, length, 46\)"):
+        cube_data.load(path, dict(rec, cubes="triple"))
+
+
+def test_cube_plan_windows_hold_cube_positions(tiny_cubes, data_root):
+    rec, _ = tiny_cubes
+    task = get_task("cube-double", frame_stride=5, horizon=40)
+    windows = cube_data.plan_dataset(task, episodes=3, seed=2, root=data_root, episode_length=60)
+    batch = windows.sample(np.random.default_rng(0), 4)
+    assert batch.shape == (4, 1 + 8, 6)
+    with pytest.raises(ConfigError, match="unknown dataset size"):
+        get_dataset("pointmaze-medium", size="tiny")
