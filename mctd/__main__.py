@@ -1,4 +1,4 @@
-"""Command line: `python -m mctd {generate,train,quality,gate,sweep,convert} ...` (see `python -m mctd -h`)."""
+"""Command line: `python -m mctd {generate,train,performer,quality,gate,sweep,failures,convert} ...` (see `python -m mctd -h`)."""
 from __future__ import annotations
 
 import argparse
@@ -49,6 +49,12 @@ def main(argv=None) -> int:
                    help="root holding <init_from preset>/<task>/, the checkpoint train.init_from starts from "
                         "(default: the committed checkpoints/)")
     t.add_argument("--root", default=None, help="dataset cache root (default: $MCTD_CACHE or ~/.cache/mctd)")
+    pf = sub.add_parser("performer", help="train (or resume) the cube performer (a DQL policy) on play data")
+    pf.add_argument("--recipe", default="cpu", help="paper, cpu or small (mctd.performer.training.RECIPES)")
+    pf.add_argument("--cubes", required=True, help="the play data it learns from: single, double, triple, quadruple")
+    pf.add_argument("--out", required=True)
+    pf.add_argument("--minutes", type=float, default=None, help="stop (resumably) after this many minutes")
+    pf.add_argument("--root", default=None, help="dataset cache root (default: $MCTD_CACHE or ~/.cache/mctd)")
     q = sub.add_parser("quality", help="sample-quality gate of a checkpoint")
     q.add_argument("checkpoint")
     q.add_argument("--samples", type=int, default=100)
@@ -119,6 +125,12 @@ def main(argv=None) -> int:
             cfg = train_checkpoint(preset, args.task, Path(args.out), args.root, max_steps=args.stop_at,
                                    time_limit=seconds, init_root=Path(args.init_root) if args.init_root else None)
             print(f"step {cfg['step']} of {preset.train.steps}, {cfg['train_seconds']} s trained, in {args.out}")
+        elif args.command == "performer":
+            from mctd.performer.training import train_performer
+
+            cfg = train_performer(args.recipe, args.cubes, Path(args.out), args.root,
+                                  time_limit=args.minutes * 60 if args.minutes else None)
+            print(f"step {cfg['step']} of {cfg['train']['steps']}, {cfg['train_seconds']} s trained, in {args.out}")
         elif args.command == "sweep":
             from mctd.eval.store import EpisodeStore
             from mctd.eval.sweep import check_sweep, missing_models, run_sweep

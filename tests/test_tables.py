@@ -126,7 +126,8 @@ def test_a_cell_with_no_complete_seed_has_no_row():
 
 
 def test_table1_columns_name_every_knob_and_take_overrides_on_top():
-    from mctd.sections.maze import RELEASE_MCTD, TUNED_MCTD, column_setting, table_columns
+    from mctd.sections.maze import RELEASE_MCTD, TUNED_MCTD, table_columns
+    from mctd.sections.paper_table import column_setting
 
     cols = table_columns("table1_pointmaze")
     labels = [c[0] for c in cols]
@@ -167,7 +168,7 @@ def test_table1_claims_are_judged_from_our_rows_only():
 
 
 def test_paper_layout_puts_ours_beside_the_papers_per_maze():
-    from mctd.sections.maze import paper_layout
+    from mctd.sections.paper_table import paper_layout
 
     rows = [row("pointmaze-large", "MCTD", "s", "success", [1.0, 0.5]),
             row("pointmaze-large", "MCTD (tuned)", "s", "success", [1.0]),

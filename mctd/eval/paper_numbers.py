@@ -26,6 +26,18 @@ STITCH = {  # Appendix table "Short-Horizon (Stitch) Maze Results"
     "pointmaze-large-stitch": {"Diffuser-Replanning": (34, 16), "Diffusion Forcing": (20, 0), "MCTD-Replanning": (20, 0)},
 }
 
+TABLE2_CUBES = {  # Table 2 ("Robot Arm Cube Manipulation Results"); the parenthetical MCTD-Replanning
+    # values (a DQL performer trained only on single-cube data) as their own column
+    "cube-single": {"Diffuser": (78, 23), "Diffuser-Replanning": (92, 13), "Diffusion Forcing": (100, 0),
+                    "MCTD": (98, 6), "MCTD-Replanning": (100, 0)},
+    "cube-double": {"Diffuser": (12, 10), "Diffuser-Replanning": (12, 13), "Diffusion Forcing": (18, 11),
+                    "MCTD": (22, 11), "MCTD-Replanning": (50, 16), "MCTD-Replanning (single-cube performer)": (78, 11)},
+    "cube-triple": {"Diffuser": (8, 10), "Diffuser-Replanning": (4, 8), "Diffusion Forcing": (16, 8),
+                    "MCTD": (0, 0), "MCTD-Replanning": (6, 9), "MCTD-Replanning (single-cube performer)": (40, 21)},
+    "cube-quadruple": {"Diffuser": (0, 0), "Diffuser-Replanning": (0, 0), "Diffusion Forcing": (0, 0),
+                       "MCTD": (0, 0), "MCTD-Replanning": (0, 0), "MCTD-Replanning (single-cube performer)": (24, 8)},
+}
+
 # Sec. 5.6 ablation tables: table -> task -> column label -> (mean %, std %).
 ABLATIONS = {
     "greedy_search": {
@@ -60,7 +72,8 @@ ABLATIONS = {
                             "one-shot": (10, 21)},
     },
 }
-PAPER_TABLES = dict(table1_pointmaze=TABLE1_POINTMAZE, goal_inpainting=GOAL_INPAINTING, stitch=STITCH, **ABLATIONS)
+PAPER_TABLES = dict(table1_pointmaze=TABLE1_POINTMAZE, goal_inpainting=GOAL_INPAINTING, stitch=STITCH,
+                    table2_cubes=TABLE2_CUBES, **ABLATIONS)
 
 
 def paper_rows(table: str, tasks: list[str], methods: list[str] | None = None) -> list[dict]:

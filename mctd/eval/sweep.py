@@ -16,7 +16,12 @@ from mctd.eval.episodes import parameter_hash, run_episode
 from mctd.eval.store import EpisodeStore, record_key
 from mctd.eval.tables import row
 from mctd.planners.registry import LABELS, METHODS, NEUTRAL_DEFAULTS, NEUTRAL_DEFAULTS_OF, build_planner, model_preset
-from mctd.tasks import TASKS, get_task
+from mctd.tasks import CUBE_TASKS, TASKS, get_task
+from mctd.tasks.cube_performer import attach_performer, performer_missing
+
+# Column overrides that set up the task rather than the planner: cubes' `performer` (the cube count
+# whose play data the performer learnt from; Table 2's parenthetical column uses "single").
+TASK_SETTINGS = ("performer",)
 
 
 def load_model_and_task(preset: str, task_name: str, checkpoints_root=None, train_if_missing=False):
@@ -77,10 +82,22 @@ def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[
             if not train_if_missing and not has_checkpoint(mp, task_name, checkpoints_root):
                 print(f"no {mp!r} checkpoint for {task_name}: {label} skipped")
                 continue
+            no_performer = task_name in CUBE_TASKS and performer_missing(task_name, preset, params_override.get(
+                "performer"), checkpoints_root)
+            if no_performer and not train_if_missing:
+                print(f"no {no_performer} checkpoint for {task_name}: {label} skipped")
+                continue
             model, task = load_model_and_task(mp, task_name, checkpoints_root, train_if_missing)
+            planner_override = {k: v for k, v in params_override.items() if k not in TASK_SETTINGS}
+            performer = {}
+            if task_name in CUBE_TASKS:
+                task, performer = attach_performer(task, preset, params_override.get("performer"), checkpoints_root,
+                                                   train_if_missing)
+            elif "performer" in params_override:
+                raise ConfigError(f"{label}: a performer setting is for cube tasks, not {task_name}")
             env = env or task.make_env()
-            planner, horizon, params = build_planner(method, model, task, params_override)
-            setting = dict(params, preset=mp, checkpoint_step=model.config["step"])
+            planner, horizon, params = build_planner(method, model, task, planner_override)
+            setting = dict(params, preset=mp, checkpoint_step=model.config["step"], **performer)
             h = setting_hash(setting, method)
             # Seed-major order: a sweep stopped early leaves whole seeds (all tasks), so its
             # per-seed success rates stay unbiased.
@@ -103,7 +120,8 @@ def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[
 def missing_models(preset: str, tasks: list[str], methods: list[str], root: Path | None = None) -> list[str]:
     """'<model preset>/<task>' for each (task, method) that has no checkpoint to plan with."""
     need = sorted({(model_preset(m, preset, t), t) for t in tasks for m in methods})
-    return [f"{p}/{t}" for p, t in need if not has_checkpoint(p, t, root)]
+    performers = sorted({performer_missing(t, preset, None, root) for t in tasks if t in CUBE_TASKS} - {None})
+    return [f"{p}/{t}" for p, t in need if not has_checkpoint(p, t, root)] + performers
 
 
 def checkpoint_steps(records: list[dict]) -> dict[str, list[int]]:

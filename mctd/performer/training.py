@@ -39,11 +39,11 @@ class PerformerTrainConfig:
     threads: int = 1
 
 
-RECIPES = {   # name -> (DQL config, training config, dataset size)
-    "paper": (DQLConfig(critics=64, candidates=50), PerformerTrainConfig(), "paper"),
-    "cpu": (DQLConfig(), PerformerTrainConfig(steps=60_000), "cpu"),
+RECIPES = {   # name -> (DQL config, training config, dataset size, episodes (None: the size's))
+    "paper": (DQLConfig(critics=64, candidates=50), PerformerTrainConfig(), "paper", None),
+    "cpu": (DQLConfig(), PerformerTrainConfig(steps=60_000), "cpu", None),
     "small": (DQLConfig(hidden=32, candidates=4), PerformerTrainConfig(steps=40, batch_size=32, checkpoint_every=20,
-                                                                        log_every=10), "cpu"),
+                                                                        log_every=10), "cpu", 3),
 }
 
 
@@ -53,8 +53,8 @@ def train_performer(recipe_name: str, cubes: str, out_dir: Path, dataset_root: P
     """Train (or resume) the `recipe_name` performer on `cubes`' play data into `out_dir`."""
     if recipe_name not in RECIPES:
         raise choice("performer recipe", recipe_name, RECIPES)
-    dql_cfg, cfg, size = RECIPES[recipe_name]
-    rec = cube_data.recipe(cubes, size, episodes=episodes)
+    dql_cfg, cfg, size, recipe_episodes = RECIPES[recipe_name]
+    rec = cube_data.recipe(cubes, size, episodes=episodes if episodes is not None else recipe_episodes)
     data = cube_data.load_or_generate(rec, dataset_root, progress=progress)
     samples = GoalTransitions(data["observations"], data["actions"])
     torch.set_num_threads(cfg.threads)
@@ -146,3 +146,29 @@ def load_performer(directory: Path) -> tuple[DQLPolicy, dict]:
     policy = DQLPolicy(DQLConfig(**config["dql"]))
     policy.load_state_dict({k: v.float() for k, v in checkpoint.read_weights(directory).items()})
     return policy.eval(), config
+
+
+PERFORMERS_DIR = Path(__file__).resolve().parents[2] / "checkpoints"
+
+
+def performer_dir(recipe_name: str, cubes: str, root: Path | None = None) -> Path:
+    """`<root>/performer_<recipe>/cube-<cubes>` (root: the committed checkpoints/)."""
+    return Path(root or PERFORMERS_DIR) / f"performer_{recipe_name}" / f"cube-{cubes}"
+
+
+def has_performer(recipe_name: str, cubes: str, root: Path | None = None) -> bool:
+    return (performer_dir(recipe_name, cubes, root) / "config.json").exists()
+
+
+def get_performer(recipe_name: str, cubes: str, root: Path | None = None, train_if_missing: bool = False,
+                  dataset_root: Path | None = None) -> tuple[DQLPolicy, dict]:
+    """The `recipe_name` performer trained on `cubes`' play data (trained first if missing and allowed)."""
+    if recipe_name not in RECIPES:
+        raise choice("performer recipe", recipe_name, RECIPES)
+    directory = performer_dir(recipe_name, cubes, root)
+    if not (directory / "config.json").exists():
+        if not train_if_missing:
+            raise ConfigError(f"no {recipe_name!r} performer for cube-{cubes} at {directory}; train it with "
+                              f"`python -m mctd performer --recipe {recipe_name} --cubes {cubes} --out {directory}`")
+        train_performer(recipe_name, cubes, directory, dataset_root, progress=False)
+    return load_performer(directory)

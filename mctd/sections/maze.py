@@ -1,7 +1,6 @@
 """Section 5.2 and its appendix tables, point maze: our rows beside the paper's, and the two figures."""
 from __future__ import annotations
 
-import time
 from pathlib import Path
 
 import torch
@@ -9,12 +8,10 @@ import torch
 from mctd.eval.episodes import run_episode
 from mctd.eval.maze_figures import plot_plans_vs_rollouts, plot_tree
 from mctd.errors import choice
-from mctd.eval.paper_numbers import paper_rows
-from mctd.eval.provenance import write_provenance
-from mctd.eval.store import EpisodeStore
-from mctd.eval.sweep import checkpoint_steps, cost_rows, load_model_and_task, missing_models, run_sweep, success_rows
-from mctd.eval.tables import cell_text, write_table, write_text
+from mctd.eval.sweep import load_model_and_task
+from mctd.eval.tables import cell_text, write_text
 from mctd.planners.registry import build_planner, model_preset
+from mctd.sections.paper_table import run_table
 
 
 # The paper's MCTD as the authors' release runs it (its numbers are the paper's): DDIM eta 0 (the
@@ -61,45 +58,14 @@ def table_columns(table: str, methods: list[str] | None = None, overrides: dict 
             if methods is None or m in methods]
 
 
-def column_setting(preset: str, tasks_per_seed: int, overrides: dict) -> str:
-    """The setting column: the preset, the tasks per seed and each planner knob set away from its default."""
-    knobs = ", ".join(f"{k}={v}" for k, v in sorted(overrides.items()))
-    return f"{preset} preset, {tasks_per_seed} tasks per seed" + (f"; {knobs}" if knobs else "")
-
-
 def maze_table(table: str, preset: str, mazes: list[str], task_ids: list[int], seeds: list[int], out_dir: Path,
                methods: list[str] | None = None, overrides: dict | None = None, checkpoints_root: Path | None = None,
                train_if_missing: bool = False, progress: bool = True, run_missing: bool = True) -> list[dict]:
-    """Run (resuming) one point-maze table and write `<table>`, `<table>_cost` + provenance.
-
-    `mazes` name the point-maze tasks ("medium", "large-stitch", ...); `methods` keep only those
-    columns of the table (MAZE_TABLES); `overrides` {method: {...}} apply on top of every column of
-    that method. Episodes live in one store per output directory, so tables that share a column
-    (Diffuser, MCTD) share its episodes. A method without a checkpoint for a maze is skipped and named
-    in the provenance. `run_missing=False` tabulates only the episodes already stored (a partial
-    sweep); `n` then says how many seeds each cell has.
-    """
-    columns = table_columns(table, methods, overrides)
-    t0 = time.perf_counter()
-    out_dir = Path(out_dir)
-    store = EpisodeStore(out_dir / "episodes.jsonl")
-    tasks = [f"pointmaze-{m}" for m in mazes]
-    records = run_sweep(store, preset, tasks, [], task_ids, seeds, None, checkpoints_root, train_if_missing,
-                        progress, variants=columns, run_missing=run_missing)
-    settings = {label: column_setting(preset, len(task_ids), o) for label, _, o in columns}
-    rows = [dict(r, setting=settings[r["method"]]) for r in success_rows(records, "", task_ids)]
-    rows += paper_rows(table, tasks, list(settings))
-    write_table(rows, out_dir, table, percent=("success",))
-    write_text(out_dir / f"{table}_layout.md", paper_layout(rows))
-    write_table([dict(r, setting=settings[r["method"]]) for r in cost_rows(records, "")], out_dir, f"{table}_cost")
-    used = sorted({m for _, m, _ in columns})
-    write_provenance(out_dir / f"{table}.provenance.json",
-                     dict(table=table, preset=preset, mazes=mazes, columns=[list(c) for c in columns], task_ids=task_ids,
-                          seeds=seeds, run_missing=run_missing), time.perf_counter() - t0,
-                     episodes=len(records), checkpoint_steps=checkpoint_steps(records),
-                     missing_checkpoints=[] if train_if_missing else missing_models(preset, tasks, used,
-                                                                                     checkpoints_root))
-    return rows
+    """Run (resuming) one point-maze table (`paper_table.run_table`); `mazes` name the point-maze
+    tasks ("medium", "large-stitch", ...), `methods` keep only those columns (MAZE_TABLES)."""
+    return run_table(table, table_columns(table, methods, overrides), preset, [f"pointmaze-{m}" for m in mazes],
+                     task_ids, seeds, out_dir, checkpoints_root, train_if_missing, progress, run_missing,
+                     dict(mazes=mazes))
 
 
 # Table 1's qualitative claims (Sec. 5.2), checked on our rows: (claim, mazes, kind, columns). "order":
@@ -133,21 +99,6 @@ def check_claims(rows: list[dict], claims=TABLE1_CLAIMS) -> list[dict]:
                 verdict = "confirmed" if verdict else "not confirmed"
             out.append(dict(claim=claim, maze=maze, verdict=verdict, values=values))
     return out
-
-
-def paper_layout(rows: list[dict]) -> str:
-    """A success table laid out as the paper prints Table 1, for reading: a row per column (method),
-    for each maze our cell beside the paper's, "mean ± std (n)" in %, "—" where there is none."""
-    cells = {(r["task"], r["method"], r["source"]): r for r in rows if r["metric"] == "success"}
-    tasks = list(dict.fromkeys(r["task"] for r in rows))
-    methods = list(dict.fromkeys(r["method"] for r in rows if r["source"] == "ours"))
-    methods += [m for m in dict.fromkeys(r["method"] for r in rows) if m not in methods]
-    head = [f"{t.removeprefix('pointmaze-')} ({src})" for t in tasks for src in ("ours", "paper")]
-    lines = ["| method | " + " | ".join(head) + " |", "|---" * (len(head) + 1) + "|"]
-    for m in methods:
-        out = [cell_text(cells.get((t, m, src))) for t in tasks for src in ("ours", "paper")]
-        lines.append(f"| {m} | " + " | ".join(out) + " |")
-    return "\n".join(lines) + "\n"
 
 
 def write_claims(verdicts: list[dict], path: Path) -> None:

@@ -14,7 +14,8 @@ from mctd.eval.store import EpisodeStore
 from mctd.eval.sweep import load_model_and_task, run_sweep
 from mctd.eval.tables import row, write_table
 from mctd.planners.registry import build_planner, model_preset
-from mctd.sections.maze import column_setting, table_columns
+from mctd.sections.maze import table_columns
+from mctd.sections.paper_table import column_setting
 
 FAILURES = "failures.jsonl"  # one classified failure per line, keyed as the episode it re-ran
 

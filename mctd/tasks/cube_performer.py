@@ -18,8 +18,11 @@ from __future__ import annotations
 import numpy as np
 import torch
 
+from mctd.config import preset_lineage
+from mctd.errors import choice
 from mctd.performer.goal_data import features
-from mctd.tasks.cube_data import PROPRIO_DIMS
+from mctd.performer.training import get_performer, has_performer
+from mctd.tasks.cube_data import CUBES, PROPRIO_DIMS
 
 EFFECTOR = slice(12, 15)          # observation dims of the effector position (cube units)
 GRIPPER = 17                       # gripper closure x 3 (0 open .. 3 closed)
@@ -123,10 +126,12 @@ class CubePerformer:
             return np.array([0.0, 0.0, 1.0, 0.0, -1.0])
         cube, lo, hi = self._moves[self._move]
         if self._phase == "preposition":
-            if self._phase_steps > self.preposition_steps:
+            above = self.cube(observation, cube) + [0.0, 0.0, self.hover]
+            # done after preposition_steps, or once there (a replan mid-move does not start over)
+            if self._phase_steps > self.preposition_steps or np.linalg.norm(above - observation[EFFECTOR]) < 0.1:
                 self._phase, self._phase_steps = "follow", 1
             else:
-                return self._scripted(observation, self.cube(observation, cube) + [0.0, 0.0, self.hover], -1.0)
+                return self._scripted(observation, above, -1.0)
         here = self.cube(observation, cube)
         end = self._points[hi, cube]
         if np.linalg.norm(here - end) < self.done_radius or self._phase_steps > self.move_steps:
@@ -143,3 +148,30 @@ class CubePerformer:
             goal = self._points[min(self._point + self.subgoal_ahead, hi), cube]
         state = features(observation, cube, goal)
         return self.policy.act(torch.from_numpy(state), self.generator).numpy().astype(np.float64)
+
+
+def performer_recipe(preset: str) -> str:
+    """The performer recipe that goes with a named planning preset: small mode's, else cpu."""
+    return "small" if "small" in preset_lineage(preset) else "cpu"
+
+
+def performer_missing(task_name: str, preset: str, trained_on: str | None = None, root=None) -> str | None:
+    """'performer_<recipe>/cube-<cubes>' when the performer a cube task would run with has no checkpoint."""
+    cubes = trained_on or task_name.removeprefix("cube-")
+    recipe = performer_recipe(preset)
+    return None if has_performer(recipe, cubes, root) else f"performer_{recipe}/cube-{cubes}"
+
+
+def attach_performer(task, preset: str, trained_on: str | None = None, root=None, train_if_missing: bool = False):
+    """(task with its performer, the setting it adds to an episode's record).
+
+    trained_on: the cube count whose play data the performer learnt from (None: the task's own;
+    "single": Table 2's parenthetical column, one single-cube performer for every cube count).
+    """
+    trained_on = trained_on or task.cubes
+    if trained_on not in CUBES:
+        raise choice("performer trained_on cube count", trained_on, CUBES)
+    recipe = performer_recipe(preset)
+    policy, config = get_performer(recipe, trained_on, root, train_if_missing)
+    task.performer = CubePerformer(policy, task.n, moving_step=task.moving_step)
+    return task, dict(performer=f"{recipe}/cube-{trained_on}", performer_step=config["step"])
