@@ -85,7 +85,7 @@ def test_checkpoints_follow_a_presets_task_mapping(tmp_path, small_ckpt, monkeyp
     from mctd.planners.registry import model_preset
 
     (tmp_path / "presets").mkdir()
-    for name in ("small", "diffuser_small"):
+    for name in ("small", "diffuser_small", "cube_small", "diffuser_cube_small"):  # small's tasks: name the cube ones
         shutil.copy(mctd.config.preset_path(name), tmp_path / "presets")
     (tmp_path / "presets" / "mapped.yaml").write_text("base: small\ntasks: {pointmaze-medium: small}\n")
     monkeypatch.setattr(mctd.config, "PARAMS_DIR", tmp_path)

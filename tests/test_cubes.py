@@ -51,7 +51,7 @@ def test_a_one_cube_at_a_time_plan_reaching_the_goal_scores_above_half(task):
 
 def test_each_rule_of_the_appendix_zeroes_the_plan(task):
     s = START.ravel()
-    both = np.concatenate([line(START[0], GOAL[0], 10), line(START[1], [0.0, 2.0, Z], 10)], axis=1)
+    both = np.concatenate([line(START[0], GOAL[0], 3), line(START[1], [0.0, 2.0, Z], 3)], axis=1)  # > moving_step
     assert "simultaneous movement" in task.violations(both, s)
     floating = two_cube_plan([(0, [1.0, 0.0, Z + 0.5])], START)
     assert task.violations(floating, s) == ["floating cube"]
@@ -62,7 +62,7 @@ def test_each_rule_of_the_appendix_zeroes_the_plan(task):
     tower = np.array([[0.0, 1.0, Z + 0.4], [0.0, 1.0, Z]])        # cube 0 on cube 1
     covered = two_cube_plan([(0, [0.0, 1.2, Z + 0.4]), (1, [1.0, -1.0, Z])], tower, 10)
     assert "moves a covered cube" in task.violations(covered, tower.ravel())
-    jump = two_cube_plan([(0, GOAL[0])], START, frames_per_move=1)
+    jump = two_cube_plan([(0, [2.0, 0.5, Z])], START, frames_per_move=1)      # 2.5 units in one frame
     assert task.violations(jump, s) == ["warp"]
     for plan in (both, floating, clash, covered, jump):
         start = tower.ravel() if plan is covered else s
@@ -141,6 +141,8 @@ def test_cube_recipes_and_bad_input():
         get_task("cube-quintuple")
     t = get_task("cube-triple")
     assert (t.state_dim, t.horizon, t.episode_steps, t.guidance_objects) == (9, 500, 1000, 3)
+    dense = get_task("cube-single", frame_stride=1)
+    assert dense.warp_threshold == pytest.approx(0.4) and get_task("cube-single").warp_threshold == pytest.approx(2.0)
 
 
 @pytest.fixture(scope="module")

@@ -25,7 +25,7 @@ from mctd.performer.training import get_performer, has_performer
 from mctd.tasks.cube_data import CUBES, PROPRIO_DIMS
 
 EFFECTOR = slice(12, 15)          # observation dims of the effector position (cube units)
-GRIPPER = 17                       # gripper closure x 3 (0 open .. 3 closed)
+GRIPPER = 17                       # gripper closure x 3: ~0 open, 1.2-1.7 closed on a cube (play data)
 POSITION_ACTION_SCALE = 0.5        # an action of 1 moves the effector 5 cm = 0.5 units (OGBench's range)
 
 
@@ -85,7 +85,7 @@ class CubePerformer:
 
     def _holding(self, observation, i: int) -> bool:
         near = np.linalg.norm(self.cube(observation, i) - observation[EFFECTOR]) < 0.3
-        return bool(near and observation[GRIPPER] > 1.5)
+        return bool(near and observation[GRIPPER] > 0.6)
 
     def _begin(self, observation, plan):
         self._plan = plan

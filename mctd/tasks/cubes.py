@@ -30,10 +30,12 @@ class Cubes(Task):
         frame_stride: env steps between planned frames (cpu recipe: 5, as the maze's sparse plans).
         horizon: env steps one plan covers (None: the paper's 200 single, 500 multi-cube).
         goal_radius: a planned cube within this distance of its target has reached it (units; 0.3 = 3 cm).
-        warp_threshold: largest planned move of a cube between frames (units per frame; the arm
-            carries a cube at up to ~0.1 units per env step in the play data).
-        moving_step: a cube "moves" between two frames when it shifts more than this (rule "no
-            simultaneous movements": two cubes may not move between the same two frames).
+        warp_threshold: largest planned move of a cube between frames (units; None: 0.4 per env
+            step x frame_stride: in our single-cube play data a cube moves at most 0.6 units in one
+            env step, 0.35 at the 99.9th percentile, 1.9 in 5 steps).
+        moving_step: a cube "moves" between two frames when it shifts more than this (units; None:
+            0.04 per env step x frame_stride; rule "no simultaneous movements": two cubes may not
+            move between the same two frames; a resting cube shifts 0.03 in 5 steps at the median).
         support_tolerance: vertical and horizontal slack of the "rests on the table / on a cube" test.
         guidance_start_weight, guidance_tanh_scale, start_frames: the maze guidance J's constants.
         performer: the low-level policy that executes plans (`cube_performer.CubePerformer`); None
@@ -44,7 +46,7 @@ class Cubes(Task):
     evaluator_settings = ("warp_threshold", "goal_radius")
 
     def __init__(self, cubes: str = "single", frame_stride: int = 5, horizon: int | None = None,
-                 goal_radius: float = 0.3, warp_threshold: float = 0.6, moving_step: float = 0.1,
+                 goal_radius: float = 0.3, warp_threshold: float | None = None, moving_step: float | None = None,
                  support_tolerance: float = 0.15, guidance_start_weight: float = 20.0,
                  guidance_tanh_scale: float = 2.0, start_frames: int = 2, performer=None):
         if cubes not in CUBES:
@@ -58,8 +60,10 @@ class Cubes(Task):
         self.horizon = int(horizon or (200 if self.n == 1 else 500))
         self.episode_steps = CUBES[cubes]["episode_steps"]
         self.guidance_objects = self.n
-        self.goal_radius, self.warp_threshold = float(goal_radius), float(warp_threshold)
-        self.moving_step, self.support_tolerance = float(moving_step), float(support_tolerance)
+        self.goal_radius = float(goal_radius)
+        self.warp_threshold = float(warp_threshold if warp_threshold is not None else 0.4 * self.frame_stride)
+        self.moving_step = float(moving_step if moving_step is not None else 0.04 * self.frame_stride)
+        self.support_tolerance = float(support_tolerance)
         self.guidance_start_weight, self.guidance_tanh_scale = guidance_start_weight, guidance_tanh_scale
         self.start_frames = int(start_frames)
         self.performer = performer
