@@ -44,3 +44,14 @@ def cache_dir() -> Path:
         return Path(env)
     base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
     return Path(base) / "mctd"
+
+
+def trim_log(path: Path, step: int) -> None:
+    """Drop the lines of a JSON-lines training log written after `step` (a resumed run rewrites them)."""
+    path = Path(path)
+    if not path.exists():
+        return
+    kept = [x for x in path.read_text().splitlines() if x.strip() and json.loads(x)["step"] <= step]
+    tmp = atomic_path(path)
+    tmp.write_text("".join(x + "\n" for x in kept))
+    commit(tmp, path)

@@ -8,7 +8,7 @@
 # optimiser). To use a retrained model, copy its directory over checkpoints/<preset>/<task>/.
 #
 # Cost on our 2-core CPU (one core per stage): cpu ~1.5 h per task, diffuser_cpu ~1 h per task,
-# the U-Net chain ~1 h per 12k steps; the giant U-Net recipe (6 stages, 80k steps) ~14 h.
+# the U-Net chain ~1 h per 12k steps; the giant U-Net recipe (6 stages, 80k steps) ~14 h; cubes: see below.
 # Usage: bash scripts/train_cpu_models.sh [STAGE_FILTER]   (e.g. "giant" runs only giant stages)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -44,4 +44,15 @@ stage cpu_unet_36k pointmaze-large
 stage cpu_unet_long_clean_context pointmaze-giant
 stage cpu_unet_long_clean_context_70k pointmaze-giant
 stage cpu_unet_low_lr_ema_snr100 pointmaze-giant --stop-at 80454
+# Cubes (02_cubes): each cube count's cpu-sized play data is generated on first use (resumable;
+# mctd.tasks.cube_data), then its planner (cube_cpu), its Diffuser twin (diffuser_cube_cpu) and its
+# performer (a DQL policy, mctd.performer.training.RECIPES["cpu"]).
+for cubes in single double triple quadruple; do
+  stage cube_cpu "cube-$cubes"
+  stage diffuser_cube_cpu "cube-$cubes"
+  if [[ -z "$filter" || "performer cube-$cubes" == *"$filter"* ]]; then
+    echo "== performer cube-$cubes"
+    python -m mctd performer --recipe cpu --cubes "$cubes" --out "$out/performer_cpu/cube-$cubes"
+  fi
+done
 echo "models in $out/"

@@ -191,3 +191,56 @@ def test_cube_plan_windows_hold_cube_positions(tiny_cubes, data_root):
     assert batch.shape == (4, 1 + 8, 6)
     with pytest.raises(ConfigError, match="unknown dataset size"):
         get_dataset("pointmaze-medium", size="tiny")
+
+
+def test_performer_training_resumes_exactly_and_its_checkpoint_is_checked(data_root, tmp_path, small_ckpt):
+    from mctd.performer.training import load_performer, train_performer
+
+    kw = dict(episodes=2, episode_length=80, progress=False)
+    train_performer("small", "single", tmp_path / "straight", data_root, **kw)
+    train_performer("small", "single", tmp_path / "killed", data_root, max_steps=20, **kw)
+    cfg = train_performer("small", "single", tmp_path / "killed", data_root, **kw)
+    assert cfg["step"] == 40
+    a, _ = load_performer(tmp_path / "straight")
+    b, config = load_performer(tmp_path / "killed")
+    assert all(torch.equal(x, y) for x, y in zip(a.state_dict().values(), b.state_dict().values()))
+    assert config["kind"] == "cube performer" and config["data"]["cubes"] == "single"
+    state = torch.zeros(31)
+    action = b.act(state, torch.Generator().manual_seed(0))
+    assert action.shape == (5,) and action.abs().max() <= 1
+    with pytest.raises(ConfigError, match="is not a cube performer checkpoint"):
+        load_performer(small_ckpt)                                 # a planner's denoiser
+    with pytest.raises(ConfigError, match="another performer or dataset"):
+        train_performer("small", "double", tmp_path / "killed", data_root, **kw)
+    with pytest.raises(ConfigError, match="unknown performer recipe 'big'"):
+        train_performer("big", "single", tmp_path / "x", data_root, **kw)
+
+
+def test_performer_prepositions_follows_the_plan_two_frames_ahead_then_drops():
+    from mctd.tasks.cube_performer import CubePerformer
+
+    class Recorder:
+        goals = []
+
+        def act(self, state, generator):
+            self.goals.append(state[28:].numpy().copy())
+            return torch.zeros(5)
+
+    policy = Recorder()
+    perf = CubePerformer(policy, 1, preposition_steps=3, drop_steps=2, moving_step=0.05)
+    start = np.array([0.0, 0.0, Z])
+    plan = line(start, [2.0, 0.0, Z], 10)                      # cube 0 slides 2 units over 10 frames
+    obs = np.zeros(28)
+    obs[12:15] = [0.0, 0.0, 2.0]                               # effector high above the cube
+    obs[19:22] = start
+    a = perf.act(obs, plan, 0)
+    assert perf._phase == "preposition" and a[2] < 0 and a[4] == -1.0   # down towards the hover point, open
+    for t in range(1, 4):
+        perf.act(obs, plan, t)
+    assert perf._phase == "follow" and np.allclose(policy.goals[-1], plan[2])   # two frames ahead
+    obs[19:22] = plan[5]                                      # the cube has moved along the plan
+    perf.act(obs, plan, 5)
+    assert policy.goals[-1][0] > plan[5][0]                   # its goal moved on ahead of it
+    obs[19:22] = plan[-1]                                     # the cube is at the move's end
+    a = perf.act(obs, plan, 6)
+    assert perf._phase == "finish" and list(a) == [0.0, 0.0, 1.0, 0.0, -1.0]   # lift and open

@@ -32,7 +32,7 @@ from mctd.diffusion.networks import build_network
 from mctd.diffusion.sampling import scheduling_matrix
 from mctd.diffusion.schedule import NoiseSchedule
 from mctd.diffusion.tokens import check_divisible, to_tokens
-from mctd.io import atomic_path, commit
+from mctd.io import atomic_path, commit, trim_log
 
 
 def pyramid_steps(schedule: NoiseSchedule, batch: int, tokens: int, generator, slope: int = 1) -> torch.Tensor:
@@ -198,11 +198,7 @@ def train(preset: Preset, dataset: PlanDataset, out_dir: Path, progress: bool = 
             rng.bit_generator.state = state["numpy_rng"]
     stop = min(cfg.steps, max_steps) if max_steps is not None else cfg.steps
     log_path = out_dir / "train_log.jsonl"
-    if log_path.exists():  # drop log lines written after the checkpoint we resume from
-        kept = [x for x in log_path.read_text().splitlines() if x.strip() and json.loads(x)["step"] <= step]
-        tmp = atomic_path(log_path)
-        tmp.write_text("".join(x + "\n" for x in kept))
-        commit(tmp, log_path)
+    trim_log(log_path, step)  # drop log lines written after the checkpoint we resume from
 
     def save():
         config.update(step=step, train_seconds=round(elapsed, 1))

@@ -17,7 +17,7 @@ import torch
 
 from mctd.diffusion import checkpoint
 from mctd.errors import ConfigError, choice
-from mctd.io import atomic_path, commit
+from mctd.io import atomic_path, commit, trim_log
 from mctd.performer.dql import DQLConfig, DQLPolicy
 from mctd.performer.goal_data import GoalTransitions
 from mctd.tasks import cube_data
@@ -49,12 +49,16 @@ RECIPES = {   # name -> (DQL config, training config, dataset size, episodes (No
 
 def train_performer(recipe_name: str, cubes: str, out_dir: Path, dataset_root: Path | None = None,
                     episodes: int | None = None, max_steps: int | None = None, time_limit: float | None = None,
-                    progress: bool = True) -> dict:
-    """Train (or resume) the `recipe_name` performer on `cubes`' play data into `out_dir`."""
+                    progress: bool = True, episode_length: int = cube_data.EPISODE_LENGTH) -> dict:
+    """Train (or resume) the `recipe_name` performer on `cubes`' play data into `out_dir`.
+
+    episodes / episode_length: another dataset size than the recipe's; max_steps / time_limit stop
+    early (resumably: the run goes on exactly where it stopped)."""
     if recipe_name not in RECIPES:
         raise choice("performer recipe", recipe_name, RECIPES)
     dql_cfg, cfg, size, recipe_episodes = RECIPES[recipe_name]
-    rec = cube_data.recipe(cubes, size, episodes=episodes if episodes is not None else recipe_episodes)
+    rec = cube_data.recipe(cubes, size, episodes=episodes if episodes is not None else recipe_episodes,
+                           episode_length=episode_length)
     data = cube_data.load_or_generate(rec, dataset_root, progress=progress)
     samples = GoalTransitions(data["observations"], data["actions"])
     torch.set_num_threads(cfg.threads)
@@ -81,6 +85,7 @@ def train_performer(recipe_name: str, cubes: str, out_dir: Path, dataset_root: P
         rng.bit_generator.state = state["numpy_rng"]
         step, elapsed = state["step"], state["elapsed"]
     stop = min(cfg.steps, max_steps) if max_steps is not None else cfg.steps
+    trim_log(out_dir / "train_log.jsonl", step)
 
     def save():
         config.update(step=step, train_seconds=round(elapsed, 1))

@@ -5,9 +5,10 @@ A plan is cut into moves, each a run of frames in which one cube moves (`plan_mo
 executed in three phases:
 1. pre-positioning (scripted, `preposition_steps`): the open gripper goes above the cube;
 2. following (the learned policy): its goal is the planned cube position `subgoal_ahead` frames
-   beyond the current plan point (paper: the planned state 10 env steps ahead); the point moves on
-   when the cube comes within `advance_radius` of that goal; the move is done when the cube is
-   within `done_radius` of the move's last planned position (or after `move_steps` steps);
+   beyond the plan point the cube has got to (paper: the planned state 10 env steps ahead; the
+   point is the one nearest the cube among the next 3 subgoals' frames, and never goes back); the
+   move is done when the cube is within `done_radius` of the move's last planned position (or
+   after `move_steps` steps);
 3. automatic drop (scripted, `drop_steps`): lift and open the gripper.
 After the last move the arm lifts and opens until the episode ends (the authors' execution). A new
 plan (replanning) starts over at its first move, skipping pre-positioning when the gripper already
@@ -66,11 +67,11 @@ class CubePerformer:
     moving_step, min_travel: `plan_moves`' thresholds (units per frame, units).
     """
 
-    def __init__(self, policy, n_cubes: int, subgoal_ahead: int = 2, advance_radius: float = 0.5,
+    def __init__(self, policy, n_cubes: int, subgoal_ahead: int = 2,
                  done_radius: float = 0.2, preposition_steps: int = 25, drop_steps: int = 5, move_steps: int = 150,
                  hover: float = 0.5, moving_step: float = 0.1, min_travel: float = 0.3, seed: int = 0):
         self.policy, self.n = policy, n_cubes
-        self.subgoal_ahead, self.advance_radius, self.done_radius = subgoal_ahead, advance_radius, done_radius
+        self.subgoal_ahead, self.done_radius = subgoal_ahead, done_radius
         self.preposition_steps, self.drop_steps, self.move_steps = preposition_steps, drop_steps, move_steps
         self.hover, self.moving_step, self.min_travel = hover, moving_step, min_travel
         self.seed = seed
@@ -142,10 +143,10 @@ class CubePerformer:
     def _follow(self, observation) -> np.ndarray:
         cube, _, hi = self._moves[self._move]
         here = self.cube(observation, cube)
+        # the plan point the cube has got to: the nearest within the next few subgoals (never back)
+        window = self._points[self._point: min(self._point + 3 * self.subgoal_ahead, hi) + 1, cube]
+        self._point += int(np.argmin(np.linalg.norm(window - here, axis=-1)))
         goal = self._points[min(self._point + self.subgoal_ahead, hi), cube]
-        while np.linalg.norm(here - goal) < self.advance_radius and self._point + self.subgoal_ahead < hi:
-            self._point += self.subgoal_ahead
-            goal = self._points[min(self._point + self.subgoal_ahead, hi), cube]
         state = features(observation, cube, goal)
         return self.policy.act(torch.from_numpy(state), self.generator).numpy().astype(np.float64)
 
