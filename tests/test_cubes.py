@@ -244,3 +244,13 @@ def test_performer_prepositions_follows_the_plan_two_frames_ahead_then_drops():
     obs[19:22] = plan[-1]                                     # the cube is at the move's end
     a = perf.act(obs, plan, 6)
     assert perf._phase == "finish" and list(a) == [0.0, 0.0, 1.0, 0.0, -1.0]   # lift and open
+
+
+def test_a_performer_setting_on_a_maze_is_refused(small_ckpt, tmp_path):
+    from mctd.eval.store import EpisodeStore
+    from mctd.eval.sweep import run_sweep
+
+    with pytest.raises(ConfigError, match="performer setting is for cube tasks"):
+        run_sweep(EpisodeStore(tmp_path / "e.jsonl"), "small", ["pointmaze-medium"], [], [1], [0],
+                  checkpoints_root=small_ckpt.parent.parent, progress=False,
+                  variants=[("MCTD", "mctd", {"performer": "single", "max_search": 2})])

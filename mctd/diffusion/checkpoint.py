@@ -35,7 +35,7 @@ def _write_weights(directory: Path, state: dict[str, torch.Tensor]) -> None:
         tmp.unlink(missing_ok=True)
 
 
-def read_config(directory: Path) -> dict:
+def read_config(directory: Path, keys: tuple = CONFIG_KEYS) -> dict:
     path = Path(directory) / "config.json"
     if not path.exists():
         raise ConfigError(f"no checkpoint at {directory}: {path.name} is missing")
@@ -43,7 +43,7 @@ def read_config(directory: Path) -> dict:
         config = json.loads(path.read_text())
     except json.JSONDecodeError as e:
         raise ConfigError(f"checkpoint config {path} is truncated or corrupt ({e})") from None
-    missing = [k for k in CONFIG_KEYS if k not in config]
+    missing = [k for k in keys if k not in config]
     if missing:
         raise ConfigError(f"checkpoint config {path} lacks keys {missing}")
     return config
@@ -78,7 +78,7 @@ def convert_weights(directory: Path, dtype: str) -> int:
     if dtype not in WEIGHT_DTYPES:
         raise ConfigError(f"unknown weights dtype {dtype!r}; choose one of {sorted(WEIGHT_DTYPES)}")
     directory = Path(directory)
-    config = read_config(directory)
+    config = read_config(directory, keys=())   # any checkpoint: a denoiser's or the cube performer's
     _write_weights(directory, {k: v.to(WEIGHT_DTYPES[dtype]) for k, v in read_weights(directory).items()})
     write_json(directory / "config.json", dict(config, weights_dtype=dtype))
     return (directory / "model.safetensors").stat().st_size

@@ -141,10 +141,7 @@ def train_performer(recipe_name: str, cubes: str, out_dir: Path, dataset_root: P
 
 def load_performer(directory: Path) -> tuple[DQLPolicy, dict]:
     """A trained performer and its config; a ConfigError for a checkpoint of anything else."""
-    path = Path(directory) / "config.json"
-    if not path.exists():
-        raise ConfigError(f"no performer checkpoint at {directory}: {path.name} is missing")
-    config = json.loads(path.read_text())
+    config = checkpoint.read_config(directory, keys=())
     if config.get("kind") != KIND:
         raise ConfigError(f"{directory} is not a {KIND} checkpoint (kind {config.get('kind')!r}; "
                           f"a planner's denoiser? train one with `python -m mctd performer`)")
