@@ -254,3 +254,14 @@ def test_a_performer_setting_on_a_maze_is_refused(small_ckpt, tmp_path):
         run_sweep(EpisodeStore(tmp_path / "e.jsonl"), "small", ["pointmaze-medium"], [], [1], [0],
                   checkpoints_root=small_ckpt.parent.parent, progress=False,
                   variants=[("MCTD", "mctd", {"performer": "single", "max_search": 2})])
+
+
+def test_a_cube_put_down_and_picked_up_again_makes_two_moves():
+    put_down = two_cube_plan([(1, [1.0, 1.0, Z])], START)
+    rest = np.repeat(put_down[-1:], 5, axis=0)                     # 5 still frames
+    again = two_cube_plan([(1, [2.0, 1.0, Z])], put_down[-1].reshape(2, 3))
+    plan = np.concatenate([put_down, rest, again])
+    moves = plan_moves(plan, START.ravel(), 2, moving_step=0.05, min_travel=0.3)
+    assert [(m[0], m[1]) for m in moves] == [(1, 0), (1, 15)]
+    short_rest = np.concatenate([put_down, rest[:2], again])       # a pause of 2 frames does not split it
+    assert len(plan_moves(short_rest, START.ravel(), 2, moving_step=0.05, min_travel=0.3)) == 1

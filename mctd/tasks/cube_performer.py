@@ -30,12 +30,14 @@ GRIPPER = 17                       # gripper closure x 3: ~0 open, 1.2-1.7 close
 POSITION_ACTION_SCALE = 0.5        # an action of 1 moves the effector 5 cm = 0.5 units (OGBench's range)
 
 
-def plan_moves(plan: np.ndarray, start: np.ndarray, n_cubes: int, moving_step: float, min_travel: float):
+def plan_moves(plan: np.ndarray, start: np.ndarray, n_cubes: int, moving_step: float, min_travel: float,
+               max_pause: int = 2):
     """[(cube, first frame, last frame)] of the plan's moves, in order.
 
     Between consecutive frames the cube that shifts most "moves" if it shifts more than
-    `moving_step`; consecutive moving frames of one cube form a move (still frames in between do
-    not split it); moves whose cube travels less than `min_travel` are dropped (plan noise).
+    `moving_step`; moving frames of one cube form one move unless more than `max_pause` still
+    frames separate them (a cube put down and picked up again: two moves, with a drop and a
+    pre-positioning between); moves whose cube travels less than `min_travel` are dropped (noise).
     """
     frames = np.concatenate([np.asarray(start)[None], np.asarray(plan)], axis=0).reshape(-1, n_cubes, 3)
     steps = np.linalg.norm(np.diff(frames, axis=0), axis=-1)            # (T, n)
@@ -44,18 +46,12 @@ def plan_moves(plan: np.ndarray, start: np.ndarray, n_cubes: int, moving_step: f
         cube = int(steps[k].argmax())
         if steps[k, cube] <= moving_step:
             continue
-        if moves and moves[-1][0] == cube:
+        if moves and moves[-1][0] == cube and k - moves[-1][2] <= max_pause + 1:
             moves[-1][2] = k
         else:
             moves.append([cube, k, k])
-    out = []
-    for cube, lo, hi in moves:
-        if np.linalg.norm(frames[hi + 1, cube] - frames[lo, cube]) >= min_travel:
-            if out and out[-1][0] == cube:
-                out[-1] = (cube, out[-1][1], hi)
-            else:
-                out.append((cube, lo, hi))
-    return out
+    return [(cube, lo, hi) for cube, lo, hi in moves
+            if np.linalg.norm(frames[hi + 1, cube] - frames[lo, cube]) >= min_travel]
 
 
 class CubePerformer:
@@ -145,7 +141,8 @@ class CubePerformer:
         here = self.cube(observation, cube)
         # the plan point the cube has got to: the nearest within the next few subgoals (never back)
         window = self._points[self._point: min(self._point + 3 * self.subgoal_ahead, hi) + 1, cube]
-        self._point += int(np.argmin(np.linalg.norm(window - here, axis=-1)))
+        dist = np.linalg.norm(window - here, axis=-1)
+        self._point += int(np.nonzero(dist <= dist.min() + 0.05)[0][-1])   # ties (a pause): the latest
         goal = self._points[min(self._point + self.subgoal_ahead, hi), cube]
         state = features(observation, cube, goal)
         return self.policy.act(torch.from_numpy(state), self.generator).numpy().astype(np.float64)
