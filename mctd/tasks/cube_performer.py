@@ -10,7 +10,8 @@ executed in three phases:
    move is done when the cube is within `done_radius` of the move's last planned position (or
    after `move_steps` steps);
 3. automatic drop (scripted, `drop_steps`): lift and open the gripper.
-After the last move the arm lifts and opens until the episode ends (the authors' execution). A new
+The last move runs to the plan's last point (the goal, which `cut_at_goal` appends). After it the
+arm lifts and opens until the episode ends (the authors' execution). A new
 plan (replanning) starts over at its first move, skipping pre-positioning when the gripper already
 holds that cube.
 """
@@ -89,6 +90,9 @@ class CubePerformer:
         self._points = np.asarray(plan).reshape(len(plan), self.n, 3)
         start = np.concatenate([self.cube(observation, i) for i in range(self.n)])
         self._moves = plan_moves(plan, start, self.n, self.moving_step, self.min_travel)
+        if self._moves:   # the last move runs to the plan's end (the goal itself, `cut_at_goal`)
+            cube, lo, _ = self._moves[-1]
+            self._moves[-1] = (cube, lo, len(plan) - 1)
         self._move = -1
         self._next_move(observation, first=True)
 
