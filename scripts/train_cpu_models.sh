@@ -23,6 +23,13 @@ stage() {  # stage PRESET TASK [extra train args]
   python -m mctd train --preset "$preset" --task "$task" --out "$out/$preset/$task" --init-root "$out" "$@"
 }
 
+performer() {  # performer RECIPE CUBES: the cube performer trained on that cube count's play data
+  local recipe=$1 cubes=$2
+  [[ -n "$filter" && "performer_$recipe cube-$cubes" != *"$filter"* ]] && return 0
+  echo "== performer_$recipe cube-$cubes"
+  python -m mctd performer --recipe "$recipe" --cubes "$cubes" --out "$out/performer_$recipe/cube-$cubes"
+}
+
 # The Diffusion-Forcing transformer (`cpu`): the planning model on medium, large and the stitch sets.
 for task in pointmaze-medium pointmaze-large pointmaze-medium-stitch pointmaze-large-stitch; do
   stage cpu "$task"
@@ -50,9 +57,6 @@ stage cpu_unet_low_lr_ema_snr100 pointmaze-giant --stop-at 80454
 for cubes in single double triple quadruple; do
   stage cube_cpu "cube-$cubes"
   stage diffuser_cube_cpu "cube-$cubes"
-  if [[ -z "$filter" || "performer cube-$cubes" == *"$filter"* ]]; then
-    echo "== performer cube-$cubes"
-    python -m mctd performer --recipe cpu --cubes "$cubes" --out "$out/performer_cpu/cube-$cubes"
-  fi
+  performer cpu "$cubes"
 done
 echo "models in $out/"

@@ -74,6 +74,9 @@ def test_early_stop_fires_on_a_goal_reaching_terminal_plan(setup):
         def evaluate_plan(self, plan, start, goal):
             return 0.5
 
+        def goal_step(self, plan, start, goal):  # ... and reaches the goal at its last frame
+            return len(plan) - 1
+
     planner = MCTD(model, max_search=50)
     res = planner.plan(Always(), obs, goal, torch.Generator().manual_seed(0))
     assert res.info["solved"]
@@ -85,7 +88,7 @@ def test_early_stop_fires_on_a_goal_reaching_terminal_plan(setup):
     # The release's rule: the first goal-reaching simulation (the first expansion here) ends it.
     first = MCTD(model, max_search=50, stop_on="simulation").plan(Always(), obs, goal, torch.Generator().manual_seed(0))
     assert first.info["solved"] and first.searches == 1 and first.info["chosen"].depth == 1
-    np.testing.assert_array_equal(first.plan, first.info["chosen"].simulated)
+    np.testing.assert_array_equal(first.plan[:-1], first.info["chosen"].simulated)  # + the goal appended
     with pytest.raises(ConfigError, match="unknown stop_on 'leaf'.*terminal.*simulation"):
         MCTD(model, stop_on="leaf")
 

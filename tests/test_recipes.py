@@ -10,8 +10,10 @@ SCRIPT = REPO / "scripts" / "train_cpu_models.sh"
 
 
 def stages() -> list[tuple[str, str]]:
-    """(preset, task) of each `stage` the script runs, in order (loops unrolled as bash would)."""
-    out = subprocess.run(["bash", "-c", f'stage() {{ echo "$1 $2"; }}; source <(sed -n "/^# The Diffusion/,$ p" {SCRIPT})'],
+    """(preset, task) of each `stage` (and `performer`: performer_<recipe>, cube-<cubes>) the script
+    runs, in order (loops unrolled as bash would)."""
+    stubs = 'stage() { echo "$1 $2"; }; performer() { echo "performer_$1 cube-$2"; }'
+    out = subprocess.run(["bash", "-c", f'{stubs}; source <(sed -n "/^# The Diffusion/,$ p" {SCRIPT})'],
                          capture_output=True, text=True, check=True, cwd=REPO).stdout
     return [tuple(line.split()) for line in out.splitlines() if line and not line.startswith("models in")]
 
@@ -26,6 +28,9 @@ def test_every_committed_checkpoint_has_a_stage():
 def test_each_stage_starts_from_a_stage_run_before_it():
     done = []
     for preset, task in stages():
+        if preset.startswith("performer_"):   # cube performers: trained from scratch, no preset
+            done.append((preset, task))
+            continue
         source = load_preset(preset).train.init_from
         assert source is None or (source, task) in done, f"{preset} {task} starts from {source}, not run before it"
         done.append((preset, task))

@@ -29,6 +29,8 @@ from mctd.notebook import seed_store
 
 target = Path("figures/02_cubes/episodes.jsonl")
 for source in sorted(Path("experiments/cubes/stores").glob("*.jsonl")):
+    if source.name.startswith("lever_"):  # levers tried (README), not Table 2's columns
+        continue
     print(f"{source} -> {target}: {seed_store(source, target)} episodes added")
 PY
   ;;

@@ -218,7 +218,9 @@ class MCTD(Planner):
                 reward = task.evaluate_plan(child.simulated, start_np, goal_np)
                 backpropagate(child, reward, self.backup)
                 solves = child.terminal or self.stop_on == "simulation"
-                if solves and reward > 0 and (solved is None or reward > solved.reward):
+                # reaching the goal, not a partial reward (cubes score progress); point maze: reward > 0 iff so
+                reaches = reward > 0 and task.goal_step(child.simulated, start_np, goal_np) is not None
+                if solves and reaches and (solved is None or reward > solved.reward):
                     solved = child
             for node, action, _ in picks:
                 if action is None:  # UCT chose a finished plan: revisit its value, no denoising
