@@ -67,10 +67,11 @@ def performer_section(preset: str, cubes: list[str], out_dir: Path, aheads=(10, 
         for ahead in aheads:
             r = subgoal_trials(policy, c, data, ahead, trials=trials)
             details.append(dict(r, performer=f"{recipe}/cube-{c}", performer_step=config["step"]))
+            p = r["success"]
             rows.append(dict(task=f"cube-{c}", method=f"performer, subgoal {ahead} steps ahead",
                              setting=f"{recipe} performer step {config['step']}, {trials} trials, "
-                                     f"{r['budget']}x{ahead} steps, radius {r['radius']}",
-                             metric="success", mean=r["success"], std=0.0, n=trials, source="ours"))
+                                     f"{r['budget']}x{ahead} steps, radius {r['radius']}; std: binomial standard error",
+                             metric="success", mean=p, std=(p * (1 - p) / trials) ** 0.5, n=trials, source="ours"))
     out_dir = Path(out_dir)
     write_table(rows, out_dir, "performer_alone", percent=("success",))
     write_json(out_dir / "performer_alone.json", details)
