@@ -161,12 +161,14 @@ class Cubes(Task):
         """(T, n) bool: each planned cube within goal_radius of its target."""
         return np.linalg.norm(self.positions(plan) - self.positions(goal)[None], axis=-1) < self.goal_radius
 
-    def goal_step(self, plan, start, goal) -> int | None:
-        """First frame with every cube at its target, in a plan breaking no rule; else None."""
-        if self.violations(plan, start):
-            return None
+    def _all_at_goal(self, plan, goal) -> int | None:
+        """First frame with every cube at its target (rules unchecked), else None."""
         done = np.nonzero(self.at_goal(plan, goal).all(axis=1))[0]
         return int(done[0]) if len(done) else None
+
+    def goal_step(self, plan, start, goal) -> int | None:
+        """First frame with every cube at its target, in a plan breaking no rule; else None."""
+        return None if self.violations(plan, start) else self._all_at_goal(plan, goal)
 
     def evaluate_plan(self, plan, start, goal) -> float:
         """r(x) in [0, 1]: 0 for a plan breaking a rule; 0.5 + 0.5 (H - t) / H when every cube is at
@@ -174,7 +176,7 @@ class Cubes(Task):
         at the plan's end (progress, so the tree prefers plans that place more cubes)."""
         if self.violations(plan, start):
             return 0.0
-        t = self.goal_step(plan, start, goal)
+        t = self._all_at_goal(plan, goal)   # the rules are checked once, above
         if t is not None:
             return 0.5 + 0.5 * (len(plan) - t) / len(plan)
         return 0.5 * float(self.at_goal(plan, goal)[-1].mean())
