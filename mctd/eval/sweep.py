@@ -82,6 +82,8 @@ def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[
             if not train_if_missing and not has_checkpoint(mp, task_name, checkpoints_root):
                 print(f"no {mp!r} checkpoint for {task_name}: {label} skipped")
                 continue
+            if "performer" in params_override and task_name not in CUBE_TASKS:
+                raise ConfigError(f"{label}: a performer setting is for cube tasks, not {task_name}")
             no_performer = task_name in CUBE_TASKS and performer_missing(task_name, preset, params_override.get(
                 "performer"), checkpoints_root)
             if no_performer and not train_if_missing:
@@ -93,8 +95,6 @@ def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[
             if task_name in CUBE_TASKS:
                 task, performer = attach_performer(task, preset, params_override.get("performer"), checkpoints_root,
                                                    train_if_missing)
-            elif "performer" in params_override:
-                raise ConfigError(f"{label}: a performer setting is for cube tasks, not {task_name}")
             env = env or task.make_env()
             planner, horizon, params = build_planner(method, model, task, planner_override)
             setting = dict(params, preset=mp, checkpoint_step=model.config["step"], **performer)

@@ -13,7 +13,7 @@ import mujoco
 import numpy as np
 import torch
 
-from mctd.performer.goal_data import features
+from mctd.performer.goal_data import cube_slice, features
 from mctd.tasks import cube_data
 
 
@@ -48,7 +48,7 @@ def subgoal_trials(policy, cubes: str, data: dict, ahead: int, trials: int = 50,
         for _ in range(budget * ahead):
             action = policy.act(torch.from_numpy(features(ob, cube, goal)), gen).numpy()
             ob, *_ = env.step(action)
-            here = ob[cube_data.PROPRIO_DIMS + cube_data.CUBE_DIMS * cube:][:3]
+            here = ob[cube_slice(cube)][:3]
             best = min(best, float(np.linalg.norm(here - goal)))
             if best < radius:
                 break

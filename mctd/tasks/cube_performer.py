@@ -22,9 +22,9 @@ import torch
 
 from mctd.config import preset_lineage
 from mctd.errors import choice
-from mctd.performer.goal_data import features
+from mctd.performer.goal_data import cube_slice, features
 from mctd.performer.training import get_performer, has_performer
-from mctd.tasks.cube_data import CUBES, PROPRIO_DIMS
+from mctd.tasks.cube_data import CUBES
 
 EFFECTOR = slice(12, 15)          # observation dims of the effector position (cube units)
 GRIPPER = 17                       # gripper closure x 3: ~0 open, 1.2-1.7 closed on a cube (play data)
@@ -79,7 +79,7 @@ class CubePerformer:
         self._plan, self.generator = None, torch.Generator().manual_seed(self.seed)
 
     def cube(self, observation, i: int) -> np.ndarray:
-        return np.asarray(observation[PROPRIO_DIMS + 9 * i: PROPRIO_DIMS + 9 * i + 3], dtype=np.float64)
+        return np.asarray(observation[cube_slice(i)][:3], dtype=np.float64)
 
     def _holding(self, observation, i: int) -> bool:
         near = np.linalg.norm(self.cube(observation, i) - observation[EFFECTOR]) < 0.3
