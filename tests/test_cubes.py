@@ -265,3 +265,46 @@ def test_a_cube_put_down_and_picked_up_again_makes_two_moves():
     assert [(m[0], m[1]) for m in moves] == [(1, 0), (1, 15)]
     short_rest = np.concatenate([put_down, rest[:2], again])       # a pause of 2 frames does not split it
     assert len(plan_moves(short_rest, START.ravel(), 2, moving_step=0.05, min_travel=0.3)) == 1
+
+
+def test_an_object_plan_moves_its_cube_alone_and_completes_its_move(task):
+    jitter = two_cube_plan([(0, GOAL[0])], START, frames_per_move=4)   # 0.35 units per frame
+    jitter[:, 3:] += 0.25 * np.sin(np.arange(len(jitter)))[:, None]      # cube 1 wobbles (token seams)
+    assert "simultaneous movement" in task.violations(jitter, START.reshape(-1))
+    held = task.object_plan(jitter, START.reshape(-1), 0)
+    assert np.array_equal(held[:, :3], jitter[:, :3]) and np.allclose(held[:, 3:], START[1])
+    assert task.violations(held, START.reshape(-1)) == []
+    assert task.object_goal_step(held, START.reshape(-1), GOAL.reshape(-1), 0) == len(held) - 1
+    # cube 1 starts at its target: holding it there completes no move; nor does a rule-breaking plan
+    assert task.object_goal_step(task.object_plan(jitter, START.reshape(-1), 1), START.reshape(-1),
+                                 GOAL.reshape(-1), 1) is None
+    assert task.object_goal_step(jitter, START.reshape(-1), GOAL.reshape(-1), 0) is None
+    with pytest.raises(NotImplementedError, match="no objects"):
+        get_task("pointmaze-medium").object_plan(jitter[:, :2], np.zeros(2), 0)
+
+
+def test_mctd_holding_others_plans_each_node_with_its_own_cube_moving():
+    from mctd.diffusion.model import PlanDenoiser
+    from mctd.diffusion.schedule import NoiseSchedule
+    from mctd.planners.mctd import MCTD
+    from mctd.planners.registry import default_params
+    from tests.test_diffusion import PosteriorMean
+
+    sched = NoiseSchedule("linear", 1000, 10)
+    model = PlanDenoiser(net=PosteriorMean(sched), schedule=sched, frame_stack=2, frame_stride=5, horizon=40,
+                         mean=torch.zeros(6), std=torch.ones(6))
+    task = Cubes("double", horizon=40)
+    planner = MCTD(model, guidance_scales=(1.0, 2.0), object_wise=True, hold_others=True, max_search=12,
+                   partial_denoising_steps=4, early_stop=False)
+    out = planner._plan(task, torch.tensor(START.reshape(1, -1), dtype=torch.float32),
+                        torch.tensor(GOAL.reshape(1, -1), dtype=torch.float32), torch.Generator().manual_seed(0))
+    nodes = [n for n in out["tree"].nodes() if n.simulated is not None]
+    assert len(nodes) == 12
+    for n in nodes:
+        moving = planner.actions[n.action][0]
+        held = task.positions(n.simulated)[:, 1 - moving]
+        assert np.allclose(held, START[1 - moving], atol=1e-6)
+    assert {planner.actions[n.action][0] for n in nodes} == {0, 1}
+    with pytest.raises(ConfigError, match="hold_others needs object_wise"):
+        MCTD(model, hold_others=True)
+    assert default_params("mctd", task)["hold_others"] and not default_params("mctd", Cubes("single"))["hold_others"]

@@ -72,6 +72,11 @@ class MCTD(Planner):
         object_wise: meta-actions are (object, scale) pairs, guidance acting on that object alone
             (Sec. 5.3, Appendix "Object-Wise Guidance": cubes, a set of 3 scales per cube); needs a
             task with `guidance_objects`. False: one holistic J per scale.
+        hold_others: with object_wise, each node's plan moves its meta-action's object alone: the
+            other objects' entries are overwritten with their start values after denoising
+            (`Task.object_plan`; the authors' cube code), and a plan that brings its object to its
+            target solves the search (`Task.object_goal_step`; the release stops at the first move
+            that completes). Separating each object's moves across plans is then MCTD-Replanning's.
     """
 
     name = "mctd"
@@ -82,7 +87,7 @@ class MCTD(Planner):
                  parallel_selections: int = 1, guidance_gradient: str = "network",
                  pyramid_slope: int | None = None, stop_on: str = "terminal", eta: float = 0.0,
                  gradient_every: int = 1, sampling_steps: int | None = None, warp_threshold: float | None = None,
-                 subplans: int | None = None, object_wise: bool = False):
+                 subplans: int | None = None, object_wise: bool = False, hold_others: bool = False):
         super().__init__(model if sampling_steps is None else model.with_sampling_steps(sampling_steps),
                          evaluator=None if warp_threshold is None else {"warp_threshold": float(warp_threshold)})
         model = self.model
@@ -118,7 +123,9 @@ class MCTD(Planner):
         self.max_search, self.uct_weight = int(max_search), float(uct_weight)
         self.backup, self.schedule, self.early_stop = backup, schedule, bool(early_stop)
         self.parallel_selections, self.gradient_every = int(parallel_selections), int(gradient_every)
-        self.object_wise = bool(object_wise)
+        self.object_wise, self.hold_others = bool(object_wise), bool(hold_others)
+        if self.hold_others and not self.object_wise:
+            raise ConfigError("hold_others needs object_wise=True (it holds every object but the meta-action's)")
         self.actions = [(None, s) for s in self.guidance_scales]  # (focus object, scale); set per task by _plan
 
     def meta_actions(self, task) -> list[tuple[int | None, float]]:
@@ -215,11 +222,15 @@ class MCTD(Planner):
                 node.children[action] = child
                 open_actions += len(child.untried)
                 child.simulated = self.model.tokens_to_plan(clean)[0].numpy()
+                obj = self.actions[action][0]
+                if self.hold_others:
+                    child.simulated = task.object_plan(child.simulated, start_np, obj)
                 reward = task.evaluate_plan(child.simulated, start_np, goal_np)
                 backpropagate(child, reward, self.backup)
                 solves = child.terminal or self.stop_on == "simulation"
                 # reaching the goal, not a partial reward (cubes score progress); point maze: reward > 0 iff so
-                reaches = reward > 0 and task.goal_step(child.simulated, start_np, goal_np) is not None
+                reaches = reward > 0 and (task.goal_step(child.simulated, start_np, goal_np) is not None or (
+                    self.hold_others and task.object_goal_step(child.simulated, start_np, goal_np, obj) is not None))
                 if solves and reaches and (solved is None or reward > solved.reward):
                     solved = child
             for node, action, _ in picks:

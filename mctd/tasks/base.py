@@ -57,6 +57,16 @@ class Task(ABC):
         return False
 
     guidance_objects: int = 0      # objects J can act on one at a time (cubes: the cube count; 0: holistic only)
+
+    def object_plan(self, plan: np.ndarray, start: np.ndarray, obj: int) -> np.ndarray:
+        """The plan with object `obj` moving alone, every other object held at its start
+        (object-wise planning; tasks with `guidance_objects` > 0 implement it)."""
+        raise NotImplementedError(f"{self.name} has no objects to plan one at a time")
+
+    def object_goal_step(self, plan: np.ndarray, start: np.ndarray, goal: np.ndarray, obj: int) -> int | None:
+        """First frame at which a rule-abiding plan brings object `obj`, away from its target at the
+        start, to it; else None (object-wise planning's move completed)."""
+        raise NotImplementedError(f"{self.name} has no objects to plan one at a time")
     evaluator_settings: tuple = ()  # attributes of the plan evaluator a planner may set (with_evaluator)
 
     def with_evaluator(self, **settings) -> "Task":

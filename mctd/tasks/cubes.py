@@ -170,6 +170,26 @@ class Cubes(Task):
         """First frame with every cube at its target, in a plan breaking no rule; else None."""
         return None if self.violations(plan, start) else self._all_at_goal(plan, goal)
 
+    def object_plan(self, plan, start, obj: int) -> np.ndarray:
+        """The plan moving cube `obj` alone: every other cube's entries overwritten with its start
+        position (how the authors' cube code enforces "no simultaneous movements" after planning a
+        move; it also removes the token-seam jitter of cubes a plan does not move)."""
+        out = self.positions(np.array(plan, dtype=np.float64, copy=True))
+        keep = np.arange(self.n) != int(obj)
+        out[:, keep] = self.positions(np.asarray(start, dtype=np.float64))[keep]
+        return out.reshape(len(out), -1).astype(np.asarray(plan).dtype)
+
+    def object_goal_step(self, plan, start, goal, obj: int) -> int | None:
+        """First frame with cube `obj` at its target, in a rule-abiding plan, when it started away
+        from it; else None."""
+        obj = int(obj)
+        if np.linalg.norm(self.positions(start)[obj] - self.positions(goal)[obj]) < self.goal_radius:
+            return None
+        if self.violations(plan, start):
+            return None
+        done = np.nonzero(self.at_goal(plan, goal)[:, obj])[0]
+        return int(done[0]) if len(done) else None
+
     def evaluate_plan(self, plan, start, goal) -> float:
         """r(x) in [0, 1]: 0 for a plan breaking a rule; 0.5 + 0.5 (H - t) / H when every cube is at
         its target from frame t on the first time; else 0.5 x the fraction of cubes at their target
