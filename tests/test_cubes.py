@@ -259,12 +259,19 @@ def test_a_performer_setting_on_a_maze_is_refused(small_ckpt, tmp_path):
 def test_a_cube_put_down_and_picked_up_again_makes_two_moves():
     put_down = two_cube_plan([(1, [1.0, 1.0, Z])], START)
     rest = np.repeat(put_down[-1:], 5, axis=0)                     # 5 still frames
-    again = two_cube_plan([(1, [2.0, 1.0, Z])], put_down[-1].reshape(2, 3))
+    again = two_cube_plan([(1, [1.5, 1.0, 1.0]), (1, [2.0, 1.0, Z])], put_down[-1].reshape(2, 3), 5)  # lifted
     plan = np.concatenate([put_down, rest, again])
     moves = plan_moves(plan, START.ravel(), 2, moving_step=0.05, min_travel=0.3)
     assert [(m[0], m[1]) for m in moves] == [(1, 0), (1, 15)]
     short_rest = np.concatenate([put_down, rest[:2], again])       # a pause of 2 frames does not split it
     assert len(plan_moves(short_rest, START.ravel(), 2, moving_step=0.05, min_travel=0.3)) == 1
+    lift = two_cube_plan([(1, [0.5, 1.0, 1.2])], START)            # a pause in the air (a held cube) does not,
+    hover = np.repeat(lift[-1:], 5, axis=0)
+    carry = two_cube_plan([(1, [2.0, 1.0, Z])], lift[-1].reshape(2, 3))
+    assert plan_moves(np.concatenate([lift, hover, carry]), START.ravel(), 2, moving_step=0.05,
+                      min_travel=0.3) == [(1, 0, 24)]
+    slide = np.concatenate([put_down, rest, two_cube_plan([(1, [2.0, 1.0, Z])], put_down[-1].reshape(2, 3))])
+    assert plan_moves(slide, START.ravel(), 2, moving_step=0.05, min_travel=0.3) == [(1, 0, 24)]  # nor a slide
 
 
 def test_an_object_plan_moves_its_cube_alone_and_completes_its_move(task):

@@ -25,6 +25,7 @@ from mctd.errors import choice
 from mctd.performer.goal_data import cube_slice, features
 from mctd.performer.training import get_performer, has_performer
 from mctd.tasks.cube_data import CUBES
+from mctd.tasks.cubes import supported
 
 EFFECTOR = slice(12, 15)          # observation dims of the effector position (cube units)
 GRIPPER = 17                       # gripper closure x 3: ~0 open, 1.2-1.7 closed on a cube (play data)
@@ -32,25 +33,41 @@ POSITION_ACTION_SCALE = 0.5        # an action of 1 moves the effector 5 cm = 0.
 
 
 def plan_moves(plan: np.ndarray, start: np.ndarray, n_cubes: int, moving_step: float, min_travel: float,
-               max_pause: int = 2):
+               max_pause: int = 2, support_tolerance: float = 0.15):
     """[(cube, first frame, last frame)] of the plan's moves, in order.
 
     Between consecutive frames the cube that shifts most "moves" if it shifts more than
-    `moving_step`; moving frames of one cube form one move unless more than `max_pause` still
-    frames separate them (a cube put down and picked up again: two moves, with a drop and a
-    pre-positioning between); moves whose cube travels less than `min_travel` are dropped (noise).
+    `moving_step`; moving frames of one cube form one move. A pause of more than `max_pause` still
+    frames splits it only when the cube is put down and picked up again (it rests on the table or a
+    cube during the pause, `cubes.supported`, and is lifted off after it): two moves, with a drop
+    and a pre-positioning between. A pause in the air, or a cube slid in bursts (the cpu planner's
+    plans move mostly across token seams), stays one move. Moves whose cube travels less than
+    `min_travel` are dropped (noise).
     """
     frames = np.concatenate([np.asarray(start)[None], np.asarray(plan)], axis=0).reshape(-1, n_cubes, 3)
     steps = np.linalg.norm(np.diff(frames, axis=0), axis=-1)            # (T, n)
-    moves = []
+    runs = []
     for k in range(len(steps)):
         cube = int(steps[k].argmax())
         if steps[k, cube] <= moving_step:
             continue
-        if moves and moves[-1][0] == cube and k - moves[-1][2] <= max_pause + 1:
-            moves[-1][2] = k
+        if runs and runs[-1][0] == cube and k - runs[-1][2] <= max_pause + 1:
+            runs[-1][2] = k
         else:
-            moves.append([cube, k, k])
+            runs.append([cube, k, k])
+
+    def rests(lo, hi, cube):  # is the cube on a support in frames lo..hi?
+        return [bool(supported(f, support_tolerance)[cube]) for f in frames[lo:hi + 1]]
+
+    moves = []
+    for cube, lo, hi in runs:
+        if moves and moves[-1][0] == cube:
+            put_down = any(rests(moves[-1][2] + 1, lo, cube))
+            picked_up = not all(rests(lo + 1, hi + 1, cube))
+            if not (put_down and picked_up):
+                moves[-1][2] = hi
+                continue
+        moves.append([cube, lo, hi])
     return [(cube, lo, hi) for cube, lo, hi in moves
             if np.linalg.norm(frames[hi + 1, cube] - frames[lo, cube]) >= min_travel]
 

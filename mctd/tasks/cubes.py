@@ -22,6 +22,20 @@ TABLE_Z = 0.2       # a cube's centre resting on the table (OGBench units)
 CUBE_EDGE = 0.4     # a cube's width, also the height one cube adds to a tower
 
 
+def on_top(p: np.ndarray, tolerance: float) -> np.ndarray:
+    """(n, n) bool for one frame of cube positions (n, 3): [i, j] = cube i rests on cube j."""
+    dz = p[:, None, 2] - p[None, :, 2]
+    dxy = np.linalg.norm(p[:, None, :2] - p[None, :, :2], axis=-1)
+    out = (np.abs(dz - CUBE_EDGE) < tolerance) & (dxy < CUBE_EDGE / 2 + tolerance)
+    np.fill_diagonal(out, False)
+    return out
+
+
+def supported(p: np.ndarray, tolerance: float) -> np.ndarray:
+    """(n,) bool for one frame (n, 3): each cube rests on the table or on another cube."""
+    return (np.abs(p[:, 2] - TABLE_Z) < tolerance) | on_top(p, tolerance).any(axis=1)
+
+
 class Cubes(Task):
     """A robot arm moving 1-4 cubes to target positions (OGBench `cube-<cubes>-play`).
 
@@ -125,14 +139,6 @@ class Cubes(Task):
         p = self._frames(plan, start)
         return (np.linalg.norm(p - p[:1], axis=-1) > self.goal_radius).any(axis=0)
 
-    def _on_top(self, p: np.ndarray) -> np.ndarray:
-        """(n, n) bool for one frame (n, 3): [i, j] = cube i rests on cube j."""
-        dz = p[:, None, 2] - p[None, :, 2]
-        dxy = np.linalg.norm(p[:, None, :2] - p[None, :, :2], axis=-1)
-        out = (np.abs(dz - CUBE_EDGE) < self.support_tolerance) & (dxy < CUBE_EDGE / 2 + self.support_tolerance)
-        np.fill_diagonal(out, False)
-        return out
-
     def violations(self, plan, start) -> list[str]:
         """The appendix's rules this plan breaks (Appendix "Reward Function"; [] = realistic)."""
         p = self._frames(plan, start)
@@ -141,8 +147,7 @@ class Cubes(Task):
         if (moving.sum(axis=1) > 1).any():
             out.append("simultaneous movement")
         end = p[-1]
-        supported = (np.abs(end[:, 2] - TABLE_Z) < self.support_tolerance) | self._on_top(end).any(axis=1)
-        if not supported.all():
+        if not supported(end, self.support_tolerance).all():
             out.append("floating cube")
         dxy = np.linalg.norm(end[:, None, :2] - end[None, :, :2], axis=-1)
         dz = np.abs(end[:, None, 2] - end[None, :, 2])
@@ -150,7 +155,7 @@ class Cubes(Task):
         np.fill_diagonal(clash, False)
         if clash.any():
             out.append("collision")
-        covered = self._on_top(p[0]).any(axis=0)      # cube j has some cube on top at the start
+        covered = on_top(p[0], self.support_tolerance).any(axis=0)      # cube j has some cube on top at the start
         if (covered & self.moved_cubes(plan, start)).any():
             out.append("moves a covered cube")
         if self.warps(plan, start):
