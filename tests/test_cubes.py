@@ -246,6 +246,29 @@ def test_performer_prepositions_follows_the_plan_two_frames_ahead_then_drops():
     assert perf._phase == "finish" and list(a) == [0.0, 0.0, 1.0, 0.0, -1.0]   # lift and open
 
 
+def test_a_subgoal_distance_skips_plan_points_where_the_cube_already_is():
+    from mctd.tasks.cube_performer import CubePerformer
+
+    class Recorder:
+        goals = []
+
+        def act(self, state, generator):
+            self.goals.append(state[28:].numpy().copy())
+            return torch.zeros(5)
+
+    start = np.array([0.0, 0.0, Z])
+    creep = line(start, [0.6, 0.0, Z], 6)                     # 0.1 units per frame, then faster
+    plan = np.concatenate([creep, line(creep[-1], [2.0, 0.0, Z], 4)])
+    obs = np.zeros(28)
+    obs[12:15], obs[19:22] = start + [0.0, 0.0, 0.5], start    # pre-positioned above the cube
+    for distance, goal in ((0.0, plan[2]), (0.45, plan[4])):
+        policy = Recorder()
+        perf = CubePerformer(policy, 1, preposition_steps=0, moving_step=0.05, subgoal_distance=distance)
+        perf.act(obs, plan, 0)
+        perf.act(obs, plan, 1)
+        assert np.allclose(policy.goals[-1], goal)
+
+
 def test_a_performer_setting_on_a_maze_is_refused(small_ckpt, tmp_path):
     from mctd.eval.store import EpisodeStore
     from mctd.eval.sweep import run_sweep

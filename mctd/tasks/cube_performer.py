@@ -79,15 +79,19 @@ class CubePerformer:
     subgoal_ahead: plan frames between the cube and its goal (2 frames of 5 env steps = 10 steps).
     hover: height above the cube the gripper pre-positions at (units; 0.5 = 5 cm).
     moving_step, min_travel: `plan_moves`' thresholds (units per frame, units).
+    subgoal_distance: the policy's goal is at least this far from the cube (units; the first plan
+        point beyond `subgoal_ahead` frames that is; 0: exactly `subgoal_ahead` frames ahead).
     """
 
     def __init__(self, policy, n_cubes: int, subgoal_ahead: int = 2,
                  done_radius: float = 0.2, preposition_steps: int = 25, drop_steps: int = 5, move_steps: int = 150,
-                 hover: float = 0.5, moving_step: float = 0.1, min_travel: float = 0.3, seed: int = 0):
+                 hover: float = 0.5, moving_step: float = 0.1, min_travel: float = 0.3, subgoal_distance: float = 0.0,
+                 seed: int = 0):
         self.policy, self.n = policy, n_cubes
         self.subgoal_ahead, self.done_radius = subgoal_ahead, done_radius
         self.preposition_steps, self.drop_steps, self.move_steps = preposition_steps, drop_steps, move_steps
         self.hover, self.moving_step, self.min_travel = hover, moving_step, min_travel
+        self.subgoal_distance = float(subgoal_distance)
         self.seed = seed
         self.reset()
 
@@ -164,8 +168,10 @@ class CubePerformer:
         window = self._points[self._point: min(self._point + 3 * self.subgoal_ahead, hi) + 1, cube]
         dist = np.linalg.norm(window - here, axis=-1)
         self._point += int(np.nonzero(dist <= dist.min() + 0.05)[0][-1])   # ties (a pause): the latest
-        goal = self._points[min(self._point + self.subgoal_ahead, hi), cube]
-        state = features(observation, cube, goal)
+        g = min(self._point + self.subgoal_ahead, hi)
+        while g < hi and np.linalg.norm(self._points[g, cube] - here) < self.subgoal_distance:
+            g += 1   # a plan pausing (or jittering) where the cube is: aim at where it goes next
+        state = features(observation, cube, self._points[g, cube])
         return self.policy.act(torch.from_numpy(state), self.generator).numpy().astype(np.float64)
 
 
