@@ -29,6 +29,17 @@ def two_cube_plan(moves, start, frames_per_move=10):
     return np.concatenate(out).reshape(-1, 6)
 
 
+class Recorder:
+    """A stand-in performer policy that keeps the goals it was given (features 28:31) and stays still."""
+
+    def __init__(self):
+        self.goals = []
+
+    def act(self, state, generator):
+        self.goals.append(state[28:].numpy().copy())
+        return torch.zeros(5)
+
+
 @pytest.fixture
 def task():
     return Cubes("double")
@@ -219,13 +230,6 @@ def test_performer_training_resumes_exactly_and_its_checkpoint_is_checked(data_r
 def test_performer_prepositions_follows_the_plan_two_frames_ahead_then_drops():
     from mctd.tasks.cube_performer import CubePerformer
 
-    class Recorder:
-        goals = []
-
-        def act(self, state, generator):
-            self.goals.append(state[28:].numpy().copy())
-            return torch.zeros(5)
-
     policy = Recorder()
     perf = CubePerformer(policy, 1, preposition_steps=3, drop_steps=2, moving_step=0.05)
     start = np.array([0.0, 0.0, Z])
@@ -248,13 +252,6 @@ def test_performer_prepositions_follows_the_plan_two_frames_ahead_then_drops():
 
 def test_a_subgoal_distance_skips_plan_points_where_the_cube_already_is():
     from mctd.tasks.cube_performer import CubePerformer
-
-    class Recorder:
-        goals = []
-
-        def act(self, state, generator):
-            self.goals.append(state[28:].numpy().copy())
-            return torch.zeros(5)
 
     start = np.array([0.0, 0.0, Z])
     creep = line(start, [0.6, 0.0, Z], 6)                     # 0.1 units per frame, then faster
