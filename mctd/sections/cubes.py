@@ -23,12 +23,15 @@ CUBE_COUNTS = tuple(cube_data.CUBES)
 # Table 2's columns in the paper's order. MCTD and MCTD-Replanning: object-wise guidance (meta-action
 # = cube x scale from {1, 2, 4}) and the release's search (stop at the first goal-reaching
 # simulation, S = 5 subplans); the single-cube-performer column is the paper's parenthetical one.
+# MCTD-Replanning's plans move one cube each (`hold_others`, the authors' code; replanning strings the
+# moves together, Sec. 5.3); MCTD's one plan must move every cube in turn, so it holds none (the
+# paper's "holistic plan entanglements"; held, it scores 4 % on double: experiments/cubes/README.md).
 CUBE_MCTD = dict(RELEASE_MCTD)
 CUBE_TABLES = {
     "table2_cubes": [
         ("Diffuser", "diffuser", {}), ("Diffuser-Replanning", "diffuser_replanning", {}),
         ("Diffusion Forcing", "diffusion_forcing", {}),
-        ("MCTD", "mctd", CUBE_MCTD), ("MCTD-Replanning", "mctd_replanning", CUBE_MCTD),
+        ("MCTD", "mctd", dict(CUBE_MCTD, hold_others=False)), ("MCTD-Replanning", "mctd_replanning", CUBE_MCTD),
         ("MCTD-Replanning (single-cube performer)", "mctd_replanning", dict(CUBE_MCTD, performer="single"))],
 }
 
