@@ -81,8 +81,9 @@ def performer_section(preset: str, cubes: list[str], out_dir: Path, aheads=(10, 
     return rows
 
 
+# The paper's Fig. "cube plans" (b) and (c): a holistic plan against an object-wise one of MCTD-Replanning.
 FIGURE_COLUMNS = (("Holistic plan (Diffusion Forcing)", "diffusion_forcing", {}),
-                  ("Object-wise plan (MCTD)", "mctd", CUBE_MCTD))
+                  ("Object-wise plan (MCTD-Replanning)", "mctd_replanning", CUBE_MCTD))
 
 
 def plan_figure(preset: str, out_dir: Path, cubes: str = "double", task_id: int = 1, seed: int = 0,
