@@ -57,6 +57,7 @@ class Task(ABC):
         return False
 
     guidance_objects: int = 0      # objects J can act on one at a time (cubes: the cube count; 0: holistic only)
+    evaluator_settings: tuple = ()  # attributes of the plan evaluator a planner may set (with_evaluator)
 
     def object_plan(self, plan: np.ndarray, start: np.ndarray, obj: int) -> np.ndarray:
         """The plan with object `obj` moving alone, every other object held at its start
@@ -67,7 +68,6 @@ class Task(ABC):
         """First frame at which a rule-abiding plan brings object `obj`, away from its target at the
         start, to it; else None (object-wise planning's move completed)."""
         raise NotImplementedError(f"{self.name} has no objects to plan one at a time")
-    evaluator_settings: tuple = ()  # attributes of the plan evaluator a planner may set (with_evaluator)
 
     def with_evaluator(self, **settings) -> "Task":
         """A copy of this task whose plan evaluator uses `settings` (e.g. point maze warp_threshold);
