@@ -134,7 +134,8 @@ def test_mctd_object_wise_meta_actions_are_cubes_times_scales(task):
 
     planner = MCTD(Stub(), guidance_scales=(1.0, 2.0, 4.0), object_wise=True)
     acts = planner.meta_actions(task)
-    assert len(acts) == 6 and acts[:3] == [(0, 1.0), (0, 2.0), (0, 4.0)] and acts[3][0] == 1
+    assert len(acts) == 6 and acts[:3] == [(0, 1.0, 0), (0, 2.0, 0), (0, 4.0, 0)] and acts[3][0] == 1
+    assert planner.meta_actions(task, (1,))[6:] == [(1, 1.0, 1), (1, 2.0, 1), (1, 4.0, 1)]
     with pytest.raises(ConfigError, match="no objects|has none"):
         planner.meta_actions(get_task("pointmaze-medium"))
     assert len(MCTD(Stub(), guidance_scales=(1.0, 2.0, 4.0)).meta_actions(task)) == 3
@@ -335,3 +336,56 @@ def test_mctd_holding_others_plans_each_node_with_its_own_cube_moving():
     with pytest.raises(ConfigError, match="hold_others needs object_wise"):
         MCTD(model, hold_others=True)
     assert default_params("mctd", task)["hold_others"] and not default_params("mctd", Cubes("single"))["hold_others"]
+
+
+SWAP = np.array([[0.0, -1.0, Z], [0.0, 1.0, Z]])   # each cube sits on the other's target (double task 4)
+
+
+def test_a_swap_offers_each_cube_a_temporary_place_and_nothing_else_does(task):
+    gen = torch.Generator().manual_seed(0)
+    places = task.temporary_goals(SWAP.ravel(), SWAP[::-1].ravel(), gen)
+    assert [j for j, _ in places] == [0, 1] and not task.placeable(SWAP.ravel(), SWAP[::-1].ravel()).any()
+    spots = [task.positions(g)[j] for j, g in places]
+    for (j, g), spot in zip(places, spots):
+        assert np.allclose(task.positions(g)[1 - j], SWAP[j])            # the other cube's real target
+        assert spot[2] == Z and np.abs(spot[:2]).max() <= task.temporary_range
+        assert np.linalg.norm(SWAP - spot, axis=-1).min() >= task.temporary_clearance
+    assert np.linalg.norm(spots[0] - spots[1]) >= task.temporary_clearance
+    # once cube 0 is out of the way, cube 1 can be placed: no deadlock, and nothing drawn
+    aside = np.array([spots[0], SWAP[1]])
+    state = gen.get_state()
+    assert task.temporary_goals(aside.ravel(), SWAP[::-1].ravel(), gen) == []
+    assert torch.equal(gen.get_state(), state) and task.placeable(aside.ravel(), SWAP[::-1].ravel()).tolist() == [0, 1]
+    assert task.temporary_goals(START.ravel(), GOAL.ravel(), gen) == []
+    # a tower of cube 1 on cube 0 at (0, 2): cube 1 sitting on the base's spot goes aside, cube 0 does
+    # not (cube 1 cannot float on top first); with the spot free, cube 0 is placed and nothing goes aside
+    tower = np.array([[0.0, 2.0, Z], [0.0, 2.0, Z + 0.4]]).ravel()
+    assert [j for j, _ in task.temporary_goals(np.array([[1.0, 0.0, Z], [0.0, 2.0, Z]]).ravel(), tower, gen)] == [1]
+    assert task.temporary_goals(np.array([[1.0, 0.0, Z], [0.0, -2.0, Z]]).ravel(), tower, gen) == []
+
+
+def test_mctd_plans_a_swap_through_a_temporary_place():
+    from mctd.diffusion.model import PlanDenoiser
+    from mctd.diffusion.schedule import NoiseSchedule
+    from mctd.planners.mctd import MCTD
+    from mctd.planners.registry import default_params
+    from tests.test_diffusion import PosteriorMean
+
+    sched = NoiseSchedule("linear", 1000, 10)
+    model = PlanDenoiser(net=PosteriorMean(sched), schedule=sched, frame_stack=2, frame_stride=5, horizon=40,
+                         mean=torch.zeros(6), std=torch.ones(6))
+    task = Cubes("double", horizon=40)
+    planner = MCTD(model, guidance_scales=(1.0, 2.0), object_wise=True, hold_others=True, temporary_places=True,
+                   max_search=40, partial_denoising_steps=4, early_stop=False)
+    start, goal = (torch.tensor(x.reshape(1, -1), dtype=torch.float32) for x in (SWAP, SWAP[::-1]))
+    out = planner._plan(task, start, goal, torch.Generator().manual_seed(0))
+    assert len(planner.actions) == 8 and {k for _, _, k in planner.actions} == {0, 1, 2}
+    nodes = [n for n in out["tree"].nodes() if n.simulated is not None]
+    aside = [n for n in nodes if planner.actions[n.action][2] > 0]
+    assert aside and all(planner.actions[n.action][0] == planner.actions[n.action][2] - 1 for n in aside)
+    # going to the other cube's place collides, so only temporary moves can score
+    assert all(n.reward == 0 for n in nodes if planner.actions[n.action][2] == 0)
+    with pytest.raises(ConfigError, match="temporary_places needs hold_others"):
+        MCTD(model, object_wise=True, temporary_places=True)
+    assert default_params("mctd", task)["temporary_places"] and not default_params("mctd", Cubes("single"))[
+        "temporary_places"]

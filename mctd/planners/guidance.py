@@ -9,7 +9,7 @@ from mctd.tasks.base import Task
 
 def goal_guidance(task: Task, model: PlanDenoiser, start: torch.Tensor, goal: torch.Tensor,
                   focus: torch.Tensor | None = None):
-    """J (a `sampling.Guidance`) for real-unit starts and goals (B, D), or one (1, D) for every plan.
+    """J (a `sampling.Guidance`) for real-unit starts and goals, each (B, D) or one (1, D) for every plan.
 
     focus (B,) long, one per plan of the denoised batch: the object each plan's J acts on
     (object-wise guidance, `Task.guidance_objects`); None: the task's holistic J.
@@ -17,7 +17,9 @@ def goal_guidance(task: Task, model: PlanDenoiser, start: torch.Tensor, goal: to
     s, g = model.normalise(start.float()), model.normalise(goal.float())
 
     def objective(frames: torch.Tensor, idx: torch.Tensor) -> torch.Tensor:
-        pick = (lambda v: v.expand(len(idx), -1)) if s.shape[0] == 1 else (lambda v: v[idx])
+        def pick(v):
+            return v.expand(len(idx), -1) if v.shape[0] == 1 else v[idx]
+
         if focus is None:
             return task.guidance_objective(frames, pick(s), pick(g))
         return task.guidance_objective(frames, pick(s), pick(g), focus=focus[idx])

@@ -77,6 +77,10 @@ class MCTD(Planner):
             (`Task.object_plan`; the authors' cube code), and a plan that brings its object to its
             target solves the search (`Task.object_goal_step`; the release stops at the first move
             that completes). Separating each object's moves across plans is then MCTD-Replanning's.
+        temporary_places: with hold_others, when no object can be put on its target (objects on
+            each other's targets: a swap), meta-actions also move each blocking object to a
+            temporary place (`Task.temporary_goals`; the authors' cube code: one place per cube,
+            drawn per search), all scales; otherwise the meta-actions are unchanged.
     """
 
     name = "mctd"
@@ -87,7 +91,8 @@ class MCTD(Planner):
                  parallel_selections: int = 1, guidance_gradient: str = "network",
                  pyramid_slope: int | None = None, stop_on: str = "terminal", eta: float = 0.0,
                  gradient_every: int = 1, sampling_steps: int | None = None, warp_threshold: float | None = None,
-                 subplans: int | None = None, object_wise: bool = False, hold_others: bool = False):
+                 subplans: int | None = None, object_wise: bool = False, hold_others: bool = False,
+                 temporary_places: bool = False):
         super().__init__(model if sampling_steps is None else model.with_sampling_steps(sampling_steps),
                          evaluator=None if warp_threshold is None else {"warp_threshold": float(warp_threshold)})
         model = self.model
@@ -126,15 +131,20 @@ class MCTD(Planner):
         self.object_wise, self.hold_others = bool(object_wise), bool(hold_others)
         if self.hold_others and not self.object_wise:
             raise ConfigError("hold_others needs object_wise=True (it holds every object but the meta-action's)")
-        self.actions = [(None, s) for s in self.guidance_scales]  # (focus object, scale); set per task by _plan
+        self.temporary_places = bool(temporary_places)
+        if self.temporary_places and not self.hold_others:
+            raise ConfigError("temporary_places needs hold_others=True (a temporary place is one object's move)")
+        self.actions = [(None, s, 0) for s in self.guidance_scales]  # (object, scale, target); set by _plan
 
-    def meta_actions(self, task) -> list[tuple[int | None, float]]:
-        """The children of every node: (object or None, guidance scale) (Sec. 3.2; object-wise Sec. 5.3)."""
+    def meta_actions(self, task, temporary: tuple = ()) -> list[tuple[int | None, float, int]]:
+        """The children of every node: (object or None, guidance scale, target) (Sec. 3.2; object-wise
+        Sec. 5.3); target 0 is the goal, k >= 1 the object `temporary[k - 1]`'s temporary place."""
         if not self.object_wise:
-            return [(None, s) for s in self.guidance_scales]
+            return [(None, s, 0) for s in self.guidance_scales]
         if task.guidance_objects < 1:
             raise ConfigError(f"object_wise guidance needs a task with objects to guide; {task.name} has none")
-        return [(obj, s) for obj in range(task.guidance_objects) for s in self.guidance_scales]
+        goal = [(obj, s, 0) for obj in range(task.guidance_objects) for s in self.guidance_scales]
+        return goal + [(obj, s, k + 1) for k, obj in enumerate(temporary) for s in self.guidance_scales]
 
     @property
     def max_depth(self) -> int:
@@ -182,14 +192,15 @@ class MCTD(Planner):
     def _expand_and_simulate(self, picks, ctx, guide, generator) -> list[tuple[Node, torch.Tensor, torch.Tensor]]:
         """Expansion (partial denoising) and simulation (jumpy denoising) of all picks in one batch.
 
-        guide(focus): the guidance J for the batch's objects (None: holistic)."""
+        guide(focus, targets): the guidance J for the batch's objects (None: holistic) and targets."""
         scales = torch.tensor([self.actions[a][1] for _, a, _ in picks])
         focus = None if not self.object_wise else torch.tensor([self.actions[a][0] for _, a, _ in picks])
+        targets = torch.tensor([self.actions[a][2] for _, a, _ in picks])
         rows = [self.rows_of_depth(node.depth + 1) for node, _, _ in picks]
         row_from, row_to = torch.tensor([r[0] for r in rows]), torch.tensor([r[1] for r in rows])
         tokens = torch.cat([t for _, _, t in picks])
         context = ctx.expand(len(picks), -1, -1)
-        guidance = guide(focus) if bool((scales != 0).any()) else None
+        guidance = guide(focus, targets) if bool((scales != 0).any()) else None
         how = dict(eta=self.eta, generator=generator, guidance_gradient=self.guidance_gradient,
                    gradient_every=self.gradient_every)
         partial = denoise(self.model, tokens, context, self.matrix, row_from, row_to, guidance, scales, **how)
@@ -199,12 +210,15 @@ class MCTD(Planner):
 
     def _plan(self, task, start, goal, generator):
         ctx = self.model.start_token(start)
-        self.actions = self.meta_actions(task)
-
-        def guide(focus):
-            return goal_guidance(task, self.model, start, goal, focus)
-
         start_np, goal_np = start[0].numpy(), goal[0].numpy()
+        temporary = task.temporary_goals(start_np, goal_np, generator) if self.temporary_places else []
+        self.actions = self.meta_actions(task, tuple(obj for obj, _ in temporary))
+        targets_np = [goal_np] + [g for _, g in temporary]          # per meta-action target index
+        targets = torch.tensor(np.stack(targets_np), dtype=goal.dtype)
+
+        def guide(focus, index):
+            return goal_guidance(task, self.model, start, targets[index] if len(targets) > 1 else goal, focus)
+
         root = self._new_node(None, None, 0, None)
         solved, searches, rounds = None, 0, 0
         open_actions = len(root.untried)  # untried meta-actions left anywhere in the tree
@@ -222,15 +236,16 @@ class MCTD(Planner):
                 node.children[action] = child
                 open_actions += len(child.untried)
                 child.simulated = self.model.tokens_to_plan(clean)[0].numpy()
-                obj = self.actions[action][0]
+                obj, _, k = self.actions[action]
                 if self.hold_others:
                     child.simulated = task.object_plan(child.simulated, start_np, obj)
-                reward = task.evaluate_plan(child.simulated, start_np, goal_np)
+                target = targets_np[k]   # the goal, or the goal with obj's target a temporary place
+                reward = task.evaluate_plan(child.simulated, start_np, target)
                 backpropagate(child, reward, self.backup)
                 solves = child.terminal or self.stop_on == "simulation"
                 # reaching the goal, not a partial reward (cubes score progress); point maze: reward > 0 iff so
                 reaches = reward > 0 and (task.goal_step(child.simulated, start_np, goal_np) is not None or (
-                    self.hold_others and task.object_goal_step(child.simulated, start_np, goal_np, obj) is not None))
+                    self.hold_others and task.object_goal_step(child.simulated, start_np, target, obj) is not None))
                 if solves and reaches and (solved is None or reward > solved.reward):
                     solved = child
             for node, action, _ in picks:

@@ -69,6 +69,11 @@ class Task(ABC):
         start, to it; else None (object-wise planning's move completed)."""
         raise NotImplementedError(f"{self.name} has no objects to plan one at a time")
 
+    def temporary_goals(self, start: np.ndarray, goal: np.ndarray, generator: torch.Generator) -> list:
+        """[(object, goal state whose entry for that object is a temporary place)] for object-wise
+        planning stuck in a deadlock (objects on each other's targets); [] when there is none."""
+        raise NotImplementedError(f"{self.name} has no objects to plan one at a time")
+
     def with_evaluator(self, **settings) -> "Task":
         """A copy of this task whose plan evaluator uses `settings` (e.g. point maze warp_threshold);
         environment, data and performer are shared. Unknown settings are a ConfigError."""

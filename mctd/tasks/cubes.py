@@ -36,6 +36,15 @@ def supported(p: np.ndarray, tolerance: float) -> np.ndarray:
     return (np.abs(p[:, 2] - TABLE_Z) < tolerance) | on_top(p, tolerance).any(axis=1)
 
 
+def clashes(p: np.ndarray, tolerance: float) -> np.ndarray:
+    """(n, n) bool for one frame (n, 3): [i, j] = cubes i and j overlap (two cubes in one place)."""
+    dxy = np.linalg.norm(p[:, None, :2] - p[None, :, :2], axis=-1)
+    dz = np.abs(p[:, None, 2] - p[None, :, 2])
+    out = (dxy < CUBE_EDGE - tolerance) & (dz < CUBE_EDGE - tolerance)
+    np.fill_diagonal(out, False)
+    return out
+
+
 class Cubes(Task):
     """A robot arm moving 1-4 cubes to target positions (OGBench `cube-<cubes>-play`).
 
@@ -51,6 +60,9 @@ class Cubes(Task):
             0.04 per env step x frame_stride; rule "no simultaneous movements": two cubes may not
             move between the same two frames; a resting cube shifts 0.03 in 5 steps at the median).
         support_tolerance: vertical and horizontal slack of the "rests on the table / on a cube" test.
+        temporary_range, temporary_clearance: temporary places (`temporary_goals`) are drawn on the
+            table with x, y ~ U(-range, range), at least `clearance` from every target, every cube and
+            each other (the authors' cube code: U(-1, 1), 0.4).
         guidance_start_weight, guidance_tanh_scale, start_frames: the maze guidance J's constants.
         performer: the low-level policy that executes plans (`cube_performer.CubePerformer`); None
             until one is attached (planning and plan scoring need none).
@@ -62,7 +74,8 @@ class Cubes(Task):
     def __init__(self, cubes: str = "single", frame_stride: int = 5, horizon: int | None = None,
                  goal_radius: float = 0.3, warp_threshold: float | None = None, moving_step: float | None = None,
                  support_tolerance: float = 0.15, guidance_start_weight: float = 20.0,
-                 guidance_tanh_scale: float = 2.0, start_frames: int = 2, performer=None):
+                 guidance_tanh_scale: float = 2.0, start_frames: int = 2, temporary_range: float = 1.0,
+                 temporary_clearance: float = 0.4, performer=None):
         if cubes not in CUBES:
             raise choice("cube count", cubes, CUBES)
         if int(frame_stride) < 1:
@@ -80,6 +93,7 @@ class Cubes(Task):
         self.support_tolerance = float(support_tolerance)
         self.guidance_start_weight, self.guidance_tanh_scale = guidance_start_weight, guidance_tanh_scale
         self.start_frames = int(start_frames)
+        self.temporary_range, self.temporary_clearance = float(temporary_range), float(temporary_clearance)
         self.performer = performer
 
     # ----- environment -------------------------------------------------------------------------
@@ -149,11 +163,7 @@ class Cubes(Task):
         end = p[-1]
         if not supported(end, self.support_tolerance).all():
             out.append("floating cube")
-        dxy = np.linalg.norm(end[:, None, :2] - end[None, :, :2], axis=-1)
-        dz = np.abs(end[:, None, 2] - end[None, :, 2])
-        clash = (dxy < CUBE_EDGE - self.support_tolerance) & (dz < CUBE_EDGE - self.support_tolerance)
-        np.fill_diagonal(clash, False)
-        if clash.any():
+        if clashes(end, self.support_tolerance).any():
             out.append("collision")
         covered = on_top(p[0], self.support_tolerance).any(axis=0)      # cube j has some cube on top at the start
         if (covered & self.moved_cubes(plan, start)).any():
@@ -194,6 +204,45 @@ class Cubes(Task):
             return None
         done = np.nonzero(self.at_goal(plan, goal)[:, obj])[0]
         return int(done[0]) if len(done) else None
+
+    def placeable(self, start, goal) -> np.ndarray:
+        """(n,) bool: cube i could be put on its target now, the others where they are (the target
+        overlaps no other cube and rests on the table or on one)."""
+        p, g = self.positions(start), self.positions(goal)
+        out = np.zeros(self.n, dtype=bool)
+        for i in range(self.n):
+            q = p.copy()
+            q[i] = g[i]
+            out[i] = not clashes(q, self.support_tolerance)[i].any() and supported(q, self.support_tolerance)[i]
+        return out
+
+    def temporary_goals(self, start, goal, generator: torch.Generator) -> list[tuple[int, np.ndarray]]:
+        """Deadlock moves (the authors' cube code's temporary positions): when no cube away from its
+        target can be put there now (a swap; a cube sitting where a tower must go), each cube that
+        sits on such a target (and has nothing on top) may first go to a temporary place on the
+        table. Returns [(cube, goal with that cube's target = its temporary place)]; [] otherwise
+        (then nothing is drawn from `generator`)."""
+        p, g = self.positions(start), self.positions(goal)
+        away = np.linalg.norm(p - g, axis=-1) >= self.goal_radius
+        if not away.any() or (away & self.placeable(start, goal)).any():
+            return []
+        covered = on_top(p, self.support_tolerance).any(axis=0)
+        out, taken = [], [*g, *p]
+        for j in range(self.n):
+            sits = any(clashes(np.stack([p[j], g[i]]), self.support_tolerance)[0, 1]   # on cube i's target
+                       for i in np.nonzero(away)[0] if i != j)
+            if covered[j] or not sits:
+                continue
+            for _ in range(100):   # rejection sampling, seeded by the search's generator
+                xy = (torch.rand(2, generator=generator, dtype=torch.float64).numpy() * 2 - 1) * self.temporary_range
+                place = np.array([xy[0], xy[1], TABLE_Z])
+                if all(np.linalg.norm(place - t) >= self.temporary_clearance for t in taken):
+                    taken.append(place)
+                    target = g.copy()
+                    target[j] = place
+                    out.append((j, target.reshape(-1).astype(np.asarray(goal).dtype)))
+                    break
+        return out
 
     def evaluate_plan(self, plan, start, goal) -> float:
         """r(x) in [0, 1]: 0 for a plan breaking a rule; 0.5 + 0.5 (H - t) / H when every cube is at
