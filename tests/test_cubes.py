@@ -135,7 +135,7 @@ def test_mctd_object_wise_meta_actions_are_cubes_times_scales(task):
     planner = MCTD(Stub(), guidance_scales=(1.0, 2.0, 4.0), object_wise=True)
     acts = planner.meta_actions(task)
     assert len(acts) == 6 and acts[:3] == [(0, 1.0, 0), (0, 2.0, 0), (0, 4.0, 0)] and acts[3][0] == 1
-    assert planner.meta_actions(task, (1,))[6:] == [(1, 1.0, 1), (1, 2.0, 1), (1, 4.0, 1)]
+    assert planner.meta_actions(task, (1,)) == [(1, 1.0, 1), (1, 2.0, 1), (1, 4.0, 1)]   # a deadlock's
     with pytest.raises(ConfigError, match="no objects|has none"):
         planner.meta_actions(get_task("pointmaze-medium"))
     assert len(MCTD(Stub(), guidance_scales=(1.0, 2.0, 4.0)).meta_actions(task)) == 3
@@ -379,12 +379,15 @@ def test_mctd_plans_a_swap_through_a_temporary_place():
                    max_search=40, partial_denoising_steps=4, early_stop=False)
     start, goal = (torch.tensor(x.reshape(1, -1), dtype=torch.float32) for x in (SWAP, SWAP[::-1]))
     out = planner._plan(task, start, goal, torch.Generator().manual_seed(0))
-    assert len(planner.actions) == 8 and {k for _, _, k in planner.actions} == {0, 1, 2}
+    # neither target is free: every child takes a cube to its temporary place, scored against it
+    assert [(obj, k) for obj, _, k in planner.actions] == [(0, 1), (0, 1), (1, 2), (1, 2)]
+    places = task.temporary_goals(SWAP.ravel(), SWAP[::-1].ravel(), torch.Generator().manual_seed(0))
     nodes = [n for n in out["tree"].nodes() if n.simulated is not None]
-    aside = [n for n in nodes if planner.actions[n.action][2] > 0]
-    assert aside and all(planner.actions[n.action][0] == planner.actions[n.action][2] - 1 for n in aside)
-    # going to the other cube's place collides, so only temporary moves can score
-    assert all(n.reward == 0 for n in nodes if planner.actions[n.action][2] == 0)
+    assert len(nodes) == 40
+    for n in nodes:
+        obj, _, k = planner.actions[n.action]
+        assert n.reward == task.evaluate_plan(n.simulated, SWAP.ravel(), places[k - 1][1])
+        assert np.allclose(task.positions(n.simulated)[:, 1 - obj], SWAP[1 - obj], atol=1e-6)
     with pytest.raises(ConfigError, match="temporary_places needs hold_others"):
         MCTD(model, object_wise=True, temporary_places=True)
     assert default_params("mctd", task)["temporary_places"] and not default_params("mctd", Cubes("single"))[

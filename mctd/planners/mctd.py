@@ -78,9 +78,11 @@ class MCTD(Planner):
             target solves the search (`Task.object_goal_step`; the release stops at the first move
             that completes). Separating each object's moves across plans is then MCTD-Replanning's.
         temporary_places: with hold_others, when no object can be put on its target (objects on
-            each other's targets: a swap), meta-actions also move each blocking object to a
-            temporary place (`Task.temporary_goals`; the authors' cube code: one place per cube,
-            drawn per search), all scales; otherwise the meta-actions are unchanged.
+            each other's targets: a swap), the meta-actions move each blocking object to a
+            temporary place instead (`Task.temporary_goals`; the authors' cube code: one place per
+            cube, drawn per search), all scales; otherwise the meta-actions are unchanged. (A
+            target move then ends beside the occupant at best, which the performer turns into a
+            stack: traced on double task 4.)
     """
 
     name = "mctd"
@@ -138,13 +140,15 @@ class MCTD(Planner):
 
     def meta_actions(self, task, temporary: tuple = ()) -> list[tuple[int | None, float, int]]:
         """The children of every node: (object or None, guidance scale, target) (Sec. 3.2; object-wise
-        Sec. 5.3); target 0 is the goal, k >= 1 the object `temporary[k - 1]`'s temporary place."""
+        Sec. 5.3); target 0 is the goal, k >= 1 the object `temporary[k - 1]`'s temporary place
+        (given in a deadlock, when they are the only moves)."""
         if not self.object_wise:
             return [(None, s, 0) for s in self.guidance_scales]
         if task.guidance_objects < 1:
             raise ConfigError(f"object_wise guidance needs a task with objects to guide; {task.name} has none")
-        goal = [(obj, s, 0) for obj in range(task.guidance_objects) for s in self.guidance_scales]
-        return goal + [(obj, s, k + 1) for k, obj in enumerate(temporary) for s in self.guidance_scales]
+        if temporary:
+            return [(obj, s, k + 1) for k, obj in enumerate(temporary) for s in self.guidance_scales]
+        return [(obj, s, 0) for obj in range(task.guidance_objects) for s in self.guidance_scales]
 
     @property
     def max_depth(self) -> int:
