@@ -341,9 +341,9 @@ def test_mctd_holding_others_plans_each_node_with_its_own_cube_moving():
 SWAP = np.array([[0.0, -1.0, Z], [0.0, 1.0, Z]])   # each cube sits on the other's target (double task 4)
 
 
-def test_a_swap_offers_each_cube_a_temporary_place_and_nothing_else_does(task):
+def test_legal_moves_go_to_free_targets_and_in_a_swap_to_temporary_places(task):
     gen = torch.Generator().manual_seed(0)
-    places = task.temporary_goals(SWAP.ravel(), SWAP[::-1].ravel(), gen)
+    places = task.legal_moves(SWAP.ravel(), SWAP[::-1].ravel(), gen)
     assert [j for j, _ in places] == [0, 1] and not task.placeable(SWAP.ravel(), SWAP[::-1].ravel()).any()
     spots = [task.positions(g)[j] for j, g in places]
     for (j, g), spot in zip(places, spots):
@@ -351,17 +351,23 @@ def test_a_swap_offers_each_cube_a_temporary_place_and_nothing_else_does(task):
         assert spot[2] == Z and np.abs(spot[:2]).max() <= task.temporary_range
         assert np.linalg.norm(SWAP - spot, axis=-1).min() >= task.temporary_clearance
     assert np.linalg.norm(spots[0] - spots[1]) >= task.temporary_clearance
-    # once cube 0 is out of the way, cube 1 can be placed: no deadlock, and nothing drawn
+    # once cube 0 is out of the way, cube 1's target is free: its move is the only one, and nothing is drawn
     aside = np.array([spots[0], SWAP[1]])
     state = gen.get_state()
-    assert task.temporary_goals(aside.ravel(), SWAP[::-1].ravel(), gen) == []
+    moves = task.legal_moves(aside.ravel(), SWAP[::-1].ravel(), gen)
+    assert [j for j, _ in moves] == [1] and np.array_equal(moves[0][1], SWAP[::-1].ravel())
     assert torch.equal(gen.get_state(), state) and task.placeable(aside.ravel(), SWAP[::-1].ravel()).tolist() == [0, 1]
-    assert task.temporary_goals(START.ravel(), GOAL.ravel(), gen) == []
-    # a tower of cube 1 on cube 0 at (0, 2): cube 1 sitting on the base's spot goes aside, cube 0 does
-    # not (cube 1 cannot float on top first); with the spot free, cube 0 is placed and nothing goes aside
+    assert [j for j, _ in task.legal_moves(START.ravel(), GOAL.ravel(), gen)] == [0]   # cube 1 is at its target
+    assert task.legal_moves(GOAL.ravel(), GOAL.ravel(), gen) == []
+    # a tower of cube 1 on cube 0 at (0, 2): cube 0 goes first (cube 1 cannot float there); with cube 1
+    # on the base's spot neither can, and cube 1 goes aside
     tower = np.array([[0.0, 2.0, Z], [0.0, 2.0, Z + 0.4]]).ravel()
-    assert [j for j, _ in task.temporary_goals(np.array([[1.0, 0.0, Z], [0.0, 2.0, Z]]).ravel(), tower, gen)] == [1]
-    assert task.temporary_goals(np.array([[1.0, 0.0, Z], [0.0, -2.0, Z]]).ravel(), tower, gen) == []
+    assert [j for j, _ in task.legal_moves(np.array([[1.0, 0.0, Z], [0.0, -2.0, Z]]).ravel(), tower, gen)] == [0]
+    blocked = task.legal_moves(np.array([[1.0, 0.0, Z], [0.0, 2.0, Z]]).ravel(), tower, gen)
+    assert [j for j, _ in blocked] == [1] and not np.allclose(task.positions(blocked[0][1])[1], [0.0, 2.0, Z + 0.4])
+    # a covered cube cannot move: with cube 1 on top of cube 0, only cube 1's move is legal
+    stack = np.array([[1.0, 0.0, Z], [1.0, 0.0, Z + 0.4]]).ravel()
+    assert [j for j, _ in task.legal_moves(stack, np.array([[-1.0, 0.0, Z], [0.0, -2.0, Z]]).ravel(), gen)] == [1]
 
 
 def test_mctd_plans_a_swap_through_a_temporary_place():
@@ -375,20 +381,19 @@ def test_mctd_plans_a_swap_through_a_temporary_place():
     model = PlanDenoiser(net=PosteriorMean(sched), schedule=sched, frame_stack=2, frame_stride=5, horizon=40,
                          mean=torch.zeros(6), std=torch.ones(6))
     task = Cubes("double", horizon=40)
-    planner = MCTD(model, guidance_scales=(1.0, 2.0), object_wise=True, hold_others=True, temporary_places=True,
+    planner = MCTD(model, guidance_scales=(1.0, 2.0), object_wise=True, hold_others=True, legal_moves=True,
                    max_search=40, partial_denoising_steps=4, early_stop=False)
     start, goal = (torch.tensor(x.reshape(1, -1), dtype=torch.float32) for x in (SWAP, SWAP[::-1]))
     out = planner._plan(task, start, goal, torch.Generator().manual_seed(0))
     # neither target is free: every child takes a cube to its temporary place, scored against it
     assert [(obj, k) for obj, _, k in planner.actions] == [(0, 1), (0, 1), (1, 2), (1, 2)]
-    places = task.temporary_goals(SWAP.ravel(), SWAP[::-1].ravel(), torch.Generator().manual_seed(0))
+    places = task.legal_moves(SWAP.ravel(), SWAP[::-1].ravel(), torch.Generator().manual_seed(0))
     nodes = [n for n in out["tree"].nodes() if n.simulated is not None]
     assert len(nodes) == 40
     for n in nodes:
         obj, _, k = planner.actions[n.action]
         assert n.reward == task.evaluate_plan(n.simulated, SWAP.ravel(), places[k - 1][1])
         assert np.allclose(task.positions(n.simulated)[:, 1 - obj], SWAP[1 - obj], atol=1e-6)
-    with pytest.raises(ConfigError, match="temporary_places needs hold_others"):
-        MCTD(model, object_wise=True, temporary_places=True)
-    assert default_params("mctd", task)["temporary_places"] and not default_params("mctd", Cubes("single"))[
-        "temporary_places"]
+    with pytest.raises(ConfigError, match="legal_moves needs hold_others"):
+        MCTD(model, object_wise=True, legal_moves=True)
+    assert default_params("mctd", task)["legal_moves"] and not default_params("mctd", Cubes("single"))["legal_moves"]

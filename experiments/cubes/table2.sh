@@ -17,7 +17,7 @@ release="stop_on=simulation subplans=5"   # mctd.sections.cubes.CUBE_MCTD
 sets() { for kv in $release; do echo "--set $1.$kv"; done; }
 case "${1:?usage: table2.sh A|B|merge}" in
   A) sweep diffusion_forcing diffusion_forcing
-     sweep mctd mctd $(sets mctd) --set mctd.hold_others=false --set mctd.temporary_places=false ;;   # as CUBE_TABLES' MCTD column
+     sweep mctd mctd $(sets mctd) --set mctd.hold_others=false --set mctd.legal_moves=false ;;   # as CUBE_TABLES' MCTD column
   B) sweep mctd_replanning mctd_replanning $(sets mctd_replanning)
      sweep diffuser diffuser
      sweep diffuser_replanning diffuser_replanning ;;

@@ -77,12 +77,12 @@ class MCTD(Planner):
             (`Task.object_plan`; the authors' cube code), and a plan that brings its object to its
             target solves the search (`Task.object_goal_step`; the release stops at the first move
             that completes). Separating each object's moves across plans is then MCTD-Replanning's.
-        temporary_places: with hold_others, when no object can be put on its target (objects on
-            each other's targets: a swap), the meta-actions move each blocking object to a
-            temporary place instead (`Task.temporary_goals`; the authors' cube code: one place per
-            cube, drawn per search), all scales; otherwise the meta-actions are unchanged. (A
-            target move then ends beside the occupant at best, which the performer turns into a
-            stack: traced on double task 4.)
+        legal_moves: with hold_others, the meta-actions are the task's moves that can complete
+            now (`Task.legal_moves`), each at every scale: objects whose target is free, or, in a
+            deadlock (objects on each other's targets: a swap), the blocking objects to temporary
+            places (the authors' cube code: one per cube, drawn per search). A move onto an occupied
+            target can at best end beside the occupant, which the performer stacks on it (traced on
+            double task 4). False: every object to its target.
     """
 
     name = "mctd"
@@ -94,7 +94,7 @@ class MCTD(Planner):
                  pyramid_slope: int | None = None, stop_on: str = "terminal", eta: float = 0.0,
                  gradient_every: int = 1, sampling_steps: int | None = None, warp_threshold: float | None = None,
                  subplans: int | None = None, object_wise: bool = False, hold_others: bool = False,
-                 temporary_places: bool = False):
+                 legal_moves: bool = False):
         super().__init__(model if sampling_steps is None else model.with_sampling_steps(sampling_steps),
                          evaluator=None if warp_threshold is None else {"warp_threshold": float(warp_threshold)})
         model = self.model
@@ -133,21 +133,21 @@ class MCTD(Planner):
         self.object_wise, self.hold_others = bool(object_wise), bool(hold_others)
         if self.hold_others and not self.object_wise:
             raise ConfigError("hold_others needs object_wise=True (it holds every object but the meta-action's)")
-        self.temporary_places = bool(temporary_places)
-        if self.temporary_places and not self.hold_others:
-            raise ConfigError("temporary_places needs hold_others=True (a temporary place is one object's move)")
+        self.legal_moves = bool(legal_moves)
+        if self.legal_moves and not self.hold_others:
+            raise ConfigError("legal_moves needs hold_others=True (its moves are one object's each)")
         self.actions = [(None, s, 0) for s in self.guidance_scales]  # (object, scale, target); set by _plan
 
-    def meta_actions(self, task, temporary: tuple = ()) -> list[tuple[int | None, float, int]]:
+    def meta_actions(self, task, moves: tuple = ()) -> list[tuple[int | None, float, int]]:
         """The children of every node: (object or None, guidance scale, target) (Sec. 3.2; object-wise
-        Sec. 5.3); target 0 is the goal, k >= 1 the object `temporary[k - 1]`'s temporary place
-        (given in a deadlock, when they are the only moves)."""
+        Sec. 5.3). Without `moves`, every object (or the holistic J) to the goal (target 0); with
+        `moves` (the objects of `Task.legal_moves`), object moves[k - 1] to its move's target k."""
         if not self.object_wise:
             return [(None, s, 0) for s in self.guidance_scales]
         if task.guidance_objects < 1:
             raise ConfigError(f"object_wise guidance needs a task with objects to guide; {task.name} has none")
-        if temporary:
-            return [(obj, s, k + 1) for k, obj in enumerate(temporary) for s in self.guidance_scales]
+        if moves:
+            return [(obj, s, k + 1) for k, obj in enumerate(moves) for s in self.guidance_scales]
         return [(obj, s, 0) for obj in range(task.guidance_objects) for s in self.guidance_scales]
 
     @property
@@ -215,9 +215,9 @@ class MCTD(Planner):
     def _plan(self, task, start, goal, generator):
         ctx = self.model.start_token(start)
         start_np, goal_np = start[0].numpy(), goal[0].numpy()
-        temporary = task.temporary_goals(start_np, goal_np, generator) if self.temporary_places else []
-        self.actions = self.meta_actions(task, tuple(obj for obj, _ in temporary))
-        targets_np = [goal_np] + [g for _, g in temporary]          # per meta-action target index
+        moves = task.legal_moves(start_np, goal_np, generator) if self.legal_moves else []
+        self.actions = self.meta_actions(task, tuple(obj for obj, _ in moves))
+        targets_np = [goal_np] + [g for _, g in moves]          # per meta-action target index
         targets = torch.tensor(np.stack(targets_np), dtype=goal.dtype)
 
         def guide(focus, index):

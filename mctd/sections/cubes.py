@@ -24,8 +24,8 @@ CUBE_COUNTS = tuple(cube_data.CUBES)
 # = cube x scale from {1, 2, 4}) and the release's search (stop at the first goal-reaching
 # simulation, S = 5 subplans); the single-cube-performer column is the paper's parenthetical one.
 # MCTD-Replanning's plans move one cube each (`hold_others`, the authors' code; replanning strings the
-# moves together, Sec. 5.3), to a temporary place when cubes sit on each other's targets
-# (`temporary_places`, the authors' code); MCTD's one plan must move every cube in turn, so it holds
+# moves together, Sec. 5.3) onto a free target, or to a temporary place when cubes sit on each
+# other's targets (`legal_moves`, after the authors' code); MCTD's one plan must move every cube in turn, so it holds
 # none (the paper's "holistic plan entanglements"; held, it scores 4 % on double:
 # experiments/cubes/README.md).
 CUBE_MCTD = dict(RELEASE_MCTD)
@@ -33,7 +33,7 @@ CUBE_TABLES = {
     "table2_cubes": [
         ("Diffuser", "diffuser", {}), ("Diffuser-Replanning", "diffuser_replanning", {}),
         ("Diffusion Forcing", "diffusion_forcing", {}),
-        ("MCTD", "mctd", dict(CUBE_MCTD, hold_others=False, temporary_places=False)),
+        ("MCTD", "mctd", dict(CUBE_MCTD, hold_others=False, legal_moves=False)),
         ("MCTD-Replanning", "mctd_replanning", CUBE_MCTD),
         ("MCTD-Replanning (single-cube performer)", "mctd_replanning", dict(CUBE_MCTD, performer="single"))],
 }

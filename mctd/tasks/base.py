@@ -69,9 +69,10 @@ class Task(ABC):
         start, to it; else None (object-wise planning's move completed)."""
         raise NotImplementedError(f"{self.name} has no objects to plan one at a time")
 
-    def temporary_goals(self, start: np.ndarray, goal: np.ndarray, generator: torch.Generator) -> list:
-        """[(object, goal state whose entry for that object is a temporary place)] for object-wise
-        planning stuck in a deadlock (objects on each other's targets); [] when there is none."""
+    def legal_moves(self, start: np.ndarray, goal: np.ndarray, generator: torch.Generator) -> list:
+        """[(object, the move's goal state)]: the one-object moves that can complete from `start`
+        (object-wise planning); in a deadlock (objects on each other's targets), moves to temporary
+        places, the goal state's entry for that object replaced by the place."""
         raise NotImplementedError(f"{self.name} has no objects to plan one at a time")
 
     def with_evaluator(self, **settings) -> "Task":

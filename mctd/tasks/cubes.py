@@ -60,7 +60,7 @@ class Cubes(Task):
             0.04 per env step x frame_stride; rule "no simultaneous movements": two cubes may not
             move between the same two frames; a resting cube shifts 0.03 in 5 steps at the median).
         support_tolerance: vertical and horizontal slack of the "rests on the table / on a cube" test.
-        temporary_range, temporary_clearance: temporary places (`temporary_goals`) are drawn on the
+        temporary_range, temporary_clearance: temporary places (`legal_moves`) are drawn on the
             table with x, y ~ U(-range, range), at least `clearance` from every target, every cube and
             each other (the authors' cube code: U(-1, 1), 0.4).
         guidance_start_weight, guidance_tanh_scale, start_frames: the maze guidance J's constants.
@@ -216,17 +216,20 @@ class Cubes(Task):
             out[i] = not clashes(q, self.support_tolerance)[i].any() and supported(q, self.support_tolerance)[i]
         return out
 
-    def temporary_goals(self, start, goal, generator: torch.Generator) -> list[tuple[int, np.ndarray]]:
-        """Deadlock moves (the authors' cube code's temporary positions): when no cube away from its
-        target can be put there now (a swap; a cube sitting where a tower must go), each cube that
-        sits on such a target (and has nothing on top) may first go to a temporary place on the
-        table. Returns [(cube, goal with that cube's target = its temporary place)]; [] otherwise
-        (then nothing is drawn from `generator`)."""
+    def legal_moves(self, start, goal, generator: torch.Generator) -> list[tuple[int, np.ndarray]]:
+        """The one-cube moves that can complete from `start`, as [(cube, the move's goal state)]:
+        each uncovered cube away from its target when that target is free now (`placeable`), with
+        the real goal. When there is none (a deadlock: double and triple task 4 are a swap and a
+        cycle; or a cube sits where a tower must stand), each uncovered cube sitting on an unplaced
+        cube's target to a temporary place on the table instead (the authors' cube code's temporary
+        positions), the goal state's entry for it replaced by that place; the places are drawn from
+        `generator` only then. [] when every cube is at its target."""
         p, g = self.positions(start), self.positions(goal)
         away = np.linalg.norm(p - g, axis=-1) >= self.goal_radius
-        if not away.any() or (away & self.placeable(start, goal)).any():
-            return []
         covered = on_top(p, self.support_tolerance).any(axis=0)
+        free = away & ~covered & self.placeable(start, goal)
+        if free.any() or not away.any():
+            return [(int(i), np.asarray(goal)) for i in np.nonzero(free)[0]]
         out, taken = [], [*g, *p]
         for j in range(self.n):
             sits = any(clashes(np.stack([p[j], g[i]]), self.support_tolerance)[0, 1]   # on cube i's target
