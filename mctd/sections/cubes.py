@@ -25,8 +25,8 @@ CUBE_COUNTS = tuple(cube_data.CUBES)
 # simulation, S = 5 subplans); the single-cube-performer column is the paper's parenthetical one.
 # MCTD-Replanning's plans move one cube each (`hold_others`, the authors' code; replanning strings the
 # moves together, Sec. 5.3) onto a free target, or to a temporary place when cubes sit on each
-# other's targets (`legal_moves`, after the authors' code); MCTD's one plan must move every cube in turn, so it holds
-# none (the paper's "holistic plan entanglements"; held, it scores 4 % on double:
+# other's targets (`legal_moves`, after the authors' code). MCTD's one plan must move every cube in
+# turn, so it holds none (the paper's "holistic plan entanglements"; held, it scores 4 % on double:
 # experiments/cubes/README.md).
 CUBE_MCTD = dict(RELEASE_MCTD)
 CUBE_TABLES = {

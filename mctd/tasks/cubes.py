@@ -223,7 +223,8 @@ class Cubes(Task):
         cycle; or a cube sits where a tower must stand), each uncovered cube sitting on an unplaced
         cube's target to a temporary place on the table instead (the authors' cube code's temporary
         positions), the goal state's entry for it replaced by that place; the places are drawn from
-        `generator` only then. [] when every cube is at its target."""
+        `generator` only then. [] when there is no such move (every cube at its target; MCTD then
+        offers every cube's target move)."""
         p, g = self.positions(start), self.positions(goal)
         away = np.linalg.norm(p - g, axis=-1) >= self.goal_radius
         covered = on_top(p, self.support_tolerance).any(axis=0)
