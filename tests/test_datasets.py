@@ -78,23 +78,32 @@ def test_generation_resumes_from_finished_chunks(tmp_path):
     assert not parts.exists()
 
 
-def test_a_second_generator_waits_for_the_first_and_reuses_its_file(tmp_path):
+def test_two_generators_share_the_chunks_and_one_publishes_the_file(tmp_path):
     import fcntl
     import threading
 
-    rec = data.recipe("medium", episodes=2, episode_length=101, seed=3)
-    final = data.dataset_path(rec, tmp_path)
-    final.parent.mkdir(parents=True)
+    rec = data.recipe("medium", episodes=4, episode_length=101, seed=3)
+    full = data.load(data.generate(rec, tmp_path / "full", chunk_episodes=2, progress=False))
+    final = data.dataset_path(rec, tmp_path / "shared")
+    parts = final.with_suffix(".parts")
+    parts.mkdir(parents=True)
     done = []
-    with open(final.with_suffix(".lock"), "w") as held:  # another process is generating
+    with open(parts / "00000.lock", "w") as held:  # another process is writing chunk 0
         fcntl.flock(held, fcntl.LOCK_EX)
-        waiter = threading.Thread(target=lambda: done.append(data.generate(rec, tmp_path, progress=False)))
-        waiter.start()
-        waiter.join(timeout=1.0)
-        assert waiter.is_alive() and not final.with_suffix(".parts").exists()  # blocked, wrote nothing
+        helper = threading.Thread(target=lambda: done.append(data.generate(rec, tmp_path / "shared", chunk_episodes=2,
+                                                                         progress=False)))
+        helper.start()
+        helper.join(timeout=30.0)
+        # it wrote the free chunk 1, left chunk 0 alone and waits for it
+        assert helper.is_alive() and (parts / "00001.npz").exists() and not (parts / "00000.npz").exists()
+        with np.load(data.generate(rec, tmp_path / "full", progress=False)) as f:  # "the other process" finishes
+            np.savez(parts / "00000.npz", **{k: f[k][:2] + (1000 if k == "observations" else 0) for k in f.files})
         fcntl.flock(held, fcntl.LOCK_UN)
-    waiter.join(timeout=60)
-    assert done == [final] and data.load(final, rec)["observations"].shape == (2, 101, 2)
+    helper.join(timeout=60)
+    shared = data.load(final, rec)
+    assert done == [final] and not parts.exists()
+    np.testing.assert_array_equal(shared["observations"][:2], full["observations"][:2] + 1000)  # reused, not redone
+    np.testing.assert_array_equal(shared["observations"][2:], full["observations"][2:])
 
 
 def test_loader_errors_name_the_problem(tiny, tmp_path):

@@ -5,7 +5,7 @@ import pytest
 
 from mctd.errors import ConfigError
 from mctd.eval.paper_numbers import paper_rows
-from mctd.eval.provenance import write_provenance
+from mctd.eval.provenance import git_revision, write_provenance
 from mctd.eval.tables import COLUMNS, row, write_table
 from mctd.notebook import output_dir, parameters
 
@@ -28,6 +28,28 @@ def test_provenance_records_revision_parameters_and_machine(tmp_path):
     p = json.loads((tmp_path / "p.json").read_text())
     assert p["parameters"] == {"seeds": [0, 1]} and p["wall_seconds"] == 12.3
     assert p["machine"]["cores"] >= 1 and len(p["git_revision"]) >= 7
+
+
+def test_revision_is_dirty_when_an_input_changed_or_is_new_but_not_for_outputs(tmp_path):
+    import subprocess
+
+    def git(*args):
+        subprocess.run(["git", "-c", "user.name=t", "-c", "user.email=t@t", *args], cwd=tmp_path, check=True,
+                       capture_output=True)
+
+    (tmp_path / "mctd").mkdir()
+    (tmp_path / "mctd" / "a.py").write_text("x = 1\n")
+    git("init", "-q")
+    git("add", ".")
+    git("commit", "-q", "-m", "a")
+    clean = git_revision(tmp_path)
+    assert len(clean) == 40 and not clean.endswith("+dirty")
+    (tmp_path / "figures").mkdir()
+    (tmp_path / "figures" / "t.md").write_text("a table")  # an output
+    assert git_revision(tmp_path) == clean
+    (tmp_path / "checkpoints").mkdir()
+    (tmp_path / "checkpoints" / "w.safetensors").write_text("weights not yet committed")
+    assert git_revision(tmp_path) == clean + "+dirty"
 
 
 def test_notebook_parameters_parse_papermill_strings():

@@ -28,12 +28,11 @@ def command() -> str:
     return _COMMAND[0] if _COMMAND else " ".join(["python"] + sys.argv)
 
 
-def git_revision() -> str:
-    """HEAD, with "+dirty" when an input (INPUTS) differs from it."""
-    root = Path(__file__).resolve().parents[2]
+def git_revision(root: Path = Path(__file__).resolve().parents[2]) -> str:
+    """HEAD, with "+dirty" when an input (INPUTS) differs from it or is new and not yet committed."""
     try:
         rev = subprocess.run(["git", "rev-parse", "HEAD"], cwd=root, capture_output=True, text=True, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", *INPUTS], cwd=root,
+        dirty = subprocess.run(["git", "status", "--porcelain", "--", *INPUTS], cwd=root,
                                capture_output=True, text=True, check=True).stdout.strip()
         return rev + ("+dirty" if dirty else "")
     except (OSError, subprocess.CalledProcessError):

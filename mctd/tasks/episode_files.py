@@ -26,44 +26,60 @@ def generate(final: Path, episodes: int, seed: int, keys: dict, make_env: Callab
 
     keys: stored array name -> dtype; make_env(): the data-collection env; episode(env, rng): one
     episode as a dict of arrays (leading axis = steps); chunk c draws from default_rng([seed, c]).
+    Several processes may run this on one dataset at once (one per core): each claims free chunks,
+    then one of them waits for the others' chunks and publishes the file.
     """
     final = Path(final)
     if final.exists():
         return final
-    final.parent.mkdir(parents=True, exist_ok=True)
-    # One generator per dataset at a time: a second process (two trainings started together) waits
-    # here and then finds the finished file, instead of racing over the same chunk files.
-    with open(final.with_suffix(".lock"), "w") as lock:
-        fcntl.flock(lock, fcntl.LOCK_EX)
-        if final.exists():
-            return final
-        parts = final.with_suffix(".parts")
-        parts.mkdir(parents=True, exist_ok=True)
-        n_chunks = -(-episodes // chunk_episodes)
-        env = None
-        bar = tqdm(total=episodes, desc=final.name, disable=not progress, unit="ep")
-        for c in range(n_chunks):
-            part = parts / f"{c:05d}.npz"
-            count = min(chunk_episodes, episodes - c * chunk_episodes)
-            if not part.exists():
-                env = env or make_env()
-                rng = np.random.default_rng([seed, c])
-                eps = [episode(env, rng) for _ in range(count)]
-                tmp = atomic_path(part)
-                with open(tmp, "wb") as f:
-                    np.savez(f, **{k: np.stack([e[k] for e in eps]).astype(dtype) for k, dtype in keys.items()})
-                commit(tmp, part)
+    parts = final.with_suffix(".parts")
+    parts.mkdir(parents=True, exist_ok=True)
+    n_chunks = -(-episodes // chunk_episodes)
+    env = []
+    bar = tqdm(total=episodes, desc=final.name, disable=not progress, unit="ep")
+
+    def write_chunk(c: int, wait: bool) -> None:
+        """Roll out chunk c unless it exists or (wait=False) another process is writing it."""
+        part = parts / f"{c:05d}.npz"
+        count = min(chunk_episodes, episodes - c * chunk_episodes)
+        try:
+            claim = open(parts / f"{c:05d}.lock", "w")
+        except FileNotFoundError:  # another process has just published the file
+            return
+        with claim:
+            try:
+                fcntl.flock(claim, fcntl.LOCK_EX | (0 if wait else fcntl.LOCK_NB))
+            except BlockingIOError:
+                return
+            if part.exists() or final.exists():
+                return
+            if not env:
+                env.append(make_env())
+            rng = np.random.default_rng([seed, c])
+            eps = [episode(env[0], rng) for _ in range(count)]
+            tmp = atomic_path(part)
+            with open(tmp, "wb") as f:
+                np.savez(f, **{k: np.stack([e[k] for e in eps]).astype(dtype) for k, dtype in keys.items()})
+            commit(tmp, part)
             bar.update(count)
-        bar.close()
-        if env is not None:
-            env.close()
-        chunks = [np.load(parts / f"{c:05d}.npz") for c in range(n_chunks)]
-        tmp = atomic_path(final)
-        with open(tmp, "wb") as f:
-            np.savez_compressed(f, **{k: np.concatenate([ch[k] for ch in chunks]) for k in keys})
-        commit(tmp, final)
-        shutil.rmtree(parts)
-        return final
+
+    for c in range(n_chunks):  # free chunks first, skipping those another process holds
+        write_chunk(c, wait=False)
+    with open(final.with_suffix(".lock"), "w") as lock:  # then one publisher at a time
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not final.exists():
+            for c in range(n_chunks):  # wait for chunks still being written (or left by a killed one)
+                write_chunk(c, wait=True)
+            chunks = [np.load(parts / f"{c:05d}.npz") for c in range(n_chunks)]
+            tmp = atomic_path(final)
+            with open(tmp, "wb") as f:
+                np.savez_compressed(f, **{k: np.concatenate([ch[k] for ch in chunks]) for k in keys})
+            commit(tmp, final)
+            shutil.rmtree(parts)
+    bar.close()
+    for e in env:
+        e.close()
+    return final
 
 
 def load(path: Path, keys: dict, feature_dims: dict | None = None, shape: tuple | None = None,
