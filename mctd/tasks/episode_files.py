@@ -75,7 +75,7 @@ def generate(final: Path, episodes: int, seed: int, keys: dict, make_env: Callab
             with open(tmp, "wb") as f:
                 np.savez_compressed(f, **{k: np.concatenate([ch[k] for ch in chunks]) for k in keys})
             commit(tmp, final)
-            shutil.rmtree(parts)
+        shutil.rmtree(parts, ignore_errors=True)  # also the claims of a process that came too late
     bar.close()
     for e in env:
         e.close()
