@@ -53,6 +53,8 @@ def main(argv=None) -> int:
     pf.add_argument("--recipe", default="cpu", help="paper, cpu or small (mctd.performer.training.RECIPES)")
     pf.add_argument("--cubes", required=True, help="the play data it learns from: single, double, triple, quadruple")
     pf.add_argument("--out", required=True)
+    pf.add_argument("--episodes", type=int, default=None,
+                    help="play-data episodes (default: the recipe's size; e.g. 1000, OGBench's single-cube size)")
     pf.add_argument("--minutes", type=float, default=None, help="stop (resumably) after this many minutes")
     pf.add_argument("--root", default=None, help="dataset cache root (default: $MCTD_CACHE or ~/.cache/mctd)")
     q = sub.add_parser("quality", help="sample-quality gate of a checkpoint")
@@ -128,7 +130,7 @@ def main(argv=None) -> int:
         elif args.command == "performer":
             from mctd.performer.training import train_performer
 
-            cfg = train_performer(args.recipe, args.cubes, Path(args.out), args.root,
+            cfg = train_performer(args.recipe, args.cubes, Path(args.out), args.root, episodes=args.episodes,
                                   time_limit=args.minutes * 60 if args.minutes else None)
             print(f"step {cfg['step']} of {cfg['train']['steps']}, {cfg['train_seconds']} s trained, in {args.out}")
         elif args.command == "sweep":

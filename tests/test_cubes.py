@@ -267,6 +267,26 @@ def test_a_subgoal_distance_skips_plan_points_where_the_cube_already_is():
         assert np.allclose(policy.goals[-1], goal)
 
 
+def test_carry_slides_lifts_a_sliding_move_and_leaves_a_carried_one_and_the_other_cubes():
+    from mctd.tasks.cube_performer import carried
+
+    start = np.array([[0.0, 0.0, Z], [1.0, 1.0, Z]])
+    slide = line(start[0], [0.6, 0.0, Z], 2)                            # cube 0 hops 0.6 along the table
+    lifted = np.concatenate([line([0.6, 0.0, Z], [0.6, 0.0, 1.2], 3), line([0.6, 0.0, 1.2], [-1.0, 0.0, Z], 4)])
+    plan = np.concatenate([np.repeat(start[None], 2, axis=0),
+                           np.stack([slide, np.repeat(start[1][None], 2, axis=0)], axis=1),
+                           np.stack([lifted, np.repeat(start[1][None], 7, axis=0)], axis=1)])   # (11, 2, 3)
+    points, moves = carried(plan, [(0, 2, 3), (0, 4, 10)], lift=1.0, step=0.25)
+    cube, lo, hi = moves[0]
+    arc = points[lo:hi + 1, 0]
+    assert cube == 0 and np.allclose(arc[0], plan[2, 0]) and np.allclose(arc[-1], plan[3, 0])
+    assert np.isclose(arc[:, 2].max(), Z + 1.0)                          # lifted 1 unit above its ends
+    assert np.all(np.linalg.norm(np.diff(arc, axis=0), axis=-1) <= 0.25 + 1e-9)
+    assert np.allclose(points[lo:hi + 1, 1], start[1])                   # the other cube stays put
+    assert moves[1] == (0, hi + 1, hi + 7) and np.allclose(points[hi + 1:], plan[4:])   # carried: kept
+    assert np.allclose(points[:lo], plan[:2])
+
+
 def test_a_performer_setting_on_a_maze_is_refused(small_ckpt, tmp_path):
     from mctd.eval.store import EpisodeStore
     from mctd.eval.sweep import run_sweep

@@ -72,6 +72,39 @@ def plan_moves(plan: np.ndarray, start: np.ndarray, n_cubes: int, moving_step: f
             if np.linalg.norm(frames[hi + 1, cube] - frames[lo, cube]) >= min_travel]
 
 
+SLIDE_HEIGHT = 0.3   # a move whose cube never rises this far above its start slides it (units)
+
+
+def carried(points: np.ndarray, moves: list, lift: float, step: float):
+    """(points, moves) with each sliding move's frames replaced by a carry of its cube: straight up
+    `lift` units above the higher of its two ends, across, down onto its last planned position, one
+    frame every `step` units; the other cubes stay where the move starts. points: (T, n, 3)."""
+    out, new_moves, done = [], [], 0
+    for cube, lo, hi in moves:
+        a, b = points[lo, cube], points[hi, cube]
+        if points[lo:hi + 1, cube, 2].max() - a[2] >= SLIDE_HEIGHT:
+            out.append(points[done:hi + 1])
+            new_moves.append((cube, sum(map(len, out)) - (hi + 1 - lo), sum(map(len, out)) - 1))
+            done = hi + 1
+            continue
+        top = max(a[2], b[2]) + lift
+        corners = [a, [a[0], a[1], top], [b[0], b[1], top], b]
+        path = [a]
+        for p, q in zip(corners[:-1], corners[1:]):
+            p, q = np.asarray(p, float), np.asarray(q, float)
+            k = max(1, int(np.ceil(np.linalg.norm(q - p) / step)))
+            path.extend(p + (q - p) * (np.arange(1, k + 1) / k)[:, None])
+        arc = np.repeat(points[lo][None], len(path), axis=0)
+        arc[:, cube] = path
+        out.append(points[done:lo])
+        start = sum(map(len, out))
+        out.append(arc)
+        new_moves.append((cube, start, start + len(arc) - 1))
+        done = hi + 1
+    out.append(points[done:])
+    return np.concatenate(out), new_moves
+
+
 class CubePerformer:
     """The performer `Cubes.act` calls: scripted pre-positioning and drops around a learned policy.
 
@@ -81,17 +114,20 @@ class CubePerformer:
     moving_step, min_travel: `plan_moves`' thresholds (units per frame, units).
     subgoal_distance: the policy's goal is at least this far from the cube (units; the first plan
         point beyond `subgoal_ahead` frames that is; 0: exactly `subgoal_ahead` frames ahead).
+    carry_slides: a planned move that slides its cube (never lifts it `SLIDE_HEIGHT` above where it
+        starts) is followed as a carry instead (`carried`: up this many units, across, down); the
+        play data's cubes are carried, not pushed (0: the plan as it is).
     """
 
     def __init__(self, policy, n_cubes: int, subgoal_ahead: int = 2,
                  done_radius: float = 0.2, preposition_steps: int = 25, drop_steps: int = 5, move_steps: int = 150,
                  hover: float = 0.5, moving_step: float = 0.1, min_travel: float = 0.3, subgoal_distance: float = 0.0,
-                 seed: int = 0):
+                 carry_slides: float = 0.0, seed: int = 0):
         self.policy, self.n = policy, n_cubes
         self.subgoal_ahead, self.done_radius = subgoal_ahead, done_radius
         self.preposition_steps, self.drop_steps, self.move_steps = preposition_steps, drop_steps, move_steps
         self.hover, self.moving_step, self.min_travel = hover, moving_step, min_travel
-        self.subgoal_distance = float(subgoal_distance)
+        self.subgoal_distance, self.carry_slides = float(subgoal_distance), float(carry_slides)
         self.seed = seed
         self.reset()
 
@@ -114,6 +150,8 @@ class CubePerformer:
         if self._moves:   # the last move runs to the plan's end (the goal itself, `cut_at_goal`)
             cube, lo, _ = self._moves[-1]
             self._moves[-1] = (cube, lo, len(plan) - 1)
+        if self.carry_slides > 0:
+            self._points, self._moves = carried(self._points, self._moves, self.carry_slides, self.moving_step)
         self._move = -1
         self._next_move(observation, first=True)
 
