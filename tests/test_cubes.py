@@ -80,6 +80,20 @@ def test_each_rule_of_the_appendix_zeroes_the_plan(task):
         assert task.evaluate_plan(plan, start, GOAL.ravel()) == 0.0
 
 
+def test_a_slide_rule_zeroes_a_plan_that_pushes_a_resting_cube_across_and_keeps_a_carry():
+    s = START.ravel()
+    hop = two_cube_plan([(0, [0.6, -1.0, Z])], START, frames_per_move=1)        # 0.6 along the table
+    carry = np.concatenate([two_cube_plan([(0, [0.0, -1.0, 1.5])], START, 3),     # up, across, down
+                            two_cube_plan([(0, [0.6, -1.0, 1.5]), (0, [0.6, -1.0, Z])],
+                                          [[0.0, -1.0, 1.5], START[1]], 3)])
+    creep = two_cube_plan([(0, [0.6, -1.0, Z])], START, frames_per_move=10)     # 0.06 a frame: rests jitter
+    assert Cubes("double").violations(hop, s) == []                               # the appendix's rules allow it
+    strict = Cubes("double", slide_step=0.3)
+    assert strict.violations(hop, s) == ["slide"] and strict.evaluate_plan(hop, s, GOAL.ravel()) == 0.0
+    assert strict.violations(carry, s) == [] and strict.violations(creep, s) == []
+    assert Cubes("double").with_evaluator(slide_step=0.3).violations(hop, s) == ["slide"]
+
+
 def test_object_wise_guidance_acts_on_the_focused_cube_alone(task):
     x0 = torch.randn(2, 8, 6, requires_grad=True)
     start, goal = torch.zeros(2, 6), torch.ones(2, 6)

@@ -1,6 +1,8 @@
-"""Lever: one `CubePerformer` setting changed, MCTD-Replanning (the sweep's column, same episodes).
+"""Lever: one `CubePerformer` setting (or, prefixed `task.`, one `Cubes` setting) changed,
+MCTD-Replanning (the sweep's column, same episodes).
 
     python experiments/cubes/lever_performer.py carry_slides=1.0 single 0,3,5,6 4,1,5,2
+    python experiments/cubes/lever_performer.py task.slide_step=0.3 single 0,1,2,3,4,5,6,7,8,9
 
 Arguments: SETTING=VALUE, the cube count, seeds, and optionally task ids (default all five; with as
 many ids as seeds, the pairs (task, seed) only). Prints each episode (task, seed, success, steps) and
@@ -24,9 +26,11 @@ pairs = list(zip(tasks, seeds)) if tasks and len(tasks) == len(seeds) else \
     [(t, s) for s in seeds for t in (tasks or [1, 2, 3, 4, 5])]
 model, task = load_model_and_task(model_preset("mctd_replanning", "cpu", f"cube-{cubes}"), f"cube-{cubes}")
 task, performer = attach_performer(task, "cpu")
-if not hasattr(task.performer, key):
-    raise SystemExit(f"CubePerformer has no setting {key!r}")
-setattr(task.performer, key, float(value))
+target = task if key.startswith("task.") else task.performer
+key = key.removeprefix("task.")
+if not hasattr(target, key):
+    raise SystemExit(f"{type(target).__name__} has no setting {key!r}")
+setattr(target, key, float(value))
 planner, horizon, _ = build_planner("mctd_replanning", model, task, {"stop_on": "simulation", "subplans": 5})
 env = task.make_env()
 out = []

@@ -69,6 +69,8 @@ class MCTD(Planner):
         warp_threshold: the evaluator's largest step between planned frames (None: the task's,
             release 2.0 on 5-step frames). Ours: the point's top speed, 5 x 0.2 x sqrt(2) = 1.41,
             so plans faster than the point can move score 0 (a property of the agent, not the map).
+        slide_step: cubes: the evaluator's rule against sliding a resting cube farther than this
+            across in one frame (`Cubes.slide_step`; None: the appendix's rules only).
         object_wise: meta-actions are (object, scale) pairs, guidance acting on that object alone
             (Sec. 5.3, Appendix "Object-Wise Guidance": cubes, a set of 3 scales per cube); needs a
             task with `guidance_objects`. False: one holistic J per scale.
@@ -93,10 +95,12 @@ class MCTD(Planner):
                  parallel_selections: int = 1, guidance_gradient: str = "network",
                  pyramid_slope: int | None = None, stop_on: str = "terminal", eta: float = 0.0,
                  gradient_every: int = 1, sampling_steps: int | None = None, warp_threshold: float | None = None,
-                 subplans: int | None = None, object_wise: bool = False, hold_others: bool = False,
+                 slide_step: float | None = None, subplans: int | None = None, object_wise: bool = False, hold_others: bool = False,
                  legal_moves: bool = False):
+        evaluator = {k: float(v) for k, v in dict(warp_threshold=warp_threshold, slide_step=slide_step).items()
+                     if v is not None}
         super().__init__(model if sampling_steps is None else model.with_sampling_steps(sampling_steps),
-                         evaluator=None if warp_threshold is None else {"warp_threshold": float(warp_threshold)})
+                         evaluator=evaluator)
         model = self.model
         if stop_on not in STOP_RULES:
             raise choice("stop_on", stop_on, STOP_RULES)

@@ -31,7 +31,7 @@ REPLAN_HORIZON = 50
 # another slope or tree depth never shares keys.
 NEUTRAL_DEFAULTS = {"guidance_gradient": "network", "pyramid_slope": 1, "stop_on": "terminal", "eta": 0.0,
                     "gradient_every": 1, "warp_threshold": None, "subplans": None, "object_wise": False,
-                    "hold_others": False, "legal_moves": False}
+                    "hold_others": False, "legal_moves": False, "slide_step": None}
 # ... and those of one family only (Diffuser's `sampling_steps` was stored from the start).
 NEUTRAL_DEFAULTS_OF = {m: {"sampling_steps": None} for m in ("mctd", "mctd_replanning", "parallel_mctd")}
 
@@ -74,7 +74,7 @@ def default_params(method: str, task) -> dict:
                 uct_weight=2 ** 0.5, backup="max", schedule="pyramid", pyramid_slope=None, early_stop=True,
                 stop_on="terminal", eta=0.0,
                 parallel_selections=PARALLEL_SELECTIONS if method == "parallel_mctd" else 1, guidance_gradient="network",
-                gradient_every=1, sampling_steps=None, warp_threshold=None, object_wise=task.guidance_objects > 0,
+                gradient_every=1, sampling_steps=None, warp_threshold=None, slide_step=None, object_wise=task.guidance_objects > 0,
                 hold_others=task.guidance_objects > 1, legal_moves=task.guidance_objects > 1,
                 open_loop_horizon=REPLAN_HORIZON if method == "mctd_replanning" else task.episode_steps)
 

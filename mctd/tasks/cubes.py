@@ -64,18 +64,21 @@ class Cubes(Task):
             table with x, y ~ U(-range, range), at least `clearance` from every target, every cube and
             each other (the authors' cube code: U(-1, 1), 0.4).
         guidance_start_weight, guidance_tanh_scale, start_frames: the maze guidance J's constants.
+        slide_step: ours, not the appendix's: a rule "slide" for a cube that rests (on the table or a
+            cube) at both ends of a frame step and shifts more than this across (None: no such rule).
+            The play data lifts every cube it moves; a slid cube is a plan the performer can't follow.
         performer: the low-level policy that executes plans (`cube_performer.CubePerformer`); None
             until one is attached (planning and plan scoring need none).
     """
 
     task_ids = (1, 2, 3, 4, 5)
-    evaluator_settings = ("warp_threshold", "goal_radius")
+    evaluator_settings = ("warp_threshold", "goal_radius", "slide_step")
 
     def __init__(self, cubes: str = "single", frame_stride: int = 5, horizon: int | None = None,
                  goal_radius: float = 0.3, warp_threshold: float | None = None, moving_step: float | None = None,
                  support_tolerance: float = 0.15, guidance_start_weight: float = 20.0,
                  guidance_tanh_scale: float = 2.0, start_frames: int = 2, temporary_range: float = 1.0,
-                 temporary_clearance: float = 0.4, performer=None):
+                 temporary_clearance: float = 0.4, slide_step: float | None = None, performer=None):
         if cubes not in CUBES:
             raise choice("cube count", cubes, CUBES)
         if int(frame_stride) < 1:
@@ -94,6 +97,7 @@ class Cubes(Task):
         self.guidance_start_weight, self.guidance_tanh_scale = guidance_start_weight, guidance_tanh_scale
         self.start_frames = int(start_frames)
         self.temporary_range, self.temporary_clearance = float(temporary_range), float(temporary_clearance)
+        self.slide_step = None if slide_step is None else float(slide_step)
         self.performer = performer
 
     # ----- environment -------------------------------------------------------------------------
@@ -170,6 +174,11 @@ class Cubes(Task):
             out.append("moves a covered cube")
         if self.warps(plan, start):
             out.append("warp")
+        if self.slide_step is not None:
+            rests = np.stack([supported(f, self.support_tolerance) for f in p])          # (1 + T, n)
+            across = np.linalg.norm(np.diff(p[..., :2], axis=0), axis=-1)               # (T, n)
+            if (rests[:-1] & rests[1:] & (across > self.slide_step)).any():
+                out.append("slide")
         return out
 
     def at_goal(self, plan, goal) -> np.ndarray:
