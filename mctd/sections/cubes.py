@@ -27,15 +27,19 @@ CUBE_COUNTS = tuple(cube_data.CUBES)
 # moves together, Sec. 5.3) onto a free target, or to a temporary place when cubes sit on each
 # other's targets (`legal_moves`, after the authors' code). MCTD's one plan must move every cube in
 # turn, so it holds none (the paper's "holistic plan entanglements"; held, it scores 4 % on double:
-# experiments/cubes/README.md).
+# experiments/cubes/README.md). The last column is ours, not the paper's: MCTD-Replanning whose plan
+# evaluator also zeroes plans that slide a resting cube across (`Cubes.slide_step`), which the
+# performer, trained on play data that lifts every cube it moves, cannot follow (traced on single).
 CUBE_MCTD = dict(RELEASE_MCTD)
+SLIDE_STEP = 0.3   # units a resting cube may shift across in one frame (a resting cube jitters ~0.03)
 CUBE_TABLES = {
     "table2_cubes": [
         ("Diffuser", "diffuser", {}), ("Diffuser-Replanning", "diffuser_replanning", {}),
         ("Diffusion Forcing", "diffusion_forcing", {}),
         ("MCTD", "mctd", dict(CUBE_MCTD, hold_others=False, legal_moves=False)),
         ("MCTD-Replanning", "mctd_replanning", CUBE_MCTD),
-        ("MCTD-Replanning (single-cube performer)", "mctd_replanning", dict(CUBE_MCTD, performer="single"))],
+        ("MCTD-Replanning (single-cube performer)", "mctd_replanning", dict(CUBE_MCTD, performer="single")),
+        ("MCTD-Replanning (slide rule, ours)", "mctd_replanning", dict(CUBE_MCTD, slide_step=SLIDE_STEP))],
 }
 
 
