@@ -265,6 +265,21 @@ def test_performer_prepositions_follows_the_plan_two_frames_ahead_then_drops():
     assert perf._phase == "finish" and list(a) == [0.0, 0.0, 1.0, 0.0, -1.0]   # lift and open
 
 
+def test_a_plan_whose_first_move_is_already_done_hands_on_to_the_next_at_its_first_step():
+    from mctd.tasks.cube_performer import CubePerformer
+
+    held, other = np.array([0.0, 0.0, 1.0]), np.array([1.0, 1.0, Z])
+    start = np.stack([held + [0.35, 0.0, 0.0], other])          # the plan starts 0.35 beside the held cube
+    plan = np.concatenate([np.repeat(start[None], 3, axis=0),
+                           np.stack([np.repeat(start[0][None], 6, axis=0), line(other, [2.0, 1.0, Z], 6)], axis=1)])
+    obs = np.zeros(37)
+    obs[12:15], obs[17] = held, 1.0                              # the gripper holds cube 0
+    obs[19:22], obs[28:31] = held, other
+    perf = CubePerformer(Recorder(), 2, done_radius=0.5, moving_step=0.1)
+    a = perf.act(obs, plan.reshape(len(plan), 6), 0)             # move 0 done at once: drop, then cube 1
+    assert perf._move == 1 and perf._phase == "drop" and list(a) == [0.0, 0.0, 1.0, 0.0, -1.0]
+
+
 def test_a_subgoal_distance_skips_plan_points_where_the_cube_already_is():
     from mctd.tasks.cube_performer import CubePerformer
 

@@ -175,7 +175,10 @@ class CubePerformer:
     def act(self, observation, plan, t: int) -> np.ndarray:
         if t == 0 or self._plan is not plan:
             self._begin(observation, plan)
-        observation = np.asarray(observation, dtype=np.float64)
+        return self._step(np.asarray(observation, dtype=np.float64))
+
+    def _step(self, observation) -> np.ndarray:
+        """The current phase's action; a move found done hands the step on to the next phase."""
         self._phase_steps += 1
         if self._phase == "drop":          # lift and open, then pre-position for the next move
             if self._phase_steps > self.drop_steps:
@@ -196,7 +199,7 @@ class CubePerformer:
         end = self._points[hi, cube]
         if np.linalg.norm(here - end) < self.done_radius or self._phase_steps > self.move_steps:
             self._next_move(observation)
-            return self.act(observation, plan, t) if self._phase != "follow" else self._follow(observation)
+            return self._step(observation) if self._phase != "follow" else self._follow(observation)
         return self._follow(observation)
 
     def _follow(self, observation) -> np.ndarray:
