@@ -29,7 +29,9 @@ from mctd.notebook import seed_store
 
 target = Path("figures/02_cubes/episodes.jsonl")
 for source in sorted(Path("experiments/cubes/stores").glob("*.jsonl")):
-    if source.name.startswith("lever_"):  # levers tried (README), not Table 2's columns
+    # levers tried and the data-size runs (README): their models differ from the committed ones
+    # while their keys (checkpoint steps, not data) may not, so they never join Table 2's store
+    if source.name.startswith(("lever_", "datasize_")):
         continue
     print(f"{source} -> {target}: {seed_store(source, target)} episodes added")
 PY
