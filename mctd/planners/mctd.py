@@ -95,8 +95,8 @@ class MCTD(Planner):
                  parallel_selections: int = 1, guidance_gradient: str = "network",
                  pyramid_slope: int | None = None, stop_on: str = "terminal", eta: float = 0.0,
                  gradient_every: int = 1, sampling_steps: int | None = None, warp_threshold: float | None = None,
-                 slide_step: float | None = None, subplans: int | None = None, object_wise: bool = False, hold_others: bool = False,
-                 legal_moves: bool = False):
+                 slide_step: float | None = None, subplans: int | None = None, object_wise: bool = False,
+                 hold_others: bool = False, legal_moves: bool = False):
         evaluator = {k: float(v) for k, v in dict(warp_threshold=warp_threshold, slide_step=slide_step).items()
                      if v is not None}
         super().__init__(model if sampling_steps is None else model.with_sampling_steps(sampling_steps),

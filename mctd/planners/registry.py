@@ -74,8 +74,9 @@ def default_params(method: str, task) -> dict:
                 uct_weight=2 ** 0.5, backup="max", schedule="pyramid", pyramid_slope=None, early_stop=True,
                 stop_on="terminal", eta=0.0,
                 parallel_selections=PARALLEL_SELECTIONS if method == "parallel_mctd" else 1, guidance_gradient="network",
-                gradient_every=1, sampling_steps=None, warp_threshold=None, slide_step=None, object_wise=task.guidance_objects > 0,
-                hold_others=task.guidance_objects > 1, legal_moves=task.guidance_objects > 1,
+                gradient_every=1, sampling_steps=None, warp_threshold=None, slide_step=None,
+                object_wise=task.guidance_objects > 0, hold_others=task.guidance_objects > 1,
+                legal_moves=task.guidance_objects > 1,
                 open_loop_horizon=REPLAN_HORIZON if method == "mctd_replanning" else task.episode_steps)
 
 
