@@ -79,27 +79,25 @@ def carried(points: np.ndarray, moves: list, lift: float, step: float):
     """(points, moves) with each sliding move's frames replaced by a carry of its cube: straight up
     `lift` units above the higher of its two ends, across, down onto its last planned position, one
     frame every `step` units; the other cubes stay where the move starts. points: (T, n, 3)."""
-    out, new_moves, done = [], [], 0
+    out, new_moves, done, length = [], [], 0, 0   # length: frames in `out`
     for cube, lo, hi in moves:
         a, b = points[lo, cube], points[hi, cube]
-        if points[lo:hi + 1, cube, 2].max() - a[2] >= SLIDE_HEIGHT:
-            out.append(points[done:hi + 1])
-            new_moves.append((cube, sum(map(len, out)) - (hi + 1 - lo), sum(map(len, out)) - 1))
-            done = hi + 1
-            continue
-        top = max(a[2], b[2]) + lift
-        corners = [a, [a[0], a[1], top], [b[0], b[1], top], b]
-        path = [a]
-        for p, q in zip(corners[:-1], corners[1:]):
-            p, q = np.asarray(p, float), np.asarray(q, float)
-            k = max(1, int(np.ceil(np.linalg.norm(q - p) / step)))
-            path.extend(p + (q - p) * (np.arange(1, k + 1) / k)[:, None])
-        arc = np.repeat(points[lo][None], len(path), axis=0)
-        arc[:, cube] = path
-        out.append(points[done:lo])
-        start = sum(map(len, out))
-        out.append(arc)
-        new_moves.append((cube, start, start + len(arc) - 1))
+        if points[lo:hi + 1, cube, 2].max() - a[2] >= SLIDE_HEIGHT:   # lifted: kept as planned
+            segment, first = points[done:hi + 1], length + lo - done
+        else:
+            top = max(a[2], b[2]) + lift
+            corners = [a, [a[0], a[1], top], [b[0], b[1], top], b]
+            path = [a]
+            for p, q in zip(corners[:-1], corners[1:]):
+                p, q = np.asarray(p, float), np.asarray(q, float)
+                k = max(1, int(np.ceil(np.linalg.norm(q - p) / step)))
+                path.extend(p + (q - p) * (np.arange(1, k + 1) / k)[:, None])
+            arc = np.repeat(points[lo][None], len(path), axis=0)
+            arc[:, cube] = path
+            segment, first = np.concatenate([points[done:lo], arc]), length + lo - done
+        out.append(segment)
+        length += len(segment)
+        new_moves.append((cube, first, length - 1))
         done = hi + 1
     out.append(points[done:])
     return np.concatenate(out), new_moves
