@@ -21,9 +21,20 @@ from mctd.diffusion.denoiser_config import UNetConfig
 from mctd.diffusion.embeddings import sinusoidal
 
 
+class Mish(nn.Module):
+    """Mish, x tanh(softplus(x)), as x n / (n + 2) with n = e^x (e^x + 2): the same function in one
+    exp and four elementwise ops, ~2x faster than `F.mish` on this CPU torch (issue 40; measured by
+    scripts/bench_speed.py). Above x = 20 the ratio is 1 in float32, so e^x is clipped there."""
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        n = torch.exp(x.clamp(max=20.0))
+        n = n * (n + 2)
+        return x * n / (n + 2)
+
+
 class ConvBlock(nn.Sequential):
     def __init__(self, c_in: int, c_out: int, k: int):
-        super().__init__(nn.Conv1d(c_in, c_out, k, padding=k // 2), nn.GroupNorm(8, c_out), nn.Mish())
+        super().__init__(nn.Conv1d(c_in, c_out, k, padding=k // 2), nn.GroupNorm(8, c_out), Mish())
 
 
 class ResidualBlock(nn.Module):
@@ -33,7 +44,7 @@ class ResidualBlock(nn.Module):
     def __init__(self, c_in: int, c_out: int, embed: int, k: int):
         super().__init__()
         self.first, self.second = ConvBlock(c_in, c_out, k), ConvBlock(c_out, c_out, k)
-        self.time = nn.Sequential(nn.Mish(), nn.Linear(embed, c_out))
+        self.time = nn.Sequential(Mish(), nn.Linear(embed, c_out))
         self.skip = nn.Conv1d(c_in, c_out, 1) if c_in != c_out else nn.Identity()
 
     def forward(self, x, t):
@@ -47,7 +58,7 @@ class TemporalUNet(nn.Module):
         super().__init__()
         self.cfg = cfg
         k, e = cfg.kernel_size, cfg.time_embed_dim
-        self.time = nn.Sequential(nn.Linear(e, 4 * e), nn.Mish(), nn.Linear(4 * e, e))
+        self.time = nn.Sequential(nn.Linear(e, 4 * e), Mish(), nn.Linear(4 * e, e))
         dims = [cfg.token_dim, *cfg.channels]
         levels = list(zip(dims[:-1], dims[1:]))
         self.downs = nn.ModuleList()

@@ -1,0 +1,122 @@
+"""Where a tree planner's seconds go (issue 40): each plan's wall time split into phases.
+
+Phases, timed by wrapping the functions that do them for the duration of `profile_plans` only:
+- forward: the denoiser's network (`PlanDenoiser.predict_x0`), also by batch size;
+- guidance: J on the predicted frames and its gradient (`torch.autograd.grad` inside `denoise`);
+- ddim: the rest of `sampling.denoise` (the DDIM update, schedule lookups, indexing);
+- evaluation: decoding tokens to plans and the task's plan evaluator (r(x), goal and warp tests);
+- tree: selection, node creation and backpropagation (the tree bookkeeping);
+- other: everything else in `Planner.plan` (Python glue), the remainder.
+Nested time is charged to the innermost phase only, so the phases add up to the plan's wall time.
+"""
+from __future__ import annotations
+
+import time
+from collections import defaultdict
+from contextlib import contextmanager
+
+import numpy as np
+import torch
+
+import mctd.diffusion.sampling as sampling
+import mctd.planners.mctd as mctd_module
+from mctd.diffusion.model import PlanDenoiser
+
+PHASES = ("forward", "guidance", "ddim", "evaluation", "tree", "other")
+
+
+class PhaseClock:
+    """Exclusive time per phase: entering a phase pauses the enclosing one."""
+
+    def __init__(self):
+        self.seconds = defaultdict(float)
+        self.forward_by_batch = defaultdict(list)   # batch size -> forward seconds of each call
+        self._stack: list[list] = []                # [phase, started at, time of nested phases]
+
+    @contextmanager
+    def phase(self, name: str):
+        t0 = time.perf_counter()
+        self._stack.append([name, t0, 0.0])
+        try:
+            yield
+        finally:
+            _, start, nested = self._stack.pop()
+            total = time.perf_counter() - start
+            self.seconds[name] += total - nested
+            if self._stack:
+                self._stack[-1][2] += total
+
+    def wrap(self, name: str, fn, by_batch: bool = False):
+        def timed(*args, **kwargs):
+            t0 = time.perf_counter()
+            with self.phase(name):
+                out = fn(*args, **kwargs)
+            if by_batch:
+                self.forward_by_batch[int(args[1].shape[0])].append(time.perf_counter() - t0)
+            return out
+        return timed
+
+
+@contextmanager
+def _patched(obj, name: str, value):
+    # a class's own attribute as stored (a staticmethod stays one when it is put back)
+    old = vars(obj)[name] if isinstance(obj, type) and name in vars(obj) else getattr(obj, name)
+    setattr(obj, name, value)
+    try:
+        yield
+    finally:
+        setattr(obj, name, old)
+
+
+@contextmanager
+def instrumented(clock: PhaseClock, task):
+    """Route the planner's phases through `clock` (see the module docstring)."""
+    grad = torch.autograd.grad
+    patches = [
+        (PlanDenoiser, "predict_x0", clock.wrap("forward", PlanDenoiser.predict_x0, by_batch=True)),
+        (mctd_module, "denoise", clock.wrap("ddim", sampling.denoise)),
+        (torch.autograd, "grad", clock.wrap("guidance", grad)),
+        (mctd_module.MCTD, "_select", clock.wrap("tree", mctd_module.MCTD._select)),
+        (mctd_module.MCTD, "_new_node", clock.wrap("tree", mctd_module.MCTD._new_node)),
+        (mctd_module.MCTD, "_fallback", staticmethod(clock.wrap("tree", mctd_module.MCTD._fallback))),
+        (mctd_module, "backpropagate", clock.wrap("tree", mctd_module.backpropagate)),
+        (PlanDenoiser, "tokens_to_plan", clock.wrap("evaluation", PlanDenoiser.tokens_to_plan)),
+    ]
+    cls = type(task)  # the class: a planner may plan on a copy (`Task.with_evaluator`)
+    for method in ("evaluate_plan", "goal_step", "object_plan", "object_goal_step", "warps"):
+        if hasattr(cls, method):
+            patches.append((cls, method, clock.wrap("evaluation", getattr(cls, method))))
+    with _nested([_patched(*p) for p in patches]):
+        yield
+
+
+@contextmanager
+def _nested(managers):
+    if not managers:
+        yield
+        return
+    with managers[0], _nested(managers[1:]):
+        yield
+
+
+def profile_plans(planner, task, episodes: list[tuple[int, int]]) -> dict:
+    """Plan each (task id, seed) once from its start to its goal, with phases timed.
+
+    Returns seconds per phase summed over plans, the plans' wall seconds, and the median forward
+    seconds by batch size; the planner's own outcome is not changed by the timing.
+    """
+    clock = PhaseClock()
+    walls = []
+    with instrumented(clock, task):
+        for task_id, seed in episodes:
+            start, goal = task.task_start_goal(task_id)
+            state = np.concatenate([start, np.zeros(len(start))])
+            t0 = time.perf_counter()
+            with clock.phase("other"):
+                planner.plan(task, state, goal, torch.Generator().manual_seed(seed))
+            walls.append(time.perf_counter() - t0)
+    total = sum(walls)
+    return dict(seconds={p: clock.seconds[p] for p in PHASES}, share={p: clock.seconds[p] / total for p in PHASES},
+                wall_seconds=walls,
+                forward_ms_by_batch={b: 1e3 * float(np.median(v)) for b, v in sorted(clock.forward_by_batch.items())},
+                forward_calls_by_batch={b: len(v) for b, v in sorted(clock.forward_by_batch.items())})
