@@ -1,4 +1,4 @@
-"""Command line: `python -m mctd {generate,train,performer,quality,gate,sweep,failures,convert} ...` (see `python -m mctd -h`)."""
+"""Command line: `python -m mctd {generate,train,performer,expert,quality,gate,sweep,failures,convert} ...` (see `python -m mctd -h`)."""
 from __future__ import annotations
 
 import argparse
@@ -57,6 +57,12 @@ def main(argv=None) -> int:
                     help="play-data episodes (default: the recipe's size; e.g. 1000, OGBench's single-cube size)")
     pf.add_argument("--minutes", type=float, default=None, help="stop (resumably) after this many minutes")
     pf.add_argument("--root", default=None, help="dataset cache root (default: $MCTD_CACHE or ~/.cache/mctd)")
+    ex = sub.add_parser("expert", help="train (or resume) the ant expert: SAC on OGBench's online-ant-xy-v0")
+    ex.add_argument("--out", required=True)
+    ex.add_argument("--set", action="append", metavar="KEY=VALUE",
+                    help="override a recipe value (mctd.expert.sac.SACConfig), e.g. train_steps=100000")
+    ex.add_argument("--minutes", type=float, default=None, help="stop (resumably) after this many minutes")
+    ex.add_argument("--stop-at", type=int, default=None, metavar="STEP", help="stop (resumably) at this step")
     q = sub.add_parser("quality", help="sample-quality gate of a checkpoint")
     q.add_argument("checkpoint")
     q.add_argument("--samples", type=int, default=100)
@@ -133,6 +139,13 @@ def main(argv=None) -> int:
             cfg = train_performer(args.recipe, args.cubes, Path(args.out), args.root, episodes=args.episodes,
                                   time_limit=args.minutes * 60 if args.minutes else None)
             print(f"step {cfg['step']} of {cfg['train']['steps']}, {cfg['train_seconds']} s trained, in {args.out}")
+        elif args.command == "expert":
+            from mctd.expert.sac import recipe_with
+            from mctd.expert.training import train_expert
+
+            recipe = recipe_with(_overrides(args.set))
+            cfg = train_expert(Path(args.out), recipe, minutes=args.minutes, stop_at=args.stop_at)
+            print(f"step {cfg['step']} of {recipe.train_steps}, {cfg['train_seconds']} s trained, in {args.out}")
         elif args.command == "sweep":
             from mctd.eval.store import EpisodeStore
             from mctd.eval.sweep import check_sweep, missing_models, run_sweep
