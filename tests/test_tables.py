@@ -201,3 +201,13 @@ def test_paper_layout_puts_ours_beside_the_papers_per_maze():
     assert lines[0] == "| method | large (ours) | large (paper) |"
     assert lines[2] == "| MCTD | 75 ± 25 (2) | 98 ± 6 (10) |" and lines[3] == "| MCTD (tuned) | 100 ± 0 (1) | — |"
     assert len(lines) == 4  # the nfe row is not a success cell
+
+
+def test_cost_rows_give_medians_beside_means_with_the_episode_count():
+    from mctd.eval.sweep import cost_rows
+
+    secs = [1.0, 2.0, 3.0, 100.0]  # one search that spent its whole budget
+    recs = [dict(task="pointmaze-giant", label="Fast-MCTD", planning_seconds=s, nfe=10 * s, searches=1) for s in secs]
+    got = {r["metric"]: r for r in cost_rows(recs, "")}
+    assert got["planning_seconds"]["mean"] == 26.5 and got["planning_seconds_median"]["mean"] == 2.5
+    assert got["nfe_median"]["mean"] == 25.0 and got["planning_seconds_median"]["n"] == 4

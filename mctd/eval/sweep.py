@@ -155,7 +155,9 @@ def seed_success(records: list[dict], task_ids: list[int] | None = None) -> list
 
 
 def cost_rows(records: list[dict], setting: str) -> list[dict]:
-    """Per (task, method): planning seconds, NFE and searches per episode (mean, std over episodes)."""
+    """Per (task, method): planning seconds, NFE and searches per episode (mean, std over episodes),
+    and the median planning seconds and NFE (`*_median`: value = the median, std 0, n = episodes;
+    a few searches that spend their whole budget dominate the means)."""
     groups = defaultdict(list)
     for r in records:
         groups[(r["task"], r["label"])].append(r)
@@ -163,4 +165,7 @@ def cost_rows(records: list[dict], setting: str) -> list[dict]:
     for (task, label), recs in groups.items():
         for metric in ("planning_seconds", "nfe", "searches"):
             rows.append(row(task, label, setting, metric, [r[metric] for r in recs]))
+        for metric in ("planning_seconds", "nfe"):
+            median = float(np.median([r[metric] for r in recs]))
+            rows.append(dict(row(task, label, setting, f"{metric}_median", [median]), n=len(recs)))
     return rows

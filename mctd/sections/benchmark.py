@@ -27,6 +27,7 @@ from mctd.eval.sweep import load_model_and_task
 from mctd.eval.tables import row, write_table
 from mctd.io import write_json
 from mctd.planners.registry import LABELS, build_planner, model_preset
+from mctd.sections.maze import table_columns
 
 SPARSE_LABELS = {"mctd": "Sparse MCTD", "parallel_mctd": "Fast-MCTD"}  # Fast-MCTD = sparse + parallel
 BENCHMARK_METHODS = ("mctd", "parallel_mctd", "diffusion_forcing", "diffuser")
@@ -49,6 +50,13 @@ BENCHMARK_VARIANTS = {
     " + stop on simulation, eta 1, gradient every 10, 15 selections per round": (
         ("parallel_mctd",), {"stop_on": "simulation", "eta": 1.0, "gradient_every": 10, "parallel_selections": 15}),
 }
+
+
+def table1_variants() -> dict:
+    """Twins of the tree planners at Table 1's MCTD columns' exact settings (`maze.MAZE_TABLES`): the
+    04 benchmark's planners, so its timings are of the configurations Table 1 reports."""
+    return {f" as Table 1's {label}": ((method,), params) for label, method, params in table_columns("table1_pointmaze")
+            if method in TREE_METHODS}
 
 
 def twin_variants(specs: list[list[str]] | None) -> dict:
