@@ -128,3 +128,15 @@ def test_the_checks_catch_a_hidden_cycle_and_an_upward_import(tmp_path):
     assert find_cycle(fake) == ["mctd.diffusion.a", "mctd.diffusion.b", "mctd.diffusion.a"]
     assert violations(fake) == ["mctd/diffusion/b.py:2: mctd.diffusion.b imports mctd.tasks.t (mctd.diffusion must "
                                 "not import mctd.tasks, mctd.planners, mctd.eval, mctd.checkpoints)"]
+
+
+def test_presets_load_in_a_process_without_torch():
+    import subprocess
+    import sys
+
+    code = ("import sys; sys.modules['torch'] = None\n"  # any `import torch` now fails
+            "from mctd.config import load_preset, preset_names\n"
+            "assert 'cpu' in preset_names() and load_preset('cpu').train.steps > 0\n"
+            "assert 'torch' not in [m for m in sys.modules if sys.modules[m] is not None]\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=PACKAGE.parent)
+    assert done.returncode == 0, done.stderr
