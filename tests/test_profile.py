@@ -13,6 +13,9 @@ from mctd.tasks import get_task
 
 def test_fast_mish_is_torch_mish_in_value_and_gradient():
     x = torch.cat([torch.linspace(-100, 100, 20001), torch.tensor([-1e4, 1e4, 0.0])]).requires_grad_(True)
+    with torch.no_grad():  # the in-place path planning takes
+        fast = Mish()(x)
+    assert torch.allclose(fast, F.mish(x.detach()), rtol=1e-5, atol=1e-6)
     ours, ref = Mish()(x), F.mish(x)
     assert torch.isfinite(ours).all()
     assert torch.allclose(ours, ref, rtol=1e-5, atol=1e-6)

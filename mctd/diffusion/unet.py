@@ -23,13 +23,17 @@ from mctd.diffusion.embeddings import sinusoidal
 
 class Mish(nn.Module):
     """Mish, x tanh(softplus(x)), as x n / (n + 2) with n = e^x (e^x + 2): the same function in one
-    exp and four elementwise ops, ~2x faster than `F.mish` on this CPU torch (issue 40; measured by
-    scripts/bench_speed.py). Above x = 20 the ratio is 1 in float32, so e^x is clipped there."""
+    exp and a few elementwise ops, in place where no gradient needs the intermediates; ~2x faster
+    than `F.mish` on this CPU torch (issue 40; scripts/bench_speed.py). Above x = 20 the ratio is 1
+    in float32, so e^x is clipped there."""
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         n = torch.exp(x.clamp(max=20.0))
-        n = n * (n + 2)
-        return x * n / (n + 2)
+        if torch.is_grad_enabled() and x.requires_grad:
+            n = n * (n + 2)
+            return x * n / (n + 2)
+        n.mul_(n + 2)
+        return n.div_(n + 2).mul_(x)
 
 
 class ConvBlock(nn.Sequential):
