@@ -150,7 +150,7 @@ def main(argv=None) -> int:
             from mctd.eval.store import EpisodeStore
             from mctd.eval.sweep import check_sweep, missing_models, run_sweep
 
-            check_sweep(args.preset, args.tasks, args.methods)  # before the store is opened
+            check_sweep(args.preset, args.tasks, args.methods, args.seeds)  # before the store is opened
             overrides = _method_overrides(args.set)
             root = Path(args.checkpoints) if args.checkpoints else None
             records = run_sweep(EpisodeStore(Path(args.store)), args.preset, args.tasks, args.methods,

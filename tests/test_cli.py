@@ -71,3 +71,18 @@ def test_train_stop_at_and_init_root(tmp_path, data_root, capsys):
     assert "step 40 of 40" in capsys.readouterr().out and log(second) == [10, 20, 30, 40]
     assert main(["train", "--preset", "small", *common, "--out", str(first)]) == 0  # the stopped run goes on
     assert log(first) == [10, 20, 30, 40, 50, 60]
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--seeds", "-1"], "seeds must be whole numbers in 0..4294966, got -1"),
+    (["--set", "mctd.eta=abc"], "mctd parameter eta must be a float, got 'abc'"),
+    (["--set", "mctd.max_search=1.5"], "mctd parameter max_search must be an int, got 1.5"),
+    (["--set", "mctd.subplans=two"], "mctd parameter subplans must be an int or None, got 'two'"),
+])
+def test_sweep_refuses_bad_values_with_exit_2_and_writes_nothing(tmp_path, capsys, args, message):
+    from mctd.__main__ import main
+
+    store = tmp_path / "episodes.jsonl"
+    code = main(["sweep", "--preset", "cpu", "--tasks", "pointmaze-medium", "--methods", "mctd", "--task-ids", "1",
+                 "--store", str(store), *args])
+    assert code == 2 and message in capsys.readouterr().err and not store.exists()

@@ -37,13 +37,20 @@ def method_variants(methods: list[str], overrides: dict | None = None) -> list[t
     return [(LABELS.get(m, m), m, (overrides or {}).get(m, {})) for m in methods]
 
 
-def check_sweep(preset: str, tasks: list[str], methods: list[str]) -> None:
-    """Refuse an unknown preset, task or method (ConfigError naming the valid ones) before anything runs."""
+MAX_SEED = 2 ** 32 // 1000 - 1  # run_episode seeds numpy with the seed and torch with seed * 1000 + task id
+
+
+def check_sweep(preset: str, tasks: list[str], methods: list[str], seeds: list[int] = ()) -> None:
+    """Refuse an unknown preset, task or method (ConfigError naming the valid ones) or a seed outside
+    0..MAX_SEED before anything runs."""
     named = (("preset", [preset], preset_names()), ("task", tasks, TASKS), ("method", methods, METHODS))
     for kind, values, valid in named:
         for value in values:
             if value not in valid:
                 raise choice(kind, value, valid)
+    for seed in seeds:
+        if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed <= MAX_SEED:
+            raise ConfigError(f"seeds must be whole numbers in 0..{MAX_SEED}, got {seed!r}")
 
 
 def setting_hash(setting: dict, method: str) -> str:
@@ -72,7 +79,7 @@ def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[
     share the cores (measured, README).
     """
     variants = variants or method_variants(methods, overrides)
-    check_sweep(preset, tasks, [method for _, method, _ in variants])
+    check_sweep(preset, tasks, [method for _, method, _ in variants], seeds)
     torch.set_num_threads(threads)
     out = []
     for task_name in tasks:

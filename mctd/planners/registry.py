@@ -80,13 +80,32 @@ def default_params(method: str, task) -> dict:
                 open_loop_horizon=REPLAN_HORIZON if method == "mctd_replanning" else task.episode_steps)
 
 
+# The type of each parameter whose default is None (None = "the model's" or "the task's" value).
+OPTIONAL_TYPES = {"partial_denoising_steps": int, "subplans": int, "pyramid_slope": int, "sampling_steps": int,
+                  "warp_threshold": float, "slide_step": float, "scale_set": list}
+
+
+def checked_value(method: str, key: str, value, default):
+    """`value`, unchanged (stored episode keys hash it as given), if it has the type of parameter
+    `key` (an int passes for a float, a tuple for a list), else a ConfigError naming both."""
+    want = OPTIONAL_TYPES.get(key, list) if default is None else type(default)
+    if value is None and (default is None or key in OPTIONAL_TYPES):
+        return value
+    numeric = isinstance(value, (int, float)) and not isinstance(value, bool)
+    if (want is float and numeric) or (want is list and isinstance(value, tuple)) or type(value) is want:
+        return value
+    raise ConfigError(f"{method} parameter {key} must be {'an' if want is int else 'a'} {want.__name__}"
+                      f"{' or None' if default is None else ''}, got {value!r}")
+
+
 def build_planner(method: str, model, task, overrides: dict | None = None):
-    """Return (planner, open_loop_horizon, full parameter dict) for `method` on `task`."""
+    """Return (planner, open_loop_horizon, full parameter dict) for `method` on `task`; an unknown
+    parameter or a value of the wrong type is a ConfigError naming it."""
     params = default_params(method, task)
-    for key in overrides or {}:
+    for key, value in (overrides or {}).items():
         if key not in params:
             raise choice(f"{method} parameter", key, params)
-    params.update(overrides or {})
+        params[key] = checked_value(method, key, value, params[key])
     horizon = int(params["open_loop_horizon"])
     if horizon < 1:
         raise ConfigError(f"open_loop_horizon must be >= 1, got {horizon}")
