@@ -9,6 +9,7 @@
 
 Usage: python scripts/bench_planning.py [--presets cpu] [--mazes medium large giant] [--seeds 0 1]
        [--variants NAME ...] [--no-plain] [--twin NAME KEY=VALUE ... (more twins: repeat --twin)]
+       [--table1]   (04's benchmark: the tree planners at Table 1's three MCTD columns only)
 """
 from __future__ import annotations
 
@@ -22,7 +23,8 @@ import torch
 
 import mctd.planners.mctd as mctd_module
 from mctd.errors import ConfigError
-from mctd.sections.benchmark import BENCHMARK_METHODS, BENCHMARK_VARIANTS, planning_benchmark, twin_variants
+from mctd.sections.benchmark import (BENCHMARK_METHODS, BENCHMARK_VARIANTS, planning_benchmark, table1_variants,
+                                     twin_variants)
 from mctd.eval.sweep import load_model_and_task
 from mctd.planners.registry import build_planner
 
@@ -80,6 +82,8 @@ def main():
                     help="an ad-hoc twin of the tree planners: its label and planner parameters")
     ap.add_argument("--no-plain", action="store_true",
                     help="skip the default-configuration run of the planners that have --variants twins")
+    ap.add_argument("--table1", action="store_true",
+                    help="plan the tree planners as Table 1's MCTD columns only (notebook 04's benchmark)")
     ap.add_argument("--max-search", type=int, default=500)
     ap.add_argument("--overhead-plans", type=int, default=5, help="plans for the outside-the-denoiser share (0: skip)")
     ap.add_argument("--threads", type=int, default=1)
@@ -88,7 +92,7 @@ def main():
     args = ap.parse_args()
     torch.set_num_threads(args.threads)
     try:
-        variants = {**pick_variants(args.variants), **twin_variants(args.twin)}
+        variants = table1_variants() if args.table1 else {**pick_variants(args.variants), **twin_variants(args.twin)}
     except ConfigError as e:
         raise SystemExit(str(e)) from None
     if args.overhead_plans:
@@ -97,7 +101,8 @@ def main():
         print(f"{args.presets[0]} preset, {task.name}: share of sequential MCTD's planning time outside the "
               f"denoiser: median {100 * statistics.median(shares):.3f}% (max {100 * max(shares):.3f}%)")
     planning_benchmark(args.presets, args.mazes, args.methods, args.task_ids, args.seeds, Path(args.out),
-                       args.max_search, args.checkpoints, args.threads, variants, plain=not args.no_plain)
+                       args.max_search, args.checkpoints, args.threads, variants,
+                       plain=not (args.no_plain or args.table1))
 
 
 if __name__ == "__main__":
