@@ -58,3 +58,13 @@ def test_a_stopped_run_resumes_to_the_same_expert_as_an_unbroken_one(tmp_path):
     assert steps == [50, 100, 150, 200, 250, 300]
     with pytest.raises(ConfigError, match="another recipe"):
         train_expert(tmp_path / "split", SACConfig(**dict(TINY, lr=1e-3)), progress=False)
+
+
+def test_direction_speed_of_a_saved_expert_is_measured_on_seeded_episodes(tmp_path):
+    from mctd.expert.evaluation import direction_speed, load_actor
+
+    train_expert(tmp_path / "e", SACConfig(**TINY), progress=False)
+    agent = load_actor(tmp_path / "e")
+    one, two = direction_speed(agent, episodes=2, steps=30), direction_speed(agent, episodes=2, steps=30)
+    assert one == two and len(one["speed_per_episode"]) == 2 and 0.0 <= one["fell"] <= 1.0
+    assert abs(one["speed_per_step"]) < 1.0  # an ant moves well under 1 unit per 0.05 s step
