@@ -6,9 +6,11 @@ models' cells are Table 1's own episodes (figures/01_maze/episodes.jsonl), the o
 stores. Timings of different stores ran on different days and loads: compare models by the median
 NFE, and by seconds only as measured side by side (scripts/bench_speed.py).
 
-The rule (issue 40): among the candidates whose success is within seed noise of the column's best
-(best mean minus the larger of the two seed stds), the one with the lowest median planning time
-wins; it is applied per column, and a model is canonical only if it wins every column it is in.
+The rule (issue 40): a candidate is eligible on a maze when in each of Table 1's MCTD columns its
+success is within seed noise of that column's best (the best mean minus the larger of the two seed
+stds); among the eligible ones the lowest median planning time wins (the Fast-MCTD column's median
+from the side-by-side run in bench_giant/ where there is one, else the stores'). A candidate lacking
+10 seeds in a column is not eligible yet.
 
     python experiments/planning_speed/summary.py
 """
@@ -71,30 +73,41 @@ def cells() -> dict:
     return out
 
 
-def winners(table: dict) -> dict:
-    """(maze, column) -> the rule's winner among the candidates with 10 seeds."""
+def near_best(table: dict) -> dict:
+    """(maze, model, column) -> True where the cell (10 seeds) is within seed noise of the column's best."""
     out = {}
     for maze, label in {(k[0], k[3]) for k in table}:
         cands = {k: v for k, v in table.items() if k[0] == maze and k[3] == label and v["n"] >= 10}
-        if not cands:
-            continue
-        best = max(cands.values(), key=lambda v: v["mean"])
-        near = [k for k, v in cands.items() if best["mean"] - v["mean"] <= max(best["std"], v["std"])]
-        out[(maze, label)] = min(near, key=lambda k: cands[k]["median_s"])
+        if cands:
+            best = max(cands.values(), key=lambda v: v["mean"])
+            for k, v in cands.items():
+                out[k] = best["mean"] - v["mean"] <= max(best["std"], v["std"])
     return out
+
+
+def verdicts(table: dict, near: dict) -> list[str]:
+    lines = []
+    for maze in sorted({k[0] for k in table}):
+        models = sorted({k[1:3] for k in table if k[0] == maze})
+        eligible = [m for m in models if all(near.get((maze, *m, c), False) for c in COLUMNS)]
+        cost = {m: table[(maze, *m, "Fast-MCTD (tuned)")]["median_s"] for m in eligible}
+        won = min(eligible, key=cost.get) if eligible else None
+        lines.append(f"- {maze.split('-')[1]}: eligible {', '.join(f'{p} ({s})' for p, s in eligible) or 'none'}; "
+                     f"the rule picks {f'{won[0]} ({won[1]})' if won else 'nothing yet'}")
+    return lines
 
 
 def main() -> None:
     table = cells()
-    won = winners(table)
-    lines = ["| maze | model (step) | column | success % | n | median s | mean s | median NFE | rule |",
+    near = near_best(table)
+    lines = ["| maze | model (step) | column | success % | n | median s | mean s | median NFE | within noise of best |",
              "|---|---|---|---|---|---|---|---|---|"]
     for key in sorted(table, key=lambda k: (k[0], list(COLUMNS).index(k[3]), k[1])):
         v, (maze, preset, step, label) = table[key], key
-        mark = "wins" if won.get((maze, label)) == key else ""
+        mark = {True: "yes", False: "no"}.get(near.get(key), "n < 10")
         lines.append(f"| {maze.split('-')[1]} | {preset} ({step}) | {label} | {v['mean']:.0f} ± {v['std']:.0f} | "
                      f"{v['n']} | {v['median_s']:.2f} | {v['mean_s']:.1f} | {v['median_nfe']:.0f} | {mark} |")
-    text = "\n".join(lines) + "\n"
+    text = "\n".join(lines + [""] + verdicts(table, near)) + "\n"
     (HERE / "table.md").write_text(text)
     print(text)
 
