@@ -22,7 +22,7 @@ from pathlib import Path
 
 import yaml
 
-from mctd.diffusion.denoiser_config import NOISE_LEVELS, DenoiserConfig, config_class
+from mctd.denoiser_config import NOISE_LEVELS, DenoiserConfig, config_class
 from mctd.errors import ConfigError, choice
 
 PARAMS_DIR = Path(__file__).resolve().parent.parent / "params"

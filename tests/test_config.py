@@ -61,7 +61,7 @@ def test_bad_and_cyclic_bases_are_named(tmp_path, monkeypatch):
 
 
 def test_unknown_preset_key_and_section_name_choices():
-    with pytest.raises(ConfigError, match="unknown preset .gpu.; valid choices: cpu, .*cpu_pyramid, cpu_unet, .*, paper, small"):
+    with pytest.raises(ConfigError, match="unknown preset .gpu.; valid choices: cpu, .*cpu_pyramid, .*cpu_unet, .*, paper, small"):
         load_preset("gpu")
     with pytest.raises(ConfigError, match="unknown train parameter 'stepz'.*steps"):
         load_preset("small", {"train.stepz": 3})

@@ -6,7 +6,7 @@ import torch
 from mctd.errors import ConfigError
 from mctd.performer.goal_data import FEATURE_DIM, GoalTransitions, features
 from mctd.tasks import cube_data, get_dataset, get_task
-from mctd.tasks.cube_performer import plan_moves
+from mctd.performer.cube_task import plan_moves
 from mctd.tasks.cubes import TABLE_Z, Cubes
 
 Z = TABLE_Z
@@ -243,7 +243,7 @@ def test_performer_training_resumes_exactly_and_its_checkpoint_is_checked(data_r
 
 
 def test_performer_prepositions_follows_the_plan_two_frames_ahead_then_drops():
-    from mctd.tasks.cube_performer import CubePerformer
+    from mctd.performer.cube_task import CubePerformer
 
     policy = Recorder()
     perf = CubePerformer(policy, 1, preposition_steps=3, drop_steps=2, moving_step=0.05)
@@ -266,7 +266,7 @@ def test_performer_prepositions_follows_the_plan_two_frames_ahead_then_drops():
 
 
 def test_a_plan_whose_first_move_is_already_done_hands_on_to_the_next_at_its_first_step():
-    from mctd.tasks.cube_performer import CubePerformer
+    from mctd.performer.cube_task import CubePerformer
 
     held, other = np.array([0.0, 0.0, 1.0]), np.array([1.0, 1.0, Z])
     start = np.stack([held + [0.35, 0.0, 0.0], other])          # the plan starts 0.35 beside the held cube
@@ -281,7 +281,7 @@ def test_a_plan_whose_first_move_is_already_done_hands_on_to_the_next_at_its_fir
 
 
 def test_a_subgoal_distance_skips_plan_points_where_the_cube_already_is():
-    from mctd.tasks.cube_performer import CubePerformer
+    from mctd.performer.cube_task import CubePerformer
 
     start = np.array([0.0, 0.0, Z])
     creep = line(start, [0.6, 0.0, Z], 6)                     # 0.1 units per frame, then faster
@@ -297,7 +297,7 @@ def test_a_subgoal_distance_skips_plan_points_where_the_cube_already_is():
 
 
 def test_carry_slides_lifts_a_sliding_move_and_leaves_a_carried_one_and_the_other_cubes():
-    from mctd.tasks.cube_performer import carried
+    from mctd.performer.cube_task import carried
 
     start = np.array([[0.0, 0.0, Z], [1.0, 1.0, Z]])
     slide = line(start[0], [0.6, 0.0, Z], 2)                            # cube 0 hops 0.6 along the table

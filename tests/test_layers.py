@@ -12,7 +12,9 @@ PACKAGE = Path(mctd.__file__).parent
 # the library imports the notebooks' helpers.
 FORBIDDEN = [
     ("mctd.diffusion", ("mctd.tasks", "mctd.planners", "mctd.eval", "mctd.checkpoints")),
-    ("mctd.tasks", ("mctd.planners", "mctd.eval", "mctd.checkpoints")),
+    ("mctd.tasks", ("mctd.planners", "mctd.eval", "mctd.checkpoints", "mctd.performer", "mctd.expert")),
+    ("mctd.performer", ("mctd.planners", "mctd.eval", "mctd.sections")),
+    ("mctd.expert", ("mctd.tasks", "mctd.planners", "mctd.eval", "mctd.sections", "mctd.diffusion")),
     ("mctd.planners", ("mctd.eval", "mctd.checkpoints", "mctd.sections")),
     ("mctd.eval", ("mctd.sections",)),
     ("mctd", ("mctd.notebook", "mctd.__main__")),
@@ -94,6 +96,27 @@ def test_the_package_has_no_import_cycle(graph):
     cycle = find_cycle(graph)
     assert cycle is None, "import cycle: " + " -> ".join(
         f"{a} ({graph[a][b]})" for a, b in zip(cycle, cycle[1:])) + f" -> {cycle[-1]}"
+
+
+def package_graph(graph: dict[str, dict[str, str]]) -> dict[str, dict[str, str]]:
+    """The module graph collapsed to mctd's first-level packages and modules (mctd.tasks.cubes ->
+    mctd.tasks); imports inside one package are dropped."""
+    def top(module):
+        return ".".join(module.split(".")[:2])
+
+    out = {}
+    for src, edges in graph.items():
+        for dst, where in edges.items():
+            if top(src) != top(dst):
+                out.setdefault(top(src), {}).setdefault(top(dst), where)
+    return out
+
+
+def test_packages_have_no_import_cycle_between_them(graph):
+    packages = package_graph(graph)
+    cycle = find_cycle(packages)
+    assert cycle is None, "package cycle: " + " -> ".join(
+        f"{a} ({packages[a][b]})" for a, b in zip(cycle, cycle[1:])) + f" -> {cycle[-1]}"
 
 
 def test_layers_import_only_downwards(graph):

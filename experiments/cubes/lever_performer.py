@@ -16,7 +16,7 @@ import torch
 from mctd.eval.episodes import run_episode
 from mctd.eval.sweep import load_model_and_task
 from mctd.planners.registry import build_planner, model_preset
-from mctd.tasks.cube_performer import attach_performer
+from mctd.performer.cube_task import attach_performer
 
 torch.set_num_threads(1)
 (key, value), cubes = sys.argv[1].split("="), sys.argv[2]

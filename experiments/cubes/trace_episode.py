@@ -14,7 +14,7 @@ import torch
 from mctd.eval.episodes import run_episode
 from mctd.eval.sweep import load_model_and_task
 from mctd.planners.registry import build_planner, model_preset
-from mctd.tasks.cube_performer import attach_performer, plan_moves
+from mctd.performer.cube_task import attach_performer, plan_moves
 
 torch.set_num_threads(1)
 task_name, method, overrides, task_id, seed = sys.argv[1], sys.argv[2], eval(sys.argv[3]), int(sys.argv[4]), int(sys.argv[5])

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from torch import nn
 
-from mctd.diffusion.denoiser_config import denoiser_config
+from mctd.denoiser_config import denoiser_config
 from mctd.diffusion.transformer import DFTransformer
 from mctd.diffusion.unet import TemporalUNet
 

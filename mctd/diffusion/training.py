@@ -27,7 +27,7 @@ from mctd.config import Preset, TrainConfig
 from mctd.errors import ConfigError
 from mctd.diffusion import checkpoint
 from mctd.diffusion.data import PlanDataset
-from mctd.diffusion.denoiser_config import denoiser_config
+from mctd.denoiser_config import denoiser_config
 from mctd.diffusion.networks import build_network
 from mctd.diffusion.sampling import scheduling_matrix
 from mctd.diffusion.schedule import NoiseSchedule

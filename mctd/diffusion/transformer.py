@@ -10,7 +10,7 @@ from __future__ import annotations
 import torch
 from torch import nn
 
-from mctd.diffusion.denoiser_config import DenoiserConfig
+from mctd.denoiser_config import DenoiserConfig
 from mctd.diffusion.embeddings import sinusoidal
 
 

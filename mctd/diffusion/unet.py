@@ -17,7 +17,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from mctd.diffusion.denoiser_config import UNetConfig
+from mctd.denoiser_config import UNetConfig
 from mctd.diffusion.embeddings import sinusoidal
 
 

@@ -120,3 +120,64 @@ def profile_plans(planner, task, episodes: list[tuple[int, int]]) -> dict:
                 wall_seconds=walls,
                 forward_ms_by_batch={b: 1e3 * float(np.median(v)) for b, v in sorted(clock.forward_by_batch.items())},
                 forward_calls_by_batch={b: len(v) for b, v in sorted(clock.forward_by_batch.items())})
+
+
+def _median_seconds(fn, repeats: int) -> float:
+    fn()  # warm-up
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return float(np.median(times))
+
+
+def gemm_shapes(net: torch.nn.Module, x: torch.Tensor, step: torch.Tensor) -> list[tuple[int, int, int]]:
+    """(M, K, N) of the matrix product each linear layer and convolution of one forward amounts to:
+    a Linear on (..., K) rows, a Conv1d as im2col (B L, C_in k) @ (C_in k, C_out), attention's
+    input projection (rows, d) @ (d, 3d). Read with the composite (non-fused) path, same arithmetic."""
+    shapes, hooks = [], []
+
+    def record(module, inputs, output):
+        a = inputs[0]
+        if isinstance(module, torch.nn.Conv1d):
+            k = module.kernel_size[0]
+            shapes.append((a.shape[0] * output.shape[-1], module.in_channels * k, module.out_channels))
+        elif isinstance(module, torch.nn.MultiheadAttention):
+            shapes.append((a.shape[0] * a.shape[1], module.embed_dim, 3 * module.embed_dim))
+        else:
+            shapes.append((a.numel() // a.shape[-1], module.in_features, module.out_features))
+
+    for m in net.modules():
+        if isinstance(m, (torch.nn.Linear, torch.nn.Conv1d, torch.nn.MultiheadAttention)):
+            hooks.append(m.register_forward_hook(record))
+    try:
+        with torch.enable_grad():
+            net(x.clone().requires_grad_(True), step)
+    finally:
+        for h in hooks:
+            h.remove()
+    return shapes
+
+
+def forward_efficiency(model: PlanDenoiser, batch: int, repeats: int = 20, seed: int = 0) -> dict:
+    """The denoiser's forward at `batch` plans against plain matrix products of its layers' shapes.
+
+    gemm_flops: 2 M K N summed over `gemm_shapes`; forward_ms: median no-grad forward (the path
+    planning takes); gemm_ms: the median time of those products run alone, summed; efficiency =
+    gemm_ms / forward_ms, the forward's FLOP rate as a share of the same-shape matmuls' rate.
+    """
+    g = torch.Generator().manual_seed(seed)
+    tokens = model.plan_tokens + 1
+    x = torch.randn(batch, tokens, model.frame_stack * model.state_dim, generator=g)
+    step = torch.randint(0, model.schedule.timesteps, (batch, tokens), generator=g)
+    shapes = gemm_shapes(model.net, x, step)
+    with torch.no_grad():
+        forward = _median_seconds(lambda: model.net(x, step), repeats)
+    gemm = 0.0
+    for m, k, n in shapes:
+        a, b = torch.randn(m, k, generator=g), torch.randn(k, n, generator=g)
+        gemm += _median_seconds(lambda: a @ b, repeats)
+    flops = sum(2 * m * k * n for m, k, n in shapes)
+    return dict(batch=batch, gemm_flops=flops, forward_ms=1e3 * forward, gemm_ms=1e3 * gemm,
+                forward_gflops=flops / forward / 1e9, gemm_gflops=flops / gemm / 1e9, efficiency=gemm / forward)

@@ -17,7 +17,7 @@ from mctd.eval.store import EpisodeStore, record_key
 from mctd.eval.tables import row
 from mctd.planners.registry import LABELS, METHODS, NEUTRAL_DEFAULTS, NEUTRAL_DEFAULTS_OF, build_planner, model_preset
 from mctd.tasks import CUBE_TASKS, TASKS, get_task
-from mctd.tasks.cube_performer import attach_performer, performer_missing
+from mctd.performer.cube_task import attach_performer, performer_missing
 
 # Column overrides that set up the task rather than the planner: cubes' `performer` (the cube count
 # whose play data the performer learnt from; Table 2's parenthetical column uses "single").

@@ -17,7 +17,7 @@ from mctd.planners.registry import build_planner, model_preset
 from mctd.sections.maze import RELEASE_MCTD
 from mctd.sections.paper_table import run_table
 from mctd.tasks import cube_data
-from mctd.tasks.cube_performer import performer_recipe
+from mctd.performer.cube_task import performer_recipe
 
 CUBE_COUNTS = tuple(cube_data.CUBES)
 # Table 2's columns in the paper's order. MCTD and MCTD-Replanning: object-wise guidance (meta-action

@@ -2,7 +2,7 @@
 
 The planner plans cube positions only (3 values per cube, OGBench's units: (p - [0.425, 0, 0]) x 10,
 so 1 unit = 10 cm, a cube is 0.4 wide and rests on the table at z = 0.2); the arm is the performer's
-(`mctd.tasks.cube_performer`). Success is the env's own signal: every cube within 0.04 m of its target.
+(`mctd.performer.cube_task`). Success is the env's own signal: every cube within 0.04 m of its target.
 
 Object-wise guidance (Appendix "Object-Wise Guidance"): `guidance_objects` = the cube count, and a
 guidance objective with `focus` = i pulls cube i alone to its goal; MCTD's meta-action is then
@@ -67,7 +67,7 @@ class Cubes(Task):
         slide_step: ours, not the appendix's: a rule "slide" for a cube that rests (on the table or a
             cube) at both ends of a frame step and shifts more than this across (None: no such rule).
             The play data lifts every cube it moves; a slid cube is a plan the performer can't follow.
-        performer: the low-level policy that executes plans (`cube_performer.CubePerformer`); None
+        performer: the low-level policy that executes plans (`mctd.performer.cube_task.CubePerformer`); None
             until one is attached (planning and plan scoring need none).
     """
 
@@ -270,7 +270,7 @@ class Cubes(Task):
 
     # ----- execution ---------------------------------------------------------------------------
     def act(self, observation, plan, t):
-        """The performer's action for plan step t (`cube_performer.CubePerformer.act`)."""
+        """The performer's action for plan step t (`mctd.performer.cube_task.CubePerformer.act`)."""
         if self.performer is None:
             raise RuntimeError(f"{self.name} has no performer; attach one (Cubes(performer=...)) to execute plans")
         return self.performer.act(observation, plan, t)
