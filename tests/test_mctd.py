@@ -144,26 +144,6 @@ def test_partial_denoising_steps_default_to_the_models_and_are_reported(setup):
     assert build_planner("mctd", deep, task)[0].max_depth == -(-planner.last_row // 7)
 
 
-def test_stored_episode_keys_leave_out_neutral_defaults():
-    from mctd.eval.sweep import setting_hash
-
-    old = dict(max_search=500, preset="cpu")
-    assert setting_hash(dict(old, guidance_gradient="network"), "mctd") == setting_hash(old, "mctd")
-    assert setting_hash(dict(old, guidance_gradient="x0"), "mctd") != setting_hash(old, "mctd")
-    assert setting_hash(dict(old, pyramid_slope=1), "mctd") == setting_hash(old, "mctd")
-    assert setting_hash(dict(old, pyramid_slope=5), "mctd") != setting_hash(old, "mctd")
-    assert setting_hash(dict(old, stop_on="terminal"), "mctd") == setting_hash(old, "mctd")
-    assert setting_hash(dict(old, stop_on="simulation"), "mctd") != setting_hash(old, "mctd")
-    assert setting_hash(dict(old, eta=0.0), "mctd") == setting_hash(old, "mctd")
-    assert setting_hash(dict(old, eta=1.0), "mctd") != setting_hash(old, "mctd")
-    assert setting_hash(dict(old, gradient_every=1), "mctd") == setting_hash(old, "mctd")
-    assert setting_hash(dict(old, gradient_every=3), "mctd") != setting_hash(old, "mctd")
-    assert setting_hash(dict(old, sampling_steps=None), "parallel_mctd") == setting_hash(old, "parallel_mctd")
-    assert setting_hash(dict(old, sampling_steps=25), "mctd") != setting_hash(old, "mctd")
-    # Diffuser stored its sampling_steps from the start: there None stays in the key.
-    assert setting_hash(dict(old, sampling_steps=None), "diffuser") != setting_hash(old, "diffuser")
-
-
 def test_fewer_sampling_steps_shorten_the_pyramid_and_the_search(setup):
     model, task = setup
     k, t = model.schedule.sampling_steps, model.plan_tokens

@@ -2,7 +2,8 @@ import json
 
 import pytest
 
-from mctd.eval.store import EpisodeStore, record_key
+from mctd.eval.keys import record_key
+from mctd.eval.store import EpisodeStore
 from mctd.eval.sweep import run_sweep, success_rows
 
 

@@ -26,7 +26,8 @@ import numpy as np
 
 from mctd.checkpoints import has_checkpoint
 from mctd.eval.store import EpisodeStore
-from mctd.eval.sweep import load_model_and_task, seed_success, setting_hash
+from mctd.eval.keys import setting_hash
+from mctd.eval.sweep import episode_setting, load_model_and_task, seed_success
 from mctd.planners.registry import build_planner
 from mctd.sections.maze import table_columns
 
@@ -44,7 +45,7 @@ def column_hashes(preset: str, task: str) -> dict[str, str]:
     out = {}
     for label, (method, params) in COLUMNS.items():
         _, _, resolved = build_planner(method, model, task_obj, params)
-        out[setting_hash(dict(resolved, preset=preset, checkpoint_step=model.config["step"]), method)] = label
+        out[setting_hash(task, method, episode_setting(resolved, preset, model))] = label
     return out
 
 

@@ -35,6 +35,14 @@ def _write_weights(directory: Path, state: dict[str, torch.Tensor]) -> None:
         tmp.unlink(missing_ok=True)
 
 
+def weights_id(directory: Path) -> str:
+    """The identity of a checkpoint's weights: the first 12 hex digits of model.safetensors' SHA-256
+    (two models trained to the same step on other data or code differ here; episode keys hold it)."""
+    import hashlib
+
+    return hashlib.sha256((Path(directory) / "model.safetensors").read_bytes()).hexdigest()[:12]
+
+
 def read_config(directory: Path, keys: tuple = CONFIG_KEYS) -> dict:
     path = Path(directory) / "config.json"
     if not path.exists():

@@ -107,7 +107,7 @@ class PlanDenoiser:
 
     @classmethod
     def load(cls, directory: Path) -> "PlanDenoiser":
-        cfg = checkpoint.read_config(directory)
+        cfg = dict(checkpoint.read_config(directory), weights_id=checkpoint.weights_id(directory))
         net = build_network(cfg["denoiser"])
         checkpoint.load_weights(directory, net)
         net.eval().requires_grad_(False)

@@ -5,8 +5,6 @@ identically on the same machine. Success is the env's own `info['success']`.
 """
 from __future__ import annotations
 
-import hashlib
-import json
 import time
 
 import numpy as np
@@ -14,10 +12,6 @@ import torch
 
 from mctd.planners.base import Planner
 from mctd.tasks.base import Task
-
-
-def parameter_hash(params: dict) -> str:
-    return hashlib.sha256(json.dumps(params, sort_keys=True, default=str).encode()).hexdigest()[:12]
 
 
 def run_episode(task: Task, planner: Planner, task_id: int, seed: int, open_loop_horizon: int,

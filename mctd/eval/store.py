@@ -1,6 +1,7 @@
 """A persistent, append-only store of episode records (JSON lines) that survives a kill.
 
-Each record has a `key` (task, method, parameter hash, task id, seed). Appends are flushed and
+Each record has a `key` (task, method, parameter hash, task id, seed; `mctd.eval.keys`) and is
+indexed by the key it answers to now (`keys.live_key`). Appends are flushed and
 fsynced line by line; a line cut off by a kill is ignored on load, so a rerun resumes where the
 sweep stopped and never duplicates a finished episode.
 """
@@ -11,13 +12,11 @@ import os
 from collections import defaultdict
 from pathlib import Path
 
+from mctd.eval.keys import live_key
+
 # Episodes a sweep wanted but did not run (run_missing=False), per store file, for this process:
 # the notebooks' closing line counts them and names the command that runs them.
 _MISSING: dict[Path, set[str]] = defaultdict(set)
-
-
-def record_key(task: str, method: str, param_hash: str, task_id: int, seed: int) -> str:
-    return f"{task}|{method}|{param_hash}|{task_id}|{seed}"
 
 
 class EpisodeStore:
@@ -36,7 +35,7 @@ class EpisodeStore:
                     rec = json.loads(line)
                 except json.JSONDecodeError:
                     continue  # a line torn by a kill mid-write
-                self.records[rec["key"]] = rec
+                self.records[live_key(rec)] = rec
             if not raw.endswith(b"\n") and raw:
                 # Drop the torn tail so the next append starts on a fresh line.
                 with open(self.path, "r+b") as f:
@@ -49,13 +48,13 @@ class EpisodeStore:
         return len(self.records)
 
     def append(self, record: dict) -> None:
-        if record["key"] in self.records:
+        if live_key(record) in self.records:
             return
         with open(self.path, "a") as f:
             f.write(json.dumps(record, sort_keys=True) + "\n")
             f.flush()
             os.fsync(f.fileno())
-        self.records[record["key"]] = record
+        self.records[live_key(record)] = record
 
     def mark_missing(self, key: str) -> None:
         """Note that a sweep over this store wanted `key` and left it unrun."""

@@ -12,10 +12,11 @@ from mctd.checkpoints import get_checkpoint, has_checkpoint
 from mctd.config import preset_names
 from mctd.diffusion.model import PlanDenoiser
 from mctd.errors import ConfigError, choice
-from mctd.eval.episodes import parameter_hash, run_episode
-from mctd.eval.store import EpisodeStore, record_key
+from mctd.eval.episodes import run_episode
+from mctd.eval.keys import SCHEMA, record_key, setting_hash
+from mctd.eval.store import EpisodeStore
 from mctd.eval.tables import row
-from mctd.planners.registry import LABELS, METHODS, NEUTRAL_DEFAULTS, NEUTRAL_DEFAULTS_OF, build_planner, model_preset
+from mctd.planners.registry import LABELS, METHODS, build_planner, model_preset
 from mctd.tasks import CUBE_TASKS, TASKS, get_task
 from mctd.performer.cube_task import attach_performer, performer_missing
 
@@ -53,12 +54,11 @@ def check_sweep(preset: str, tasks: list[str], methods: list[str], seeds: list[i
             raise ConfigError(f"seeds must be whole numbers in 0..{MAX_SEED}, got {seed!r}")
 
 
-def setting_hash(setting: dict, method: str) -> str:
-    """The stored parameter hash of a method's setting; parameters at their NEUTRAL_DEFAULTS are
-    left out, so episodes stored before those parameters existed keep their keys."""
-    neutral = dict(NEUTRAL_DEFAULTS, **NEUTRAL_DEFAULTS_OF.get(method, {}))
-    return parameter_hash({k: v for k, v in dict(setting, method=method).items()
-                           if k not in neutral or neutral[k] != v})
+def episode_setting(params: dict, preset: str, model, performer: dict | None = None) -> dict:
+    """What an episode's key hashes besides task and method (`mctd.eval.keys`): the resolved planner
+    parameters, the planning model's preset, step and weights, and the cube performer's identity."""
+    return dict(params, preset=preset, checkpoint_step=model.config["step"], weights=model.config["weights_id"],
+                **(performer or {}))
 
 
 def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[str], task_ids: list[int],
@@ -104,8 +104,8 @@ def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[
                                                    train_if_missing)
             env = env or task.make_env()
             planner, horizon, params = build_planner(method, model, task, planner_override)
-            setting = dict(params, preset=mp, checkpoint_step=model.config["step"], **performer)
-            h = setting_hash(setting, method)
+            setting = episode_setting(params, mp, model, performer)
+            h = setting_hash(task_name, method, setting)
             # Seed-major order: a sweep stopped early leaves whole seeds (all tasks), so its
             # per-seed success rates stay unbiased.
             jobs = [(i, s) for s in seeds for i in task_ids]
@@ -116,7 +116,7 @@ def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[
                     continue
                 if key not in store:
                     rec = run_episode(task, planner, task_id, seed, horizon, env=env)
-                    store.append(dict(rec, key=key, task=task_name, method=method, param_hash=h,
+                    store.append(dict(rec, key=key, task=task_name, method=method, param_hash=h, schema=SCHEMA,
                                       task_id=task_id, seed=seed, params=setting))
                 out.append(dict(store.records[key], label=label))
         if env is not None:

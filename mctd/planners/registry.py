@@ -25,17 +25,6 @@ LABELS = {"diffusion_forcing": "Diffusion Forcing", "mctd": "MCTD", "mctd_replan
 RANDOM_SEARCH_SAMPLES = 40
 PARALLEL_SELECTIONS = 25  # P-MCTD selections per round (Fast-MCTD: up to 200 on a GPU; CPU batching gains less)
 REPLAN_HORIZON = 50
-# Parameters added after episodes were stored: at these values they are left out of the stored
-# parameter hash, so earlier episodes (which ran with them) still match. `build_planner` reports
-# pyramid_slope and partial_denoising_steps resolved (None = the model's), so a model trained for
-# another slope or tree depth never shares keys.
-NEUTRAL_DEFAULTS = {"guidance_gradient": "network", "pyramid_slope": 1, "stop_on": "terminal", "eta": 0.0,
-                    "gradient_every": 1, "warp_threshold": None, "subplans": None, "object_wise": False,
-                    "hold_others": False, "legal_moves": False, "slide_step": None}
-# ... and those of one family only (Diffuser's `sampling_steps` was stored from the start).
-NEUTRAL_DEFAULTS_OF = {m: {"sampling_steps": None} for m in ("mctd", "mctd_replanning", "parallel_mctd")}
-
-
 def model_preset(method: str, preset: str, task: str | None = None) -> str:
     """The denoiser preset a method plans `task` with.
 

@@ -1,0 +1,74 @@
+import json
+from pathlib import Path
+
+import pytest
+
+import mctd.eval.keys as keys
+import mctd.planners.registry as registry
+from mctd.eval.keys import SCHEMA, live_key, record_setting_hash, setting_hash
+from mctd.eval.store import EpisodeStore
+from mctd.tasks import get_task
+
+ROOT = Path(__file__).resolve().parents[1]
+NOTEBOOK_STORES = sorted(ROOT.glob("figures/*/episodes.jsonl"))
+
+
+def committed_records():
+    for path in NOTEBOOK_STORES:
+        for line in path.read_text().splitlines():
+            rec = json.loads(line)
+            if rec.get("schema") == SCHEMA:
+                yield rec
+
+
+def test_the_hash_changes_with_any_parameter_the_model_weights_or_the_task():
+    base = dict(eta=0.0, max_search=500, preset="cpu", checkpoint_step=15000, weights="abc")
+    h = setting_hash("pointmaze-medium", "mctd", base)
+    assert h == setting_hash("pointmaze-medium", "mctd", dict(reversed(list(base.items()))))  # order-free
+    for change in (dict(eta=1.0), dict(max_search=499), dict(weights="abd"), dict(checkpoint_step=15001)):
+        assert setting_hash("pointmaze-medium", "mctd", dict(base, **change)) != h, change
+    assert setting_hash("pointmaze-large", "mctd", base) != h and setting_hash("pointmaze-medium", "greedy", base) != h
+
+
+def test_every_committed_episode_answers_to_the_key_its_own_record_gives():
+    records = list(committed_records())
+    assert len(records) > 4000  # the notebooks' episodes were migrated (scripts/migrate_stores.py)
+    for rec in records:
+        assert record_setting_hash(rec) == rec["param_hash"] and live_key(rec) == rec["key"], rec["key"]
+
+
+def test_every_parameter_a_planner_resolves_is_in_every_committed_record_or_introduced():
+    names = {}
+    for rec in committed_records():
+        key = (rec["method"], rec["task"])
+        if key not in names:
+            names[key] = set(registry.default_params(rec["method"], get_task(rec["task"])))
+        lacking = names[key] - set(rec["params"]) - set(keys.INTRODUCED.get(rec["method"], {}))
+        assert not lacking, (f"{rec['key']} lacks {sorted(lacking)}: a parameter added since must be "
+                             f"listed in mctd.eval.keys.INTRODUCED with the value earlier episodes ran with")
+
+
+def test_a_new_planner_parameter_keeps_the_committed_episodes_found(monkeypatch, tmp_path):
+    store_path = next(p for p in NOTEBOOK_STORES if p.parent.name == "05_ablations")
+    before = EpisodeStore(store_path)
+    mctd_keys = [k for k, r in before.records.items() if r.get("schema") == SCHEMA and r["method"] == "mctd"]
+    assert mctd_keys
+    real = registry.default_params
+
+    def with_knob(method, task):
+        return dict(real(method, task), new_knob=7) if method == "mctd" else real(method, task)
+
+    monkeypatch.setattr(registry, "default_params", with_knob)
+    # unlisted, the new parameter would orphan them: new sweeps hash it, the old records lack it
+    rec = before.records[mctd_keys[0]]
+    fresh = dict(rec["params"], new_knob=7)
+    assert setting_hash(rec["task"], "mctd", fresh) != rec["param_hash"]
+    # listed in INTRODUCED with the value they ran with, every one answers to the new sweeps' key
+    monkeypatch.setattr(keys, "INTRODUCED", {"mctd": {"new_knob": 7}})
+    after = EpisodeStore(store_path)
+    assert len(after) == len(before)
+    for k in mctd_keys:
+        r = before.records[k]
+        new_key = keys.record_key(r["task"], "mctd", setting_hash(r["task"], "mctd", dict(r["params"], new_knob=7)),
+                                  r["task_id"], r["seed"])
+        assert new_key in after and after.records[new_key] is not None
