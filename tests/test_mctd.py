@@ -121,9 +121,25 @@ def test_x0_guidance_spends_the_same_nfe_and_steers_like_the_network_gradient(se
     assert not np.allclose(plans["network"].plan, plans["x0"].plan)
 
 
+def test_the_tree_planners_default_to_the_papers_mctd(setup):
+    from mctd.planners.registry import MCTD_SETTINGS
+    from mctd.sections.maze import table_columns
+
+    model, task = setup
+    for method in ("mctd", "mctd_replanning", "parallel_mctd"):
+        planner, _, params = build_planner(method, model, task)
+        assert planner.stop_on == "simulation" and planner.eta == 0.0 and planner.max_search == 500
+        assert planner.max_depth == 5  # S = 5 subplans, whatever the model's rows
+    assert [o for label, m, o in table_columns("table1_pointmaze") if label == "MCTD"] == [{}]  # it is the default
+    old = build_planner("mctd", model, task, MCTD_SETTINGS["algorithm1"])[0]
+    assert old.stop_on == "terminal" and old.partial_denoising_steps == model.partial_denoising_steps
+    # rows per expansion given: they set the depth instead of the default S
+    assert build_planner("mctd", model, task, {"partial_denoising_steps": 7})[0].partial_denoising_steps == 7
+
+
 def test_pyramid_slope_deepens_the_tree(setup):
     model, task = setup
-    flat, steep = (build_planner("mctd", model, task, {"pyramid_slope": s})[0] for s in (1, 5))
+    flat, steep = (build_planner("mctd", model, task, {"pyramid_slope": s, "subplans": None})[0] for s in (1, 5))
     k, t = model.schedule.sampling_steps, model.plan_tokens
     assert flat.last_row == k + t - 1 and steep.last_row == k + 5 * (t - 1)
     assert steep.max_depth == -(-steep.last_row // 20) > flat.max_depth
@@ -136,12 +152,12 @@ def test_partial_denoising_steps_default_to_the_models_and_are_reported(setup):
     assert model.partial_denoising_steps == 20  # absent from the config: the paper's
     cfg = dict(model.config, schedule=dict(model.config["schedule"], partial_denoising_steps=7))
     deep = replace(model, config=cfg)
-    for method in ("mctd", "greedy"):
-        planner, _, params = build_planner(method, deep, task)
+    for method, over in (("mctd", {"subplans": None}), ("greedy", {})):
+        planner, _, params = build_planner(method, deep, task, over)
         assert planner.partial_denoising_steps == params["partial_denoising_steps"] == 7
     planner, _, params = build_planner("mctd", deep, task, {"partial_denoising_steps": 20})
     assert params["partial_denoising_steps"] == 20 and planner.max_depth == -(-planner.last_row // 20)
-    assert build_planner("mctd", deep, task)[0].max_depth == -(-planner.last_row // 7)
+    assert build_planner("mctd", deep, task, {"subplans": None})[0].max_depth == -(-planner.last_row // 7)
 
 
 def test_fewer_sampling_steps_shorten_the_pyramid_and_the_search(setup):

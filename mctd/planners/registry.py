@@ -1,7 +1,11 @@
 """Methods by name: the planner, its parameters and its open-loop horizon (paper Sec. 5.1).
 
 Defaults are the paper's: Diffusion Forcing replans every 50 steps at guidance 3 (medium) or 2;
-MCTD plans once (open loop = the whole episode); MCTD-Replanning replans every 50 steps.
+MCTD plans once (open loop = the whole episode); MCTD-Replanning replans every 50 steps. The tree
+planners (`mctd`, `mctd_replanning`, `parallel_mctd`) default to the paper's MCTD as its release
+runs it, Table 1's MCTD row: 500 searches, DDIM eta 0, S = 5 subplans (the tree's depth, Sec. 3.1),
+and the search stops at the first *simulation* that reaches the goal. Other configurations are the
+named settings of MCTD_SETTINGS, which tables and the CLI name instead of repeating their knobs.
 """
 from __future__ import annotations
 
@@ -25,6 +29,16 @@ LABELS = {"diffusion_forcing": "Diffusion Forcing", "mctd": "MCTD", "mctd_replan
 RANDOM_SEARCH_SAMPLES = 40
 PARALLEL_SELECTIONS = 25  # P-MCTD selections per round (Fast-MCTD: up to 200 on a GPU; CPU batching gains less)
 REPLAN_HORIZON = 50
+PAPER_SUBPLANS = 5  # S (Sec. 3.1: "S = 5 and N = 500"); the release: 50 tokens, 20 rows per expansion
+# Named settings of the tree planners, as overrides of their (paper's) defaults:
+# - algorithm1: Algorithm 1 as printed stops at a fully denoised node, and the model's own rows per
+#   expansion (20: depth 3 on the sparse cpu transformer's 60 rows); the base of 04's and 05's
+#   stored episodes before they move to the paper's configuration.
+# - tuned: ours, DDIM eta 1 (fresh noise at every step; 05_ablations "ddim_eta").
+# - fast: Fast-MCTD (Yoon et al.'s follow-up) = parallel selection (`parallel_mctd`) + tuned + the
+#   guidance gradient reused for 10 DDIM steps (experiments/fast_mctd).
+MCTD_SETTINGS = {"paper": {}, "algorithm1": {"stop_on": "terminal", "subplans": None}, "tuned": {"eta": 1.0},
+                 "fast": {"eta": 1.0, "gradient_every": 10}}
 def model_preset(method: str, preset: str, task: str | None = None) -> str:
     """The denoiser preset a method plans `task` with.
 
@@ -59,9 +73,9 @@ def default_params(method: str, task) -> dict:
         return dict(children=5, guidance_scales=list(scales), partial_denoising_steps=None, jumpy_interval=10,
                     eta=1.0, schedule="pyramid", pyramid_slope=None, guidance_gradient="network",
                     open_loop_horizon=task.episode_steps)
-    return dict(guidance_scales=list(scales), partial_denoising_steps=None, subplans=None, jumpy_interval=10, max_search=500,
-                uct_weight=2 ** 0.5, backup="max", schedule="pyramid", pyramid_slope=None, early_stop=True,
-                stop_on="terminal", eta=0.0,
+    return dict(guidance_scales=list(scales), partial_denoising_steps=None, subplans=PAPER_SUBPLANS, jumpy_interval=10,
+                max_search=500, uct_weight=2 ** 0.5, backup="max", schedule="pyramid", pyramid_slope=None, early_stop=True,
+                stop_on="simulation", eta=0.0,
                 parallel_selections=PARALLEL_SELECTIONS if method == "parallel_mctd" else 1, guidance_gradient="network",
                 gradient_every=1, sampling_steps=None, warp_threshold=None, slide_step=None,
                 object_wise=task.guidance_objects > 0, hold_others=task.guidance_objects > 1,
@@ -69,7 +83,8 @@ def default_params(method: str, task) -> dict:
                 open_loop_horizon=REPLAN_HORIZON if method == "mctd_replanning" else task.episode_steps)
 
 
-# The type of each parameter whose default is None (None = "the model's" or "the task's" value).
+# The type of each parameter that may be None (None = "the model's" or "the task's" value, or, for
+# subplans, "the rows per expansion set the depth").
 OPTIONAL_TYPES = {"partial_denoising_steps": int, "subplans": int, "pyramid_slope": int, "sampling_steps": int,
                   "warp_threshold": float, "slide_step": float, "scale_set": list}
 
@@ -84,7 +99,7 @@ def checked_value(method: str, key: str, value, default):
     if (want is float and numeric) or (want is list and isinstance(value, tuple)) or type(value) is want:
         return value
     raise ConfigError(f"{method} parameter {key} must be {'an' if want is int else 'a'} {want.__name__}"
-                      f"{' or None' if default is None else ''}, got {value!r}")
+                      f"{' or None' if default is None or key in OPTIONAL_TYPES else ''}, got {value!r}")
 
 
 def build_planner(method: str, model, task, overrides: dict | None = None):
@@ -95,6 +110,8 @@ def build_planner(method: str, model, task, overrides: dict | None = None):
         if key not in params:
             raise choice(f"{method} parameter", key, params)
         params[key] = checked_value(method, key, value, params[key])
+    if (overrides or {}).get("partial_denoising_steps") is not None and "subplans" not in overrides:
+        params["subplans"] = None  # rows per expansion given: they set the depth, not the default S
     horizon = int(params["open_loop_horizon"])
     if horizon < 1:
         raise ConfigError(f"open_loop_horizon must be >= 1, got {horizon}")

@@ -18,6 +18,7 @@ from mctd.eval.provenance import write_provenance
 from mctd.eval.store import EpisodeStore
 from mctd.eval.sweep import checkpoint_steps, cost_rows, run_sweep, success_rows
 from mctd.eval.tables import write_table
+from mctd.planners.registry import MCTD_SETTINGS
 
 META_ACTION_SETS = {  # paper Sec. 5.6.2: exploration-biased (1) .. exploitation-biased (4), extremes (5)
     "Set 1": [0, 0.02, 0.05, 0.07, 0.1], "Set 2": [0, 0.1, 0.5, 1, 2], "Set 3": [0.5, 1, 2, 3, 4],
@@ -74,6 +75,10 @@ def check_ablations(names: list[str]) -> None:
             raise choice("ablation", name, ABLATIONS)
 
 
+# The MCTD columns' stored episodes ran with Algorithm 1's stop at the model's rows per expansion
+# (the `algorithm1` setting), named here until the ablations are re-run around the paper's
+# configuration (the tree planners' default, Table 1's MCTD row).
+ABLATION_BASE = MCTD_SETTINGS["algorithm1"]
 WITH_COST = ("subplan_count", "uct_weight", "jumpiness", "early_stop", "pyramid_slope", "ddim_eta")  # the paper reports run time and search count
 
 
@@ -100,7 +105,7 @@ def run_ablation(name: str, preset: str, mazes: list[str], task_ids: list[int], 
     store = EpisodeStore(out_dir / "episodes.jsonl")
     for task in tasks:
         last_row = pyramid_last_row(preset, task, checkpoints_root, train_if_missing)
-        variants = [(label, m, dict(o, max_search=max_search) if m.startswith("mctd") else o)
+        variants = [(label, m, dict(ABLATION_BASE, **o, max_search=max_search) if m.startswith("mctd") else o)
                     for label, m, o in ablation_variants(name, last_row)]
         records += run_sweep(store, preset, [task], [], task_ids, seeds, checkpoints_root=checkpoints_root,
                              train_if_missing=train_if_missing, progress=progress, variants=variants,

@@ -10,25 +10,24 @@ from mctd.eval.maze_figures import plot_plans_vs_rollouts, plot_tree
 from mctd.errors import choice
 from mctd.eval.sweep import load_model_and_task
 from mctd.eval.tables import cell_text, write_text
-from mctd.planners.registry import build_planner, model_preset
+from mctd.planners.registry import MCTD_SETTINGS, build_planner, model_preset
 from mctd.sections.paper_table import run_table
 
 
-# The paper's MCTD as the authors' release runs it (its numbers are the paper's): DDIM eta 0 (the
-# default); the search stops at the first *simulation* that reaches the goal (Algorithm 1 as printed
-# stops at a fully denoised node: 05_ablations "early_stop"); S = 5 subplans, the tree depth of the
-# paper (Sec. 3.1: "S = 5 and N = 500") and of the release (50 tokens, 20 rows per expansion). The
-# sparse cpu transformer's 10 tokens make 60 rows: 20 rows per expansion would be depth 3, a tree of
-# at most 155 nodes, which its 500 searches exhaust (the 04 scaling plateau past 200 searches).
-RELEASE_MCTD = {"stop_on": "simulation", "subplans": 5}
+# The paper's MCTD as the authors' release runs it is the tree planners' default (its numbers are
+# the paper's; `planners.registry`): DDIM eta 0, the search stops at the first *simulation* that
+# reaches the goal (Algorithm 1 as printed stops at a fully denoised node: 05_ablations
+# "early_stop"), S = 5 subplans, the paper's and the release's tree depth (the sparse cpu
+# transformer's 10 tokens make 60 rows: the model's 20 rows per expansion would be depth 3, a tree
+# of at most 155 nodes, which 500 searches exhaust).
+RELEASE_MCTD = MCTD_SETTINGS["paper"]
 # Our configuration ("tuned" rows; each knob that differs from the paper's is in the setting column):
-# DDIM eta 1, fresh noise at every step, which removes part of the denoiser's accumulated error
-# (05_ablations "ddim_eta").
-TUNED_SAMPLER = {"eta": 1.0}
+# DDIM eta 1, fresh noise at every step, which removes part of the denoiser's accumulated error.
+TUNED_SAMPLER = MCTD_SETTINGS["tuned"]
 TUNED_MCTD = dict(RELEASE_MCTD, **TUNED_SAMPLER)
-# Fast-MCTD (Yoon et al.'s follow-up): our sparse model (frame stride 5) + parallel MCTD, at the tuned
-# setting, with the guidance gradient reused for 10 DDIM steps (experiments/fast_mctd).
-FAST_MCTD = dict(TUNED_MCTD, gradient_every=10)
+# Fast-MCTD: our sparse model (frame stride 5) + parallel MCTD at the tuned setting, with the
+# guidance gradient reused for 10 DDIM steps (experiments/fast_mctd).
+FAST_MCTD = MCTD_SETTINGS["fast"]
 
 # table -> its columns (label, method, planner overrides) in the paper's order; extra rows are ours.
 MAZE_TABLES = {
