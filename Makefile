@@ -1,8 +1,9 @@
 # Two commands do all set-up on a fresh machine (README "Quick start"):
-#   make figures   rebuild every table and figure from the committed episode stores into figures/
-#                  (minutes), with an executed copy of each notebook (figures/<notebook>.ipynb);
-#                  FULL=true also runs the episodes the tables lack (hours, resumable)
+#   make figures   rebuild every table and figure from the committed episode stores into runs/ and
+#                  compare each table with the committed figures/ (one line per table); writes
+#                  nothing tracked. FULL=true also runs the episodes the tables lack (hours, resumable)
 #   make test      run the unit tests and every notebook in small mode (what CI runs)
+#   make publish   rebuild into the tracked figures/ (with executed copies figures/<notebook>.ipynb)
 VENV ?= .venv
 PY := $(VENV)/bin/python
 FULL ?= false
@@ -12,7 +13,7 @@ TORCH_INDEX ?=
 NOTEBOOKS := $(sort $(wildcard notebooks/[0-9]*.ipynb))
 export MUJOCO_GL ?= egl
 
-.PHONY: setup figures test bench gate models lock clean
+.PHONY: setup figures publish test bench gate models lock clean
 
 $(VENV)/.installed: environment.lock pyproject.toml
 	python3 -m venv $(VENV)
@@ -23,6 +24,9 @@ $(VENV)/.installed: environment.lock pyproject.toml
 setup: $(VENV)/.installed
 
 figures: setup
+	$(PY) scripts/verify_figures.py $(if $(filter true,$(FULL)),--run-missing)
+
+publish: setup
 	@for nb in $(NOTEBOOKS); do \
 	  name=$$(basename $$nb .ipynb); echo "== $$nb"; \
 	  $(VENV)/bin/papermill --cwd notebooks $$nb figures/$$name.ipynb -p publish true -p run_missing $(FULL) || exit 1; \
