@@ -27,7 +27,7 @@ import torch
 from mctd.diffusion.sampling import SCHEDULES, check_guidance_gradient, denoise, initial_noise, scheduling_matrix
 from mctd.errors import ConfigError, choice
 from mctd.planners.base import Planner
-from mctd.planners.guidance import goal_guidance
+from mctd.planners.meta_actions import SearchTargets
 from mctd.planners.tree import BACKUPS, Node, backpropagate, select_child
 
 POINTMAZE_GUIDANCE = (0.0, 0.1, 0.5, 1.0, 2.0)   # release, point maze medium/large
@@ -197,36 +197,53 @@ class MCTD(Planner):
             picks.append((node, action, tokens))
         return picks
 
-    def _expand_and_simulate(self, picks, ctx, guide, generator) -> list[tuple[Node, torch.Tensor, torch.Tensor]]:
-        """Expansion (partial denoising) and simulation (jumpy denoising) of all picks in one batch.
+    def _denoise(self, children_rows, tokens, search: SearchTargets, actions: list[int], row_stride: int, generator):
+        """Guided DDIM of a batch of plans, each with its own meta-action, between per-plan rows."""
+        (row_from, row_to) = children_rows
+        return denoise(self.model, tokens, search.context.expand(len(actions), -1, -1), self.matrix, row_from, row_to,
+                       search.guidance(actions), search.scales(actions), row_stride=row_stride, eta=self.eta,
+                       generator=generator, guidance_gradient=self.guidance_gradient, gradient_every=self.gradient_every)
 
-        guide(focus, targets): the guidance J for the batch's objects (None: holistic) and targets."""
-        scales = torch.tensor([self.actions[a][1] for _, a, _ in picks])
-        focus = None if not self.object_wise else torch.tensor([self.actions[a][0] for _, a, _ in picks])
-        targets = torch.tensor([self.actions[a][2] for _, a, _ in picks])
+    def _expand(self, picks, search: SearchTargets, generator) -> list[Node]:
+        """2. Expansion: each pick's meta-action denoises its node's plan through the next
+        `partial_denoising_steps` rows (one batched call); the new children join the tree."""
+        actions = [a for _, a, _ in picks]
         rows = [self.rows_of_depth(node.depth + 1) for node, _, _ in picks]
         row_from, row_to = torch.tensor([r[0] for r in rows]), torch.tensor([r[1] for r in rows])
-        tokens = torch.cat([t for _, _, t in picks])
-        context = ctx.expand(len(picks), -1, -1)
-        guidance = guide(focus, targets) if bool((scales != 0).any()) else None
-        how = dict(eta=self.eta, generator=generator, guidance_gradient=self.guidance_gradient,
-                   gradient_every=self.gradient_every)
-        partial = denoise(self.model, tokens, context, self.matrix, row_from, row_to, guidance, scales, **how)
-        clean = denoise(self.model, partial, context, self.matrix, row_to, self.last_row, guidance, scales,
-                        row_stride=self.jumpy_interval, **how)
-        return [(picks[i][0], partial[i:i + 1], clean[i:i + 1], int(row_to[i])) for i in range(len(picks))]
+        partial = self._denoise((row_from, row_to), torch.cat([t for _, _, t in picks]), search, actions, 1, generator)
+        children = []
+        for i, (node, action, _) in enumerate(picks):
+            child = self._new_node(node, action, int(row_to[i]), partial[i:i + 1])
+            node.children[action] = child
+            children.append(child)
+        return children
+
+    def _simulate(self, children: list[Node], search: SearchTargets, generator) -> list[float]:
+        """3. Simulation: jumpy DDIM (every `jumpy_interval` rows, Sec. 3.3) from each child to a
+        clean plan with its meta-action's guidance, scored by the plan evaluator r(x)."""
+        actions = [c.action for c in children]
+        rows = (torch.tensor([c.row for c in children]), self.last_row)
+        clean = self._denoise(rows, torch.cat([c.tokens for c in children]), search, actions, self.jumpy_interval,
+                              generator)
+        rewards = []
+        for i, child in enumerate(children):
+            child.simulated = search.finish(self.model.tokens_to_plan(clean[i:i + 1])[0].numpy(), child.action)
+            rewards.append(search.reward(child.simulated, child.action))
+        return rewards
+
+    def _backpropagate(self, node: Node, reward: float) -> None:
+        """4. Backpropagation: a visit and the value (max or mean backup) along node -> root."""
+        backpropagate(node, reward, self.backup)
+
+    def _solves(self, child: Node, reward: float, search: SearchTargets) -> bool:
+        """Does this child's plan end the search (early stop): a terminal node's, or with `stop_on`
+        "simulation" any simulated plan, that reaches the goal."""
+        return (child.terminal or self.stop_on == "simulation") and search.reaches(child.simulated, child.action, reward)
 
     def _plan(self, task, start, goal, generator):
-        ctx = self.model.start_token(start)
-        start_np, goal_np = start[0].numpy(), goal[0].numpy()
-        moves = task.legal_moves(start_np, goal_np, generator) if self.legal_moves else []
-        self.actions = self.meta_actions(task, tuple(obj for obj, _ in moves))
-        targets_np = [goal_np] + [g for _, g in moves]          # per meta-action target index
-        targets = torch.tensor(np.stack(targets_np), dtype=goal.dtype)
-
-        def guide(focus, index):
-            return goal_guidance(task, self.model, start, targets[index] if len(targets) > 1 else goal, focus)
-
+        """Algorithm 1: rounds of 1. selection, 2. expansion, 3. simulation, 4. backpropagation."""
+        search = SearchTargets(self, task, start, goal, generator)
+        self.actions = search.actions
         root = self._new_node(None, None, 0, None)
         solved, searches, rounds = None, 0, 0
         open_actions = len(root.untried)  # untried meta-actions left anywhere in the tree
@@ -236,30 +253,18 @@ class MCTD(Planner):
                 break
             rounds += 1
             searches += len(picks)
-            expand = [p for p in picks if p[1] is not None]
-            open_actions -= len(expand)
-            results = self._expand_and_simulate(expand, ctx, guide, generator) if expand else []
-            for (node, action, _), (_, partial, clean, row) in zip(expand, results):
-                child = self._new_node(node, action, row, partial)
-                node.children[action] = child
-                open_actions += len(child.untried)
-                child.simulated = self.model.tokens_to_plan(clean)[0].numpy()
-                obj, _, k = self.actions[action]
-                if self.hold_others:
-                    child.simulated = task.object_plan(child.simulated, start_np, obj)
-                target = targets_np[k]   # the goal, or the goal with obj's target a temporary place
-                reward = task.evaluate_plan(child.simulated, start_np, target)
-                backpropagate(child, reward, self.backup)
-                solves = child.terminal or self.stop_on == "simulation"
-                # reaching the goal, not a partial reward (cubes score progress); point maze: reward > 0 iff so
-                reaches = reward > 0 and (task.goal_step(child.simulated, start_np, goal_np) is not None or (
-                    self.hold_others and task.object_goal_step(child.simulated, start_np, target, obj) is not None))
-                if solves and reaches and (solved is None or reward > solved.reward):
+            grow = [p for p in picks if p[1] is not None]
+            children = self._expand(grow, search, generator) if grow else []
+            open_actions += sum(len(c.untried) for c in children) - len(grow)
+            rewards = self._simulate(children, search, generator) if children else []
+            for child, reward in zip(children, rewards):
+                self._backpropagate(child, reward)
+                if self._solves(child, reward, search) and (solved is None or reward > solved.reward):
                     solved = child
             for node, action, _ in picks:
                 if action is None:  # UCT chose a finished plan: revisit its value, no denoising
-                    backpropagate(node, node.reward, self.backup)
-        best = solved or self._fallback(root, task, start_np, goal_np)
+                    self._backpropagate(node, node.reward)
+        best = solved or self._fallback(root, task, search.start_np, search.goal_np)
         return dict(plan=best.simulated, searches=searches, tree=root,
                     info=dict(solved=solved is not None, chosen=best, max_depth=self.max_depth, rounds=rounds))
 
