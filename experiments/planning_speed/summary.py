@@ -6,11 +6,10 @@ models' cells are Table 1's own episodes (figures/01_maze/episodes.jsonl), the o
 stores. Timings of different stores ran on different days and loads: compare models by the median
 NFE, and by seconds only as measured side by side (scripts/bench_speed.py).
 
-The rule (issue 40): a candidate is eligible on a maze when in each of Table 1's MCTD columns its
-success is within seed noise of that column's best (the best mean minus the larger of the two seed
-stds); among the eligible ones the lowest median planning time wins (the Fast-MCTD column's median
-from the side-by-side run in bench_giant/ where there is one, else the stores'). A candidate lacking
-10 seeds in a column is not eligible yet.
+The rule (issue 40, as it reads): among the candidates whose success at Table 1's configuration
+(its MCTD column, the paper's MCTD) is within seed noise of the best (the best mean minus the larger
+of the two seed stds; 10 seeds), the one with the lowest median planning time in that column wins.
+The tuned columns are shown beside it: a model the rule picks should not lose them outside noise.
 
     python experiments/planning_speed/summary.py
 """
@@ -90,10 +89,11 @@ def verdicts(table: dict, near: dict) -> list[str]:
     lines = []
     for maze in sorted({k[0] for k in table}):
         models = sorted({k[1:3] for k in table if k[0] == maze})
-        eligible = [m for m in models if all(near.get((maze, *m, c), False) for c in COLUMNS)]
-        cost = {m: table[(maze, *m, "Fast-MCTD (tuned)")]["median_s"] for m in eligible}
+        eligible = [m for m in models if near.get((maze, *m, "MCTD"), False)]
+        cost = {m: table[(maze, *m, "MCTD")]["median_s"] for m in eligible}
         won = min(eligible, key=cost.get) if eligible else None
-        lines.append(f"- {maze.split('-')[1]}: eligible {', '.join(f'{p} ({s})' for p, s in eligible) or 'none'}; "
+        lines.append(f"- {maze.split('-')[1]}: within noise at Table 1's MCTD: "
+                     f"{', '.join(f'{p} ({s}, median {cost[(p, s)]:.2f} s)' for p, s in eligible) or 'none'}; "
                      f"the rule picks {f'{won[0]} ({won[1]})' if won else 'nothing yet'}")
     return lines
 

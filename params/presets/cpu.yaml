@@ -11,7 +11,9 @@ data: {frame_stride: 5, frame_stack: 10}
 schedule: {beta_schedule: linear, timesteps: 1000, sampling_steps: 50, stabilization_step: 10}
 train: {steps: 15000, batch_size: 256, lr: 5.0e-4, weight_decay: 1.0e-4, warmup_steps: 1000,
         lr_decay: cosine, ema_decay: 0.999, checkpoint_every: 500, log_every: 100, threads: 1}
-# On giant the canonical model is the Diffusion-Forcing U-Net: MCTD measured higher with it than with
-# this transformer (experiments/canonical_model/table.md). This transformer's giant recipe is still
-# `train --preset cpu --task pointmaze-giant`.
-tasks: {pointmaze-giant: cpu_unet_low_lr_ema_snr100, cube-single: cube_cpu, cube-double: cube_cpu, cube-triple: cube_cpu, cube-quadruple: cube_cpu}
+# On large and giant the canonical model is a Diffusion-Forcing U-Net: the rule of
+# docs/planning-speed.md (within seed noise of the best MCTD success at Table 1's configuration, then
+# the lowest median planning time; experiments/planning_speed/table.md) picks cpu_unet_36k on large
+# and cpu_unet_low_lr_ema_snr100 on giant. This transformer's recipe for them is still
+# `train --preset cpu --task pointmaze-large` (or -giant).
+tasks: {pointmaze-large: cpu_unet_36k, pointmaze-giant: cpu_unet_low_lr_ema_snr100, cube-single: cube_cpu, cube-double: cube_cpu, cube-triple: cube_cpu, cube-quadruple: cube_cpu}
