@@ -96,7 +96,8 @@ def seed_store(source: Path, target: Path) -> int:
 def closing_summary(notebook: str, out: Path, small: bool = False) -> str:
     """The notebook's last line: where its tables are, and the missing episodes with the command."""
     missing = missing_episodes(Path(out) / STORE)
-    lines = [f"tables and figures: {out}"]
+    shown = Path(out).relative_to(REPO) if Path(out).is_relative_to(REPO) else Path(out)  # no machine path
+    lines = [f"tables and figures: {shown}"]
     if missing:
         flags = " -p small true" if small else ""
         lines.append(f"{len(missing)} episodes are missing from these tables; run them (resumable) with\n"

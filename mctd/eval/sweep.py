@@ -109,7 +109,10 @@ def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[
             # Seed-major order: a sweep stopped early leaves whole seeds (all tasks), so its
             # per-seed success rates stay unbiased.
             jobs = [(i, s) for s in seeds for i in task_ids]
-            for task_id, seed in tqdm(jobs, desc=f"{task_name} {label}", disable=not progress):
+            to_run = sum(record_key(task_name, method, h, i, s) not in store for i, s in jobs) if run_missing else 0
+            # a bar only for episodes that run: a table built from stored ones prints nothing per sweep
+            for task_id, seed in tqdm(jobs, desc=f"{task_name} {label}: {to_run} episodes to run",
+                                      disable=not progress or to_run == 0):
                 key = record_key(task_name, method, h, task_id, seed)
                 if key not in store and not run_missing:
                     store.mark_missing(key)  # counted by the notebooks' closing line
