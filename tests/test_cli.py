@@ -7,8 +7,28 @@ import pytest
 from mctd.__main__ import main
 
 
-def run(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "mctd", *args], capture_output=True, text=True, timeout=120, cwd=cwd)
+class Ran:
+    def __init__(self, returncode, stdout, stderr):
+        self.returncode, self.stdout, self.stderr = returncode, stdout, stderr
+
+
+@pytest.fixture
+def run(capsys, monkeypatch):
+    """`python -m mctd ARGS` in this process (its exit status, stdout, stderr), from folder `cwd`."""
+    def call(*args, cwd=None):
+        if cwd is not None:
+            monkeypatch.chdir(cwd)
+        capsys.readouterr()
+        code = main(list(args))
+        out = capsys.readouterr()
+        return Ran(code, out.out, out.err)
+    return call
+
+
+def test_the_command_line_exits_with_main_s_status(tmp_path):
+    done = subprocess.run([sys.executable, "-m", "mctd", "generate", "tiny"], capture_output=True, text=True,
+                          timeout=120, cwd=tmp_path)
+    assert done.returncode == 2 and "unknown maze 'tiny'" in done.stderr and "Traceback" not in done.stderr
 
 
 @pytest.mark.parametrize("args,message", [
@@ -22,14 +42,14 @@ def run(*args, cwd=None):
     (("quality", "no/such/dir"), "no checkpoint at no/such/dir"),
     (("gate", "--mazes", "medium", "tiny", "--out", "x"), "unknown gate maze 'tiny'; valid choices: medium, large, giant"),
 ])
-def test_bad_input_exits_2_with_a_message_naming_the_problem(args, message, tmp_path):
+def test_bad_input_exits_2_with_a_message_naming_the_problem(args, message, tmp_path, run):
     out = run(*args, cwd=tmp_path)
     assert out.returncode == 2, out.stderr
     assert message in out.stderr and "Traceback" not in out.stderr
     assert not (tmp_path / "x").exists()  # nothing is written for input that is refused
 
 
-def test_sweep_plans_with_the_checkpoints_under_a_given_root(small_ckpt, tmp_path):
+def test_sweep_plans_with_the_checkpoints_under_a_given_root(small_ckpt, tmp_path, run):
     store = tmp_path / "episodes.jsonl"
     args = ("sweep", "--preset", "small", "--tasks", "pointmaze-medium", "--methods", "mctd", "--task-ids", "1",
             "--seeds", "0", "--set", "mctd.max_search=3", "--store", str(store))
