@@ -69,10 +69,10 @@ def _init(layer: nn.Linear, scale: float = 1.0) -> nn.Linear:
 
 
 def mlp(sizes: list[int]) -> nn.Sequential:
-    """Linear layers with GELU between and after each hidden layer."""
+    """Linear layers with GELU after each (Flax's `nn.gelu`, which is the tanh approximation)."""
     layers = []
     for a, b in zip(sizes[:-1], sizes[1:]):
-        layers += [_init(nn.Linear(a, b)), nn.GELU()]
+        layers += [_init(nn.Linear(a, b)), nn.GELU(approximate="tanh")]
     return nn.Sequential(*layers)
 
 
