@@ -446,3 +446,17 @@ def test_mctd_plans_a_swap_through_a_temporary_place():
     with pytest.raises(ConfigError, match="legal_moves needs hold_others"):
         MCTD(model, object_wise=True, legal_moves=True)
     assert default_params("mctd", task)["legal_moves"] and not default_params("mctd", Cubes("single"))["legal_moves"]
+
+
+def test_the_performer_table_is_taken_as_committed_unless_measured(tmp_path):
+    from mctd.eval.tables import write_table
+    from mctd.sections.cubes import PERFORMER_FILES, performer_section
+
+    committed = tmp_path / "figures"
+    rows = [dict(task=f"cube-{c}", method="performer, subgoal 10 steps ahead", setting="s", metric="success",
+                 mean=0.5, std=0.1, n=50, source="ours") for c in ("single", "double")]
+    write_table(rows, committed, "performer_alone", percent=("success",))
+    (committed / "performer_alone.json").write_text("[]")
+    got = performer_section("cpu", ["double"], tmp_path / "run", measure=False, committed=committed)
+    assert [r["task"] for r in got] == ["cube-double"] and got[0]["mean"] == 0.5
+    assert all((tmp_path / "run" / name).read_bytes() == (committed / name).read_bytes() for name in PERFORMER_FILES)

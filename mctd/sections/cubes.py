@@ -2,6 +2,7 @@
 the figure of a holistic plan against an object-wise one."""
 from __future__ import annotations
 
+import shutil
 from pathlib import Path
 
 import torch
@@ -9,7 +10,7 @@ import torch
 from mctd.errors import choice
 from mctd.eval.cube_figures import plot_cube_plans
 from mctd.eval.sweep import load_model_and_task
-from mctd.eval.tables import write_table
+from mctd.eval.tables import read_table, write_table
 from mctd.io import write_json
 from mctd.performer.evaluation import subgoal_trials
 from mctd.performer.training import get_performer
@@ -60,11 +61,26 @@ def cube_table(preset: str, cubes: list[str], task_ids: list[int], seeds: list[i
                      checkpoints_root, train_if_missing, progress, run_missing, dict(cubes=cubes))
 
 
+PERFORMER_FILES = ("performer_alone.csv", "performer_alone.md", "performer_alone.json")
+
+
 def performer_section(preset: str, cubes: list[str], out_dir: Path, aheads=(10, 50), trials: int = 50,
                       checkpoints_root: Path | None = None, train_if_missing: bool = False,
-                      dataset_root: Path | None = None, threads: int = 1) -> list[dict]:
+                      dataset_root: Path | None = None, threads: int = 1, measure: bool = True,
+                      committed: Path | None = None) -> list[dict]:
     """The performer alone: success at reaching subgoals `ahead` env steps along held-out play
-    trajectories (`performer.evaluation.subgoal_trials`), per cube count, written as a table."""
+    trajectories (`performer.evaluation.subgoal_trials`), per cube count, written as a table.
+
+    `measure=False` takes the table as measured and committed in the folder `committed` instead
+    (copied into `out_dir`): measuring regenerates each cube count's validation play data (~67 MB,
+    ~8 minutes here) and runs the trials, which a default notebook run does not."""
+    if not measure:
+        out_dir = Path(out_dir)
+        if Path(committed).resolve() != out_dir.resolve():
+            out_dir.mkdir(parents=True, exist_ok=True)
+            for name in PERFORMER_FILES:
+                shutil.copyfile(Path(committed) / name, out_dir / name)
+        return [r for r in read_table(out_dir / "performer_alone.csv") if r["task"] in {f"cube-{c}" for c in cubes}]
     torch.set_num_threads(threads)
     recipe = performer_recipe(preset)
     rows, details = [], []
