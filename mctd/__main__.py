@@ -96,6 +96,9 @@ def main(argv=None) -> int:
     w.add_argument("--seeds", nargs="+", type=int, default=list(range(10)))
     w.add_argument("--store", required=True, help="episode store (JSON lines), e.g. figures/01_maze/episodes.jsonl")
     w.add_argument("--set", action="append", metavar="METHOD.KEY=VALUE", help="override a planner parameter")
+    w.add_argument("--setting", default=None, metavar="NAME",
+                   help="a named setting of the tree planners (mctd.planners.registry.MCTD_SETTINGS: paper, tuned, "
+                        "fast, algorithm1), under any --set")
     w.add_argument("--checkpoints", default=None,
                    help="checkpoint root holding <preset>/<task>/ (default: the committed checkpoints/)")
     fa = sub.add_parser("failures", help="classify Table 1's failed MCTD episodes, both MCTD columns (re-run with plans kept)")
@@ -150,8 +153,10 @@ def main(argv=None) -> int:
             from mctd.eval.store import EpisodeStore
             from mctd.eval.sweep import check_sweep, missing_models, run_sweep
 
+            from mctd.planners.registry import setting_overrides
+
             check_sweep(args.preset, args.tasks, args.methods, args.seeds)  # before the store is opened
-            overrides = _method_overrides(args.set)
+            overrides = setting_overrides(args.setting, args.methods, _method_overrides(args.set))
             root = Path(args.checkpoints) if args.checkpoints else None
             records = run_sweep(EpisodeStore(Path(args.store)), args.preset, args.tasks, args.methods,
                                 args.task_ids, args.seeds, overrides, checkpoints_root=root)

@@ -106,3 +106,16 @@ def test_sweep_refuses_bad_values_with_exit_2_and_writes_nothing(tmp_path, capsy
     code = main(["sweep", "--preset", "cpu", "--tasks", "pointmaze-medium", "--methods", "mctd", "--task-ids", "1",
                  "--store", str(store), *args])
     assert code == 2 and message in capsys.readouterr().err and not store.exists()
+
+
+def test_a_named_setting_is_the_tables_overrides_and_a_bad_name_is_refused(tmp_path, run):
+    from mctd.planners.registry import MCTD_SETTINGS, setting_overrides
+
+    got = setting_overrides("fast", ["parallel_mctd", "diffuser"], {"parallel_mctd": {"eta": 0.5}})
+    assert got == {"parallel_mctd": dict(MCTD_SETTINGS["fast"], eta=0.5)}  # the explicit --set wins
+    out = run("sweep", "--preset", "cpu", "--tasks", "pointmaze-medium", "--methods", "mctd", "--setting", "turbo",
+              "--store", str(tmp_path / "s.jsonl"), cwd=tmp_path)
+    assert out.returncode == 2 and "unknown MCTD setting 'turbo'; valid choices: paper, algorithm1, tuned, fast" in out.stderr
+    out = run("sweep", "--preset", "cpu", "--tasks", "pointmaze-medium", "--methods", "diffuser", "--setting", "tuned",
+              "--store", str(tmp_path / "s.jsonl"), cwd=tmp_path)
+    assert out.returncode == 2 and "is for the tree planners" in out.stderr and not (tmp_path / "s.jsonl").exists()

@@ -39,6 +39,24 @@ PAPER_SUBPLANS = 5  # S (Sec. 3.1: "S = 5 and N = 500"); the release: 50 tokens,
 #   guidance gradient reused for 10 DDIM steps (experiments/fast_mctd).
 MCTD_SETTINGS = {"paper": {}, "algorithm1": {"stop_on": "terminal", "subplans": None}, "tuned": {"eta": 1.0},
                  "fast": {"eta": 1.0, "gradient_every": 10}}
+TREE_METHODS = ("mctd", "mctd_replanning", "parallel_mctd")
+
+
+def setting_overrides(name: str | None, methods: list[str], overrides: dict | None = None) -> dict:
+    """{method: overrides} with the named setting `name` (MCTD_SETTINGS) under each tree method's own
+    `overrides` (an explicit parameter wins); None: `overrides` as given."""
+    overrides = dict(overrides or {})
+    if name is None:
+        return overrides
+    if name not in MCTD_SETTINGS:
+        raise choice("MCTD setting", name, MCTD_SETTINGS)
+    tree = [m for m in methods if m in TREE_METHODS]
+    if not tree:
+        raise ConfigError(f"--setting {name} is for the tree planners ({', '.join(TREE_METHODS)}); "
+                          f"none of {', '.join(methods)} is one")
+    return {**overrides, **{m: dict(MCTD_SETTINGS[name], **overrides.get(m, {})) for m in tree}}
+
+
 def model_preset(method: str, preset: str, task: str | None = None) -> str:
     """The denoiser preset a method plans `task` with.
 
