@@ -55,16 +55,16 @@ def test_greedy_search_keeps_the_best_child_at_each_depth(small_ckpt):
 
 
 def test_scaling_budgets_map_each_planner_to_its_knob():
-    from mctd.sections.scaling import ALGORITHM1, budget_variants
+    from mctd.sections.scaling import budget_variants
 
     v = budget_variants({"MCTD": [10, 50], "Diffuser": [25], "Diffuser-Random Search": [5]})
-    assert [(m, o) for _, m, o in v] == [("mctd", dict(ALGORITHM1, max_search=10)), ("mctd", dict(ALGORITHM1, max_search=50)),
+    assert [(m, o) for _, m, o in v] == [("mctd", {"max_search": 10}), ("mctd", {"max_search": 50}),
                                          ("diffuser", {"sampling_steps": 25}),
                                          ("diffuser_random_search", {"samples": 5}), ("diffusion_forcing", {})]
     steep = budget_variants({"MCTD (pyramid slope 5)": [25]})[0]
-    assert steep == ("MCTD (pyramid slope 5) | max_search=25", "mctd", dict(ALGORITHM1, pyramid_slope=5, max_search=25))
+    assert steep == ("MCTD (pyramid slope 5) | max_search=25", "mctd", {"pyramid_slope": 5, "max_search": 25})
     stochastic = budget_variants({"MCTD (DDIM eta 1)": [25]})[0]
-    assert stochastic == ("MCTD (DDIM eta 1) | max_search=25", "mctd", dict(ALGORITHM1, eta=1.0, max_search=25))
+    assert stochastic == ("MCTD (DDIM eta 1) | max_search=25", "mctd", {"eta": 1.0, "max_search": 25})
     with pytest.raises(ConfigError, match="'Greedy'.*MCTD"):
         budget_variants({"Greedy": [1]})
 

@@ -21,19 +21,16 @@ from mctd.eval.provenance import write_provenance
 from mctd.eval.store import EpisodeStore
 from mctd.eval.sweep import checkpoint_steps, run_sweep, seed_success
 from mctd.eval.tables import row, write_table
-from mctd.planners.registry import MCTD_SETTINGS
 
 
-# planner label -> (method, budget knob, fixed overrides). The MCTD arms' stored episodes ran with
-# Algorithm 1's stop at the model's rows per expansion (the `algorithm1` setting), named here until
-# they are re-run at the paper's configuration (the tree planners' default).
-ALGORITHM1 = MCTD_SETTINGS["algorithm1"]
-BUDGETS = {"MCTD": ("mctd", "max_search", ALGORITHM1), "Diffuser": ("diffuser", "sampling_steps", {}),
+# planner label -> (method, budget knob, fixed overrides). MCTD is the paper's (the tree planners'
+# default, Table 1's MCTD row); the two arms beyond the paper vary one knob around it.
+BUDGETS = {"MCTD": ("mctd", "max_search", {}), "Diffuser": ("diffuser", "sampling_steps", {}),
            "Diffuser-Random Search": ("diffuser_random_search", "samples", {}),
            # beyond the paper: the steeper pyramid of the sparse cpu model (05_ablations, "pyramid slope")
-           "MCTD (pyramid slope 5)": ("mctd", "max_search", dict(ALGORITHM1, pyramid_slope=5)),
+           "MCTD (pyramid slope 5)": ("mctd", "max_search", {"pyramid_slope": 5}),
            # beyond the paper: stochastic DDIM, the largest lever measured (05_ablations, "DDIM eta")
-           "MCTD (DDIM eta 1)": ("mctd", "max_search", dict(ALGORITHM1, eta=1.0))}
+           "MCTD (DDIM eta 1)": ("mctd", "max_search", {"eta": 1.0})}
 SEP = " | "  # variant labels are "<planner> | <budget knob>=<value>"
 
 
