@@ -11,7 +11,6 @@ from __future__ import annotations
 import argparse
 import json
 import resource
-import statistics
 import tempfile
 import time
 
@@ -22,18 +21,9 @@ from mctd.config import load_preset
 from mctd.diffusion.schedule import NoiseSchedule
 from mctd.diffusion.training import diffusion_forcing_loss
 from mctd.diffusion.transformer import DenoiserConfig, DFTransformer
+from mctd.eval.profile import median_seconds
 from mctd.eval.provenance import machine
 from mctd.tasks import pointmaze_data
-
-
-def median_seconds(fn, repeats: int) -> float:
-    fn()  # warm-up
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
 
 
 def bench_generation(episodes: int = 20) -> float:

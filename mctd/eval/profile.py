@@ -122,7 +122,8 @@ def profile_plans(planner, task, episodes: list[tuple[int, int]]) -> dict:
                 forward_calls_by_batch={b: len(v) for b, v in sorted(clock.forward_by_batch.items())})
 
 
-def _median_seconds(fn, repeats: int) -> float:
+def median_seconds(fn, repeats: int) -> float:
+    """Median wall seconds of `repeats` calls of `fn` after one warm-up call."""
     fn()  # warm-up
     times = []
     for _ in range(repeats):
@@ -173,11 +174,11 @@ def forward_efficiency(model: PlanDenoiser, batch: int, repeats: int = 20, seed:
     step = torch.randint(0, model.schedule.timesteps, (batch, tokens), generator=g)
     shapes = gemm_shapes(model.net, x, step)
     with torch.no_grad():
-        forward = _median_seconds(lambda: model.net(x, step), repeats)
+        forward = median_seconds(lambda: model.net(x, step), repeats)
     gemm = 0.0
     for m, k, n in shapes:
         a, b = torch.randn(m, k, generator=g), torch.randn(k, n, generator=g)
-        gemm += _median_seconds(lambda: a @ b, repeats)
+        gemm += median_seconds(lambda: a @ b, repeats)
     flops = sum(2 * m * k * n for m, k, n in shapes)
     return dict(batch=batch, gemm_flops=flops, forward_ms=1e3 * forward, gemm_ms=1e3 * gemm,
                 forward_gflops=flops / forward / 1e9, gemm_gflops=flops / gemm / 1e9, efficiency=gemm / forward)
