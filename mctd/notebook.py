@@ -93,11 +93,16 @@ def seed_store(source: Path, target: Path) -> int:
     return added
 
 
+def repo_relative(path: Path) -> Path:
+    """`path` relative to the repository when it lies inside it: printed outputs carry no machine path."""
+    path = Path(path)
+    return path.relative_to(REPO) if path.is_relative_to(REPO) else path
+
+
 def closing_summary(notebook: str, out: Path, small: bool = False) -> str:
     """The notebook's last line: where its tables are, and the missing episodes with the command."""
     missing = missing_episodes(Path(out) / STORE)
-    shown = Path(out).relative_to(REPO) if Path(out).is_relative_to(REPO) else Path(out)  # no machine path
-    lines = [f"tables and figures: {shown}"]
+    lines = [f"tables and figures: {repo_relative(out)}"]
     if missing:
         flags = " -p small true" if small else ""
         lines.append(f"{len(missing)} episodes are missing from these tables; run them (resumable) with\n"
