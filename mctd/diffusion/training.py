@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from tqdm.auto import tqdm
+from tqdm import tqdm  # plain text bars: no ipywidgets warning (and its machine path) in notebooks
 
 from mctd.config import Preset, TrainConfig
 from mctd.errors import ConfigError

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from tqdm.auto import tqdm
+from tqdm import tqdm  # plain text bars: no ipywidgets warning (and its machine path) in notebooks
 
 from mctd.checkpoints import get_checkpoint, has_checkpoint
 from mctd.config import preset_names

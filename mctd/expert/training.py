@@ -152,7 +152,7 @@ def train_expert(out: Path, config: SACConfig | None = None, minutes: float | No
     info, returns, episode_return = {}, [], 0.0
     bar = None
     if progress:
-        from tqdm.auto import tqdm
+        from tqdm import tqdm
         bar = tqdm(total=config.train_steps, initial=run["step"], desc=f"ant expert (SAC) -> {out}")
     while run["step"] < config.train_steps:
         step = run["step"]

@@ -12,6 +12,7 @@ Generation is deterministic given the seed, chunked and resumable (`episode_file
 """
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -20,6 +21,10 @@ from mctd.diffusion.windows import PlanWindows
 from mctd.errors import choice
 from mctd.io import cache_dir
 from mctd.tasks import episode_files
+
+# gymnasium's notice that OGBench's cube envs declare float64 Box bounds (cast to float32, harmless),
+# raised when their spaces are first checked; it would fill executed notebooks with a machine path.
+warnings.filterwarnings("ignore", message=".*precision lowered by casting to float32")
 
 # Per cube count: OGBench's dataset size, our cpu size, the per-episode stacking probability range,
 # and the evaluation episode cap (OGBench: 200 / 500 / 1000 / 1000 steps).

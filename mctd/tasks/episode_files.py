@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Callable
 
 import numpy as np
-from tqdm.auto import tqdm
+from tqdm import tqdm  # plain text bars: no ipywidgets warning (and its machine path) in notebooks
 
 from mctd.errors import ConfigError
 from mctd.io import atomic_path, commit
