@@ -98,10 +98,11 @@ def read_lines(path: Path) -> list[dict]:
     return out
 
 
-def migrate_store(path: Path, roots: tuple) -> tuple[Counter, dict]:
-    """Rewrite one episode store; returns (outcome counts, old key -> new key)."""
+def migrate_store(path: Path, roots: tuple, records: list[dict] | None = None) -> tuple[Counter, dict]:
+    """Rewrite one episode store (its `records`, read here if not given); returns (outcome counts,
+    old key -> new key)."""
     outcomes, mapping, seen, out = Counter(), {}, set(), []
-    for rec in read_lines(path):
+    for rec in read_lines(path) if records is None else records:
         new, why = migrate_record(rec, roots)
         if new["key"] in seen:
             outcomes["duplicate after migration (dropped)"] += 1
@@ -139,9 +140,10 @@ def main() -> None:
     failures = [p for p in stores if p.name == "failures.jsonl"]
     mapping = {}
     for path in [p for p in stores if p.name != "failures.jsonl"]:
-        if read_lines(path) and "method" not in read_lines(path)[0]:
+        records = read_lines(path)
+        if records and "method" not in records[0]:
             continue  # not an episode store
-        outcomes, moved = migrate_store(path, tuple(a.roots))
+        outcomes, moved = migrate_store(path, tuple(a.roots), records)
         mapping.update(moved)
         print(f"{path.relative_to(ROOT)}: {dict(outcomes)}")
     for path in failures:

@@ -7,16 +7,15 @@ new and which are gone.
 """
 from __future__ import annotations
 
-import csv
 from pathlib import Path
+
+from mctd.eval.tables import read_table
 
 CELL = ("task", "method", "setting", "metric", "source")
 
 
 def read_cells(path: Path) -> dict[tuple, str]:
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
-    return {tuple(r[k] for k in CELL): f"{float(r['mean']):.4g} ± {float(r['std']):.3g} ({r['n']})" for r in rows}
+    return {tuple(r[k] for k in CELL): f"{r['mean']:.4g} ± {r['std']:.3g} ({r['n']})" for r in read_table(path)}
 
 
 def compare_table(committed: Path, rebuilt: Path) -> dict:

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import time
 from collections import defaultdict
-from contextlib import contextmanager
+from contextlib import ExitStack, contextmanager
 
 import numpy as np
 import torch
@@ -86,16 +86,9 @@ def instrumented(clock: PhaseClock, task):
     for method in ("evaluate_plan", "goal_step", "object_plan", "object_goal_step", "warps"):
         if hasattr(cls, method):
             patches.append((cls, method, clock.wrap("evaluation", getattr(cls, method))))
-    with _nested([_patched(*p) for p in patches]):
-        yield
-
-
-@contextmanager
-def _nested(managers):
-    if not managers:
-        yield
-        return
-    with managers[0], _nested(managers[1:]):
+    with ExitStack() as stack:
+        for patch in patches:
+            stack.enter_context(_patched(*patch))
         yield
 
 

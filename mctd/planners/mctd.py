@@ -197,9 +197,8 @@ class MCTD(Planner):
             picks.append((node, action, tokens))
         return picks
 
-    def _denoise(self, children_rows, tokens, search: SearchTargets, actions: list[int], row_stride: int, generator):
+    def _denoise(self, tokens, row_from, row_to, search: SearchTargets, actions: list[int], row_stride: int, generator):
         """Guided DDIM of a batch of plans, each with its own meta-action, between per-plan rows."""
-        (row_from, row_to) = children_rows
         return denoise(self.model, tokens, search.context.expand(len(actions), -1, -1), self.matrix, row_from, row_to,
                        search.guidance(actions), search.scales(actions), row_stride=row_stride, eta=self.eta,
                        generator=generator, guidance_gradient=self.guidance_gradient, gradient_every=self.gradient_every)
@@ -210,7 +209,7 @@ class MCTD(Planner):
         actions = [a for _, a, _ in picks]
         rows = [self.rows_of_depth(node.depth + 1) for node, _, _ in picks]
         row_from, row_to = torch.tensor([r[0] for r in rows]), torch.tensor([r[1] for r in rows])
-        partial = self._denoise((row_from, row_to), torch.cat([t for _, _, t in picks]), search, actions, 1, generator)
+        partial = self._denoise(torch.cat([t for _, _, t in picks]), row_from, row_to, search, actions, 1, generator)
         children = []
         for i, (node, action, _) in enumerate(picks):
             child = self._new_node(node, action, int(row_to[i]), partial[i:i + 1])
@@ -222,9 +221,8 @@ class MCTD(Planner):
         """3. Simulation: jumpy DDIM (every `jumpy_interval` rows, Sec. 3.3) from each child to a
         clean plan with its meta-action's guidance, scored by the plan evaluator r(x)."""
         actions = [c.action for c in children]
-        rows = (torch.tensor([c.row for c in children]), self.last_row)
-        clean = self._denoise(rows, torch.cat([c.tokens for c in children]), search, actions, self.jumpy_interval,
-                              generator)
+        clean = self._denoise(torch.cat([c.tokens for c in children]), torch.tensor([c.row for c in children]),
+                              self.last_row, search, actions, self.jumpy_interval, generator)
         rewards = []
         for i, child in enumerate(children):
             child.simulated = search.finish(self.model.tokens_to_plan(clean[i:i + 1])[0].numpy(), child.action)
