@@ -44,7 +44,7 @@ def main(argv=None) -> int:
     t.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE", help="override a preset value")
     t.add_argument("--minutes", type=float, default=None, help="stop (resumably) after this many minutes")
     t.add_argument("--stop-at", type=int, default=None, metavar="STEP",
-                   help="stop (resumably) once the run reaches this step (before the preset's train.steps)")
+                   help="stop (resumably) once the run reaches this step (before the preset's train.stop_at or train.steps)")
     t.add_argument("--init-root", default=None, metavar="DIR",
                    help="root holding <init_from preset>/<task>/, the checkpoint train.init_from starts from "
                         "(default: the committed checkpoints/)")
@@ -135,7 +135,7 @@ def main(argv=None) -> int:
             seconds = args.minutes * 60 if args.minutes else None
             cfg = train_checkpoint(preset, args.task, Path(args.out), args.root, max_steps=args.stop_at,
                                    time_limit=seconds, init_root=Path(args.init_root) if args.init_root else None)
-            print(f"step {cfg['step']} of {preset.train.steps}, {cfg['train_seconds']} s trained, in {args.out}")
+            print(f"step {cfg['step']} of {preset.train.last_step(args.task)}, {cfg['train_seconds']} s trained, in {args.out}")
         elif args.command == "performer":
             from mctd.performer.training import train_performer
 

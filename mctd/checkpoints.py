@@ -65,7 +65,7 @@ def get_checkpoint(preset: str, task: str, root: Path | None = None, train_if_mi
     """The directory of the checkpoint `preset` plans `task` with (see `model_dir`).
 
     With `train_if_missing` it is trained first if missing, resumed if it stopped short of its
-    preset's steps (given its resume state), and, outside CHECKPOINTS_DIR only, retrained if it was
+    preset's last step (given its resume state), and, outside CHECKPOINTS_DIR only, retrained if it was
     trained with another recipe (an older version of the preset). A committed checkpoint of
     another recipe is never deleted: asked to train it, this raises ConfigError naming the
     differences; without `train_if_missing` any existing checkpoint is returned as it is.
@@ -81,7 +81,7 @@ def get_checkpoint(preset: str, task: str, root: Path | None = None, train_if_mi
             raise ConfigError(f"the committed checkpoint {directory} was trained with another {name!r} recipe "
                               f"({', '.join(changed)}); it is never retrained in place: train into another root "
                               f"(e.g. python -m mctd train --preset {name} --task {task} --out runs/models/{name}/{task})")
-        finished = json.loads((directory / "config.json").read_text())["step"] >= load_preset(name).train.steps
+        finished = json.loads((directory / "config.json").read_text())["step"] >= load_preset(name).train.last_step(task)
         if not changed and (finished or not (directory / "train_state.pt").exists()):
             return directory  # an unfinished run without its resume state is kept as it is
         if changed:

@@ -135,10 +135,17 @@ class TrainConfig:
                                        # none): training continued with new settings. "warm_start" takes only
                                        # its weights (model.safetensors) with a fresh optimiser; the step
                                        # count goes on from that checkpoint's step
+    stop_at: dict[str, int] | None = None  # {task: step}: end that task's run (resumably) at this step instead of
+                                       # `steps`, which still sets the learning-rate schedule: where a
+                                       # committed run was stopped (time-boxed, or where it measured best)
     seed: int = 0                      # seeds model init, window sampling and noise
     threads: int = 2                   # torch CPU threads
     checkpoint_every: int = 1000       # steps between checkpoints (training resumes from the last)
     log_every: int = 100               # steps between loss log lines
+
+    def last_step(self, task: str) -> int:
+        """The step `task`'s run ends at: its `stop_at` if set, else `steps`."""
+        return (self.stop_at or {}).get(task, self.steps)
 
     def __post_init__(self):
         for name, valid in (("noise_levels", NOISE_LEVELS), ("loss_weighting", ("min_snr", "uniform")),
@@ -147,6 +154,9 @@ class TrainConfig:
                 raise choice(f"train.{name}", getattr(self, name), valid)
         if self.init_from is not None and self.init_from not in (names := preset_names()):
             raise choice("train.init_from", self.init_from, names)
+        for task, step in (self.stop_at or {}).items():
+            if not 1 <= step <= self.steps:
+                raise ConfigError(f"train.stop_at.{task} must be a step in 1..steps ({self.steps}), got {step!r}")
         if not 0.0 <= self.pyramid_fraction <= 1.0:
             raise ConfigError(f"train.pyramid_fraction must be in [0, 1], got {self.pyramid_fraction!r}")
 
@@ -188,13 +198,14 @@ def key_values(pairs, expected: str) -> dict[str, str]:
 
 
 def parse_value(name: str, value, kind):
-    """Coerce `value` to the annotated type `kind` (bool, int, float, str, X | None, list)."""
+    """Coerce `value` to the annotated type `kind` (bool, int, float, str, X | None, list, dict)."""
     origin = typing.get_origin(kind)
     args = typing.get_args(kind)
     if args and type(None) in args:
         if value is None or (isinstance(value, str) and value.strip().lower() in ("none", "null")):
             return None
         kind = next(a for a in args if a is not type(None))
+        origin, args = typing.get_origin(kind), typing.get_args(kind)
     if kind is bool:
         return parse_bool(name, value)
     if kind in (int, float):
@@ -211,6 +222,12 @@ def parse_value(name: str, value, kind):
         if not isinstance(value, str):
             raise ConfigError(f"{name} = {value!r} is not a string")
         return value
+    if origin is dict:
+        if isinstance(value, str):
+            value = yaml.safe_load(value)
+        if not isinstance(value, dict):
+            raise ConfigError(f"{name} = {value!r} is not a mapping")
+        return {parse_value(f"{name} key", k, args[0]): parse_value(f"{name}.{k}", v, args[1]) for k, v in value.items()}
     if origin in (list, tuple):
         if isinstance(value, str):
             value = yaml.safe_load(value)

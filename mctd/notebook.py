@@ -81,6 +81,12 @@ def output_dir(notebook: str, small: bool, out_dir: str | None = None, publish: 
     return path
 
 
+def section_stores(notebook: str, out: Path) -> list[Path]:
+    """Another notebook's episode stores, to read through: its run beside `out` (same folder tree)
+    and its committed figures/<notebook>/ (05's base cells are 01's Table 1 episodes)."""
+    return [Path(out).parent / notebook / STORE, FIGURES / notebook / STORE]
+
+
 def seed_store(source: Path, target: Path) -> int:
     """Append to the store `target` every record of `source` it lacks; returns how many."""
     if not Path(source).exists():

@@ -47,10 +47,11 @@ done
 stage cpu_unet_36k pointmaze-large
 # Giant's U-Net (the `cpu` planning model on giant and its gate checkpoint): from 24k steps, a warm
 # start with a nearly clean context token to 46k, resumed to 70k, then a warm start at a constant low
-# learning rate with a long EMA and min-SNR clip 100, stopped at step 80454 as the committed run was.
+# learning rate with a long EMA and min-SNR clip 100, stopped at step 80454 as the committed run was
+# (each stage's preset holds its whole recipe: steps, warm start, stop).
 stage cpu_unet_long_clean_context pointmaze-giant
 stage cpu_unet_long_clean_context_70k pointmaze-giant
-stage cpu_unet_low_lr_ema_snr100 pointmaze-giant --stop-at 80454
+stage cpu_unet_low_lr_ema_snr100 pointmaze-giant
 # Cubes (02_cubes): each cube count's cpu-sized play data is generated on first use (resumable;
 # mctd.tasks.cube_data), then its planner (cube_cpu), its Diffuser twin (diffuser_cube_cpu) and its
 # performer (a DQL policy, mctd.performer.training.RECIPES["cpu"]).

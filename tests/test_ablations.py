@@ -25,10 +25,10 @@ def test_ablation_tables_have_the_papers_columns():
     assert [(m, o.get("schedule", "pyramid")) for _, m, o in causal] == [
         ("diffusion_forcing", "full_sequence"), ("diffusion_forcing", "pyramid"), ("mctd", "full_sequence"), ("mctd", "pyramid")]
     assert ablation_variants("jumpiness", 59)[-1] == ("one-shot", "mctd", {"jumpy_interval": ONE_SHOT})
-    assert [o for _, _, o in ablation_variants("early_stop", 59)] == [{}, {"stop_on": "simulation"}, {"early_stop": False}]
-    # eta 0 and the terminal rule are the defaults: those columns share the Table 1 episodes
+    # the base (Table 1's MCTD) stops on simulation at eta 0: those columns override nothing
+    assert [o for _, _, o in ablation_variants("early_stop", 59)] == [{}, {"stop_on": "terminal"}, {"early_stop": False}]
     assert [o for _, _, o in ablation_variants("ddim_eta", 59)] == [
-        {}, {"eta": 1.0}, {"stop_on": "simulation"}, {"stop_on": "simulation", "eta": 1.0}]
+        {}, {"eta": 1.0}, {"stop_on": "terminal"}, {"stop_on": "terminal", "eta": 1.0}]
     # slope 1 is the planners' default, so its columns share the Table 1 episodes (no override)
     assert [(label, m, o) for label, m, o in ablation_variants("pyramid_slope", 59)] == [
         ("DF s=1", "diffusion_forcing", {}), ("DF s=5", "diffusion_forcing", {"pyramid_slope": 5}),

@@ -1,7 +1,10 @@
 import json
 
+import pytest
+
 from mctd.checkpoints import get_checkpoint, train_checkpoint
 from mctd.config import load_preset
+from mctd.errors import ConfigError
 
 
 def step_of(directory):
@@ -102,3 +105,15 @@ def test_checkpoints_follow_a_presets_task_mapping(tmp_path, small_ckpt, monkeyp
     (record,) = run_sweep(EpisodeStore(tmp_path / "episodes.jsonl"), "mapped", ["pointmaze-medium"], ["mctd"], [1], [0],
                           {"mctd": {"max_search": 3}}, root, progress=False)
     assert record["params"]["preset"] == "small"             # provenance names the model that planned
+
+
+def test_a_recipes_stop_at_ends_that_tasks_run_and_counts_as_finished(tmp_path, data_root):
+    preset = load_preset("small", {"train.stop_at": "{pointmaze-medium: 20, pointmaze-large: 40}"})
+    assert preset.train.last_step("pointmaze-medium") == 20 and preset.train.last_step("pointmaze-giant") == 60
+    directory = tmp_path / "small" / "pointmaze-medium"
+    train_checkpoint(preset, "pointmaze-medium", directory, data_root, progress=False)
+    assert step_of(directory) == 20
+    with pytest.raises(ConfigError, match=r"train.stop_at.pointmaze-medium must be a step in 1..steps \(60\), got 61"):
+        load_preset("small", {"train.stop_at": "{pointmaze-medium: 61}"})
+    with pytest.raises(ConfigError, match="is not a mapping"):
+        load_preset("small", {"train.stop_at": "20"})

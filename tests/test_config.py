@@ -134,6 +134,16 @@ def test_every_committed_task_mapping_names_known_tasks():
     assert {k: v for k, v in unknown.items() if v} == {}
 
 
+def test_no_canonical_preset_reads_an_experiment():
+    """A canonical preset's bases, warm starts and task mappings are canonical presets too."""
+    from mctd.config import canonical_preset_names, preset_lineage, preset_tasks
+
+    canonical = set(canonical_preset_names())
+    reads = {name: set(preset_lineage(name)) | set(preset_tasks(name).values())
+             | {load_preset(name).train.init_from} - {None} for name in canonical}
+    assert {name: sorted(r - canonical) for name, r in reads.items() if r - canonical} == {}
+
+
 def test_init_mode_is_resume_or_warm_start():
     assert load_preset("small").train.init_mode == "resume"
     assert load_preset("small", {"train.init_mode": "warm_start"}).train.init_mode == "warm_start"

@@ -1,9 +1,10 @@
 """scripts/train_cpu_models.sh retrains every committed checkpoint from scratch, in an order that works."""
+import json
 import re
 import subprocess
 from pathlib import Path
 
-from mctd.config import load_preset
+from mctd.config import canonical_preset_names, load_preset, preset_lineage
 
 REPO = Path(__file__).resolve().parent.parent
 SCRIPT = REPO / "scripts" / "train_cpu_models.sh"
@@ -35,4 +36,17 @@ def test_each_stage_starts_from_a_stage_run_before_it():
         assert source is None or (source, task) in done, f"{preset} {task} starts from {source}, not run before it"
         done.append((preset, task))
     assert len(done) == len(set(done))  # no stage twice
-    assert re.search(r"cpu_unet_low_lr_ema_snr100 pointmaze-giant --stop-at 80454", SCRIPT.read_text())
+
+
+def test_each_committed_checkpoint_is_its_canonical_presets_whole_recipe():
+    """`make models` needs no flag: every stage's preset (and each base it inherits) is canonical,
+    and its recipe's last step on that task is the committed checkpoint's step."""
+    assert not re.search(r"^stage .*--", SCRIPT.read_text(), re.M)  # no stage takes extra arguments
+    canonical = canonical_preset_names()
+    for preset, task in stages():
+        if preset.startswith("performer_"):
+            continue
+        assert set(preset_lineage(preset)) <= set(canonical), (preset, preset_lineage(preset))
+        config = REPO / "checkpoints" / preset / task / "config.json"
+        if config.exists():
+            assert json.loads(config.read_text())["step"] == load_preset(preset).train.last_step(task), (preset, task)

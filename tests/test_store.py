@@ -20,6 +20,17 @@ def test_store_ignores_a_torn_line_and_never_duplicates(tmp_path):
     assert [json.loads(x)["key"] for x in path.read_text().splitlines()] == ["a", "b"]
 
 
+def test_a_store_reads_through_another_without_copying(tmp_path):
+    base = EpisodeStore(tmp_path / "01" / "episodes.jsonl")
+    base.append(dict(key="t|mctd|h|1|0", success=1.0))
+    s = EpisodeStore(tmp_path / "05" / "episodes.jsonl", [base.path, tmp_path / "absent.jsonl"])
+    assert "t|mctd|h|1|0" in s and s.get("t|mctd|h|1|0")["success"] == 1.0 and len(s) == 0
+    s.append(dict(key="t|mctd|h|1|0", success=0.0))  # held by the base store: not written again
+    s.append(dict(key="t|mctd|h|2|0", success=0.0))
+    assert [json.loads(x)["key"] for x in s.path.read_text().splitlines()] == ["t|mctd|h|2|0"]
+    assert s.get("t|mctd|h|3|0") is None and "t|mctd|h|2|0" not in base
+
+
 @pytest.fixture(scope="module")
 def sweep_args(small_ckpt):
     return dict(preset="small", tasks=["pointmaze-medium"], methods=["mctd"], task_ids=[1, 2], seeds=[0],
@@ -42,6 +53,11 @@ def test_sweep_resumes_after_interruption_without_duplicates(tmp_path, sweep_arg
     assert [strip(r) for r in resumed] == [strip(r) for r in full]
     again = run_sweep(store, **sweep_args)  # nothing left to run
     assert len(path.read_text().splitlines()) == 2 and len(again) == 2
+    # another section's store reading this one through runs nothing and returns these episodes
+    other = EpisodeStore(tmp_path / "05" / "episodes.jsonl", [path])
+    shared = run_sweep(other, **sweep_args)
+    assert not other.path.exists() or other.path.read_text() == ""
+    assert [r["key"] for r in shared] == [r["key"] for r in full]
 
 
 def test_success_rows_use_population_std_over_seeds():

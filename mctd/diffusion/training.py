@@ -157,7 +157,8 @@ def train(preset: Preset, dataset: PlanDataset, out_dir: Path, progress: bool = 
           time_limit: float | None = None, init_dir: Path | None = None) -> dict:
     """Train (or resume) the preset's denoiser on `dataset` into `out_dir`; return the config.
 
-    `max_steps` stops at that step (a kill at a known point; the CLI's --stop-at) and `time_limit`
+    The run ends at `train.last_step(task)`. `max_steps` stops it earlier (a kill at a known point; the
+    CLI's --stop-at) and `time_limit`
     after that many seconds of this call (training spread over sessions); both save a checkpoint
     and leave the run resumable. `init_dir`: the `train.init_from` checkpoint's directory (see
     `initial_state`); used only when `out_dir` holds no resume state of its own.
@@ -196,7 +197,7 @@ def train(preset: Preset, dataset: PlanDataset, out_dir: Path, progress: bool = 
             opt.load_state_dict(state["opt"])
             gen.set_state(state["torch_rng"])
             rng.bit_generator.state = state["numpy_rng"]
-    stop = min(cfg.steps, max_steps) if max_steps is not None else cfg.steps
+    stop = min(cfg.last_step(dataset.task), max_steps or cfg.steps)
     log_path = out_dir / "train_log.jsonl"
     trim_log(log_path, step)  # drop log lines written after the checkpoint we resume from
 

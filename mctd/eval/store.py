@@ -4,6 +4,9 @@ Each record has a `key` (task, method, parameter hash, task id, seed; `mctd.eval
 indexed by the key it answers to now (`keys.live_key`). Appends are flushed and
 fsynced line by line; a line cut off by a kill is ignored on load, so a rerun resumes where the
 sweep stopped and never duplicates a finished episode.
+
+A store can read through other stores (`read_also`): an episode one of them holds under the same
+key is that episode, not run again and not copied (05's base cells are Table 1's episodes).
 """
 from __future__ import annotations
 
@@ -20,10 +23,13 @@ _MISSING: dict[Path, set[str]] = defaultdict(set)
 
 
 class EpisodeStore:
-    def __init__(self, path: Path):
+    def __init__(self, path: Path, read_also: list[Path] = ()):
+        """The store at `path` (appended to); `read_also`: stores only read (those that exist)."""
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.records: dict[str, dict] = {}
+        self.others = [EpisodeStore(p) for p in dict.fromkeys(Path(p).resolve() for p in read_also)
+                       if p.exists() and p != self.path.resolve()]
         if self.path.exists():
             raw = self.path.read_bytes()
             lines = raw.split(b"\n")
@@ -42,13 +48,19 @@ class EpisodeStore:
                     f.truncate(raw.rfind(b"\n") + 1)
 
     def __contains__(self, key: str) -> bool:
-        return key in self.records
+        return self.get(key) is not None
+
+    def get(self, key: str) -> dict | None:
+        """The record answering to `key`: this store's own, else the first read-through store's."""
+        if key in self.records:
+            return self.records[key]
+        return next((o.records[key] for o in self.others if key in o.records), None)
 
     def __len__(self) -> int:
         return len(self.records)
 
     def append(self, record: dict) -> None:
-        if live_key(record) in self.records:
+        if live_key(record) in self:
             return
         with open(self.path, "a") as f:
             f.write(json.dumps(record, sort_keys=True) + "\n")

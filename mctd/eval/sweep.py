@@ -121,7 +121,7 @@ def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[
                     rec = run_episode(task, planner, task_id, seed, horizon, env=env)
                     store.append(dict(rec, key=key, task=task_name, method=method, param_hash=h, schema=SCHEMA,
                                       task_id=task_id, seed=seed, params=setting))
-                out.append(dict(store.records[key], label=label))
+                out.append(dict(store.get(key), label=label))
         if env is not None:
             env.close()
     return out

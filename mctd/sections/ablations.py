@@ -45,10 +45,11 @@ def ablation_variants(name: str, last_row: int) -> list[tuple[str, str, dict]]:
         "uct_weight": [(f"W={w:g}", "mctd", {"uct_weight": w}) for w in (0.0, math.sqrt(2), 3.0, 5.0, 10.0)],
         "jumpiness": [(f"C={c}", "mctd", {"jumpy_interval": c}) for c in (1, 5, 10, 20, 50)]
                      + [("one-shot", "mctd", {"jumpy_interval": ONE_SHOT})],
-        # Beyond the paper: stop at the first goal-reaching fully denoised plan (ours), at the first
-        # goal-reaching simulated plan of any node (the release), or search the whole budget and
-        # return the best-valued plan.
-        "early_stop": [("early stop", "mctd", {}), ("early stop on simulation", "mctd", {"stop_on": "simulation"}),
+        # Beyond the paper: stop at the first goal-reaching simulated plan of any node (the release;
+        # the base), at the first goal-reaching fully denoised plan (Algorithm 1 as printed), or
+        # search the whole budget and return the best-valued plan.
+        "early_stop": [("early stop on simulation", "mctd", {}),
+                       ("early stop on a denoised plan", "mctd", {"stop_on": "terminal"}),
                        ("no early stop", "mctd", {"early_stop": False})],
         # Beyond the paper: the pyramid's level gap between adjacent tokens. The release's slope 1
         # on 10-env-step tokens is slope 5 on the cpu preset's 50-env-step tokens (frame stride 5).
@@ -57,7 +58,8 @@ def ablation_variants(name: str, last_row: int) -> list[tuple[str, str, dict]]:
         # Beyond the paper: DDIM eta (release 0) with both early-stop rules; eta 1 draws fresh
         # noise at every step, which removes part of a denoiser's accumulated error (00_denoiser).
         "ddim_eta": [(f"{label}, eta={eta:g}", "mctd", dict(stop, **({"eta": eta} if eta else {})))
-                     for label, stop in (("early stop", {}), ("early stop on simulation", {"stop_on": "simulation"}))
+                     for label, stop in (("early stop on simulation", {}),
+                                         ("early stop on a denoised plan", {"stop_on": "terminal"}))
                      for eta in (0.0, 1.0)],
     }
     if name not in tables:
@@ -75,10 +77,10 @@ def check_ablations(names: list[str]) -> None:
             raise choice("ablation", name, ABLATIONS)
 
 
-# The MCTD columns' stored episodes ran with Algorithm 1's stop at the model's rows per expansion
-# (the `algorithm1` setting), named here until the ablations are re-run around the paper's
-# configuration (the tree planners' default, Table 1's MCTD row).
-ABLATION_BASE = MCTD_SETTINGS["algorithm1"]
+# Every MCTD column varies one knob around Table 1's MCTD (the tree planners' default, the paper's
+# configuration as the release runs it): its base cell is Table 1's episodes (`run_ablation`'s
+# `base_stores`).
+ABLATION_BASE = MCTD_SETTINGS["paper"]
 WITH_COST = ("subplan_count", "uct_weight", "jumpiness", "early_stop", "pyramid_slope", "ddim_eta")  # the paper reports run time and search count
 
 
@@ -92,17 +94,20 @@ def pyramid_last_row(preset: str, task: str, checkpoints_root=None, train_if_mis
 
 def run_ablation(name: str, preset: str, mazes: list[str], task_ids: list[int], seeds: list[int], out_dir: Path,
                  max_search: int = 500, checkpoints_root: Path | None = None,
-                 train_if_missing: bool = False, progress: bool = True, run_missing: bool = True) -> list[dict]:
+                 train_if_missing: bool = False, progress: bool = True, run_missing: bool = True,
+                 base_stores: list[Path] = ()) -> list[dict]:
     """Run ablation table `name` on `mazes` (resuming) and write it; return the tidy rows.
 
     `run_missing=False` tabulates only the episodes already stored (a partial sweep).
+    `base_stores`: other sections' episode stores read through (Table 1's): an episode with the
+    same key there is used, not run again (the base cells).
     The subplan count S is translated per maze (different mazes may have different plan lengths).
     """
     t0 = time.perf_counter()
     out_dir = Path(out_dir)
     tasks, missing = split_available(preset, mazes, checkpoints_root, train_if_missing)
     records = []
-    store = EpisodeStore(out_dir / "episodes.jsonl")
+    store = EpisodeStore(out_dir / "episodes.jsonl", base_stores)
     for task in tasks:
         last_row = pyramid_last_row(preset, task, checkpoints_root, train_if_missing)
         variants = [(label, m, dict(ABLATION_BASE, **o, max_search=max_search) if m.startswith("mctd") else o)
@@ -118,7 +123,8 @@ def run_ablation(name: str, preset: str, mazes: list[str], task_ids: list[int], 
     write_table(rows, out_dir, name, percent=("success",))
     write_provenance(out_dir / f"{name}.provenance.json",
                      dict(ablation=name, preset=preset, mazes=mazes, task_ids=task_ids, seeds=seeds,
-                          max_search=max_search, run_missing=run_missing), time.perf_counter() - t0,
+                          max_search=max_search, run_missing=run_missing,
+                          base_stores=[f"{Path(p).parent.name}/{Path(p).name}" for p in base_stores]), time.perf_counter() - t0,
                      episodes=len(records), checkpoint_steps=checkpoint_steps(records),
                      missing_checkpoints=missing)
     return rows

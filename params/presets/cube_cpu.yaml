@@ -5,4 +5,5 @@
 # plans every cube task with it (its tasks: mapping).
 base: cpu
 data: {size: cpu}
-train: {steps: 8000}
+# cube-single's committed run was time-boxed at step 5734 (experiments/cubes/README.md).
+train: {steps: 8000, stop_at: {cube-single: 5734}}

@@ -1,4 +1,0 @@
-# cpu_unet_long_clean_context_70k (experiment): stage 4 of the giant U-Net recipe: cpu_unet_long_clean_context resumed to 70000 steps, nothing else changed.
-# Its history and measured results: docs/experiment-log.md.
-base: cpu_unet_long_clean_context
-train: {steps: 70000, init_from: cpu_unet_long_clean_context, init_mode: resume}
