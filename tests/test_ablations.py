@@ -78,3 +78,17 @@ def test_paper_rows_use_our_column_labels(name):
     tasks = ["pointmaze-medium", "pointmaze-large", "pointmaze-giant"]
     paper = {r["method"] for r in paper_rows(name, tasks)}
     assert paper and paper <= set(labels)
+
+
+def test_greedy_search_denoises_at_its_eta_in_expansion_and_simulation(small_ckpt, monkeypatch):
+    import mctd.planners.greedy as greedy
+
+    model = PlanDenoiser.load(small_ckpt)
+    task = get_task("pointmaze-medium", frame_stride=model.frame_stride)
+    start, goal = task.task_start_goal(1)
+    seen, real = [], greedy.denoise
+    monkeypatch.setattr(greedy, "denoise", lambda *a, **k: seen.append(k["eta"]) or real(*a, **k))
+    g = GreedySearch(model, children=2, eta=0.3, subplans=2)
+    g.plan(task, np.concatenate([start, np.zeros(2)]), goal, torch.Generator().manual_seed(0))
+    assert g.rows.max_depth == 2 and set(seen) == {0.3}
+    assert len(seen) == 2 * 2 + 2  # each child expands; those above the last row are simulated too

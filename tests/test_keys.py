@@ -34,7 +34,9 @@ def test_every_committed_episode_answers_to_the_key_its_own_record_gives():
     records = list(committed_records())
     assert len(records) > 4000  # the notebooks' episodes were migrated (scripts/migrate_stores.py)
     for rec in records:
-        assert record_setting_hash(rec) == rec["param_hash"] and live_key(rec) == rec["key"], rec["key"]
+        assert setting_hash(rec["task"], rec["method"], rec["params"]) == rec["param_hash"], rec["key"]
+        if set(keys.INTRODUCED.get(rec["method"], {})) <= set(rec["params"]):  # nothing added since it ran
+            assert record_setting_hash(rec) == rec["param_hash"] and live_key(rec) == rec["key"], rec["key"]
 
 
 def test_every_parameter_a_planner_resolves_is_in_every_committed_record_or_introduced():

@@ -152,9 +152,13 @@ def test_partial_denoising_steps_default_to_the_models_and_are_reported(setup):
     assert model.partial_denoising_steps == 20  # absent from the config: the paper's
     cfg = dict(model.config, schedule=dict(model.config["schedule"], partial_denoising_steps=7))
     deep = replace(model, config=cfg)
-    for method, over in (("mctd", {"subplans": None}), ("greedy", {})):
-        planner, _, params = build_planner(method, deep, task, over)
+    for method in ("mctd", "greedy"):
+        planner, _, params = build_planner(method, deep, task, {"subplans": None})
         assert planner.partial_denoising_steps == params["partial_denoising_steps"] == 7
+        # by default both search trees are the paper's S = 5 subplans deep
+        planner, _, params = build_planner(method, deep, task)
+        assert planner.rows.max_depth == 5 and params["subplans"] is None
+        assert params["partial_denoising_steps"] == -(-planner.rows.last_row // 5)
     planner, _, params = build_planner("mctd", deep, task, {"partial_denoising_steps": 20})
     assert params["partial_denoising_steps"] == 20 and planner.max_depth == -(-planner.last_row // 20)
     assert build_planner("mctd", deep, task, {"subplans": None})[0].max_depth == -(-planner.last_row // 7)

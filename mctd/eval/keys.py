@@ -11,7 +11,9 @@ A planner parameter added later is absent from the records stored before it exis
 with one value of it (the one that leaves the old behaviour unchanged), which `INTRODUCED` names
 per method. `tests/test_keys.py` fails while some parameter that `build_planner` resolves is
 neither stored in every committed record nor listed there, so adding a parameter cannot orphan
-committed episodes silently. Stores of schema 1 (keys over the parameters that differed from a
+committed episodes silently. A change of a planner's code that alters its episodes at unchanged
+parameters bumps its `revision`, which joins the setting past 1 (`eval.sweep.episode_setting`).
+Stores of schema 1 (keys over the parameters that differed from a
 hand-kept list of neutral values) were rewritten once by scripts/migrate_stores.py.
 """
 from __future__ import annotations
@@ -21,7 +23,7 @@ import json
 
 SCHEMA = 2
 # method -> {planner parameter added after schema 2: the value every earlier record ran with}.
-INTRODUCED: dict[str, dict[str, object]] = {}
+INTRODUCED: dict[str, dict[str, object]] = {"greedy": {"subplans": None}}
 
 
 def setting_hash(task: str, method: str, setting: dict) -> str:

@@ -54,11 +54,12 @@ def check_sweep(preset: str, tasks: list[str], methods: list[str], seeds: list[i
             raise ConfigError(f"seeds must be whole numbers in 0..{MAX_SEED}, got {seed!r}")
 
 
-def episode_setting(params: dict, preset: str, model, performer: dict | None = None) -> dict:
+def episode_setting(params: dict, preset: str, model, performer: dict | None = None, revision: int = 1) -> dict:
     """What an episode's key hashes besides task and method (`mctd.eval.keys`): the resolved planner
-    parameters, the planning model's preset, step and weights, and the cube performer's identity."""
+    parameters, the planner's code revision past 1 (`Planner.revision`), the planning model's preset,
+    step and weights, and the cube performer's identity."""
     return dict(params, preset=preset, checkpoint_step=model.config["step"], weights=model.config["weights_id"],
-                **(performer or {}))
+                **({"revision": revision} if revision > 1 else {}), **(performer or {}))
 
 
 def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[str], task_ids: list[int],
@@ -104,7 +105,7 @@ def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[
                                                    train_if_missing)
             env = env or task.make_env()
             planner, horizon, params = build_planner(method, model, task, planner_override)
-            setting = episode_setting(params, mp, model, performer)
+            setting = episode_setting(params, mp, model, performer, planner.revision)
             h = setting_hash(task_name, method, setting)
             # Seed-major order: a sweep stopped early leaves whole seeds (all tasks), so its
             # per-seed success rates stay unbiased.

@@ -32,6 +32,10 @@ class Planner(ABC):
     e.g. {"warp_threshold": 1.41}); empty = the task's own (the release's)."""
 
     name: str
+    # Bumped when a change alters the episodes this planner plays for unchanged parameters; past 1 it
+    # joins the episodes' keys (`mctd.eval.sweep.episode_setting`), so episodes of older code are
+    # not taken for new ones.
+    revision: int = 1
 
     def __init__(self, model: PlanDenoiser, evaluator: dict | None = None):
         self.model = model

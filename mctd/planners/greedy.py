@@ -4,50 +4,55 @@ The same partial denoising, jumpy simulation and plan evaluator as MCTD, but no 
 and no backtracking: at every depth, `children` candidates continue the current plan, each is
 simulated and scored, and only the best is kept. Candidates cycle through the meta-action set; to
 make candidates of one parent differ beyond the set's size, their DDIM steps are stochastic
-(`eta`, default 1; the root's candidates also start from independent noise).
+(`eta`, default 1, in expansion and simulation alike; the root's candidates also start from
+independent noise). The depth is MCTD's: S subplans (`SubplanRows`).
 """
 from __future__ import annotations
 
-import torch
-
+from mctd.diffusion.sampling import check_guidance_gradient, denoise, initial_noise
 from mctd.errors import ConfigError
-from mctd.diffusion.sampling import denoise, initial_noise
 from mctd.planners.base import Planner
 from mctd.planners.guidance import goal_guidance
-from mctd.planners.mctd import MCTD, POINTMAZE_GUIDANCE
+from mctd.planners.mctd import POINTMAZE_GUIDANCE
+from mctd.planners.rows import SubplanRows
 
 
 class GreedySearch(Planner):
     name = "greedy"
+    revision = 2  # 2: S subplans (MCTD's depth) and eta in simulation too; 1 ran the model's rows, eta 0 there
 
     def __init__(self, model, children: int = 5, guidance_scales=POINTMAZE_GUIDANCE,
                  partial_denoising_steps: int | None = None, jumpy_interval: int = 10, eta: float = 1.0,
-                 schedule: str = "pyramid", guidance_gradient: str = "network", pyramid_slope: int | None = None):
+                 schedule: str = "pyramid", guidance_gradient: str = "network", pyramid_slope: int | None = None,
+                 subplans: int | None = None):
         super().__init__(model)
-        if int(children) < 1:
-            raise ConfigError(f"children must be >= 1, got {children!r}")
-        # Reuse MCTD's validation and row bookkeeping (same rows per depth, same matrix).
-        self.rows = MCTD(model, guidance_scales, partial_denoising_steps, jumpy_interval, schedule=schedule,
-                         guidance_gradient=guidance_gradient, pyramid_slope=pyramid_slope)
-        self.children, self.eta, self.pyramid_slope = int(children), float(eta), self.rows.pyramid_slope
-        self.partial_denoising_steps = self.rows.partial_denoising_steps
+        if int(children) < 1 or int(jumpy_interval) < 1:
+            raise ConfigError(f"children and jumpy_interval must be >= 1, got {children!r}, {jumpy_interval!r}")
+        self.guidance_scales = [float(s) for s in guidance_scales]
+        if not self.guidance_scales:
+            raise ConfigError("guidance_scales is empty; greedy search needs at least one meta-action")
+        self.rows = SubplanRows(model, schedule, pyramid_slope, partial_denoising_steps, subplans)
+        self.pyramid_slope, self.partial_denoising_steps = self.rows.pyramid_slope, self.rows.partial_denoising_steps
+        self.children, self.eta, self.jumpy_interval = int(children), float(eta), int(jumpy_interval)
+        self.guidance_gradient = check_guidance_gradient(guidance_gradient)
 
     def _plan(self, task, start, goal, generator):
         r = self.rows
         ctx, guide = self.model.start_token(start), goal_guidance(task, self.model, start, goal)
         start_np, goal_np = start[0].numpy(), goal[0].numpy()
         tokens, best_plan, searches = None, None, 0
+
+        def step(x, lo, hi, scale, stride):
+            return denoise(self.model, x, ctx, r.matrix, lo, hi, guide if scale else None, scale, stride,
+                           eta=self.eta, generator=generator, guidance_gradient=self.guidance_gradient)
+
         for depth in range(1, r.max_depth + 1):
             lo, hi = r.rows_of_depth(depth)
             scored = []
             for c in range(self.children):
-                scale = r.guidance_scales[c % len(r.guidance_scales)]
-                x = tokens if tokens is not None else initial_noise(self.model, 1, generator)
-                x = denoise(self.model, x, ctx, r.matrix, lo, hi, guide if scale else None, scale,
-                            eta=self.eta, generator=generator, guidance_gradient=r.guidance_gradient)
-                clean = x if hi >= r.last_row else denoise(self.model, x, ctx, r.matrix, hi, r.last_row,
-                                                           guide if scale else None, scale, r.jumpy_interval,
-                                                           guidance_gradient=r.guidance_gradient)
+                scale = self.guidance_scales[c % len(self.guidance_scales)]
+                x = step(tokens if tokens is not None else initial_noise(self.model, 1, generator), lo, hi, scale, 1)
+                clean = x if hi >= r.last_row else step(x, hi, r.last_row, scale, self.jumpy_interval)
                 plan = self.model.tokens_to_plan(clean)[0].numpy()
                 scored.append((task.evaluate_plan(plan, start_np, goal_np), c, x, plan))
                 searches += 1

@@ -24,10 +24,11 @@ from collections import defaultdict
 import numpy as np
 import torch
 
-from mctd.diffusion.sampling import SCHEDULES, check_guidance_gradient, denoise, initial_noise, scheduling_matrix
+from mctd.diffusion.sampling import check_guidance_gradient, denoise, initial_noise
 from mctd.errors import ConfigError, choice
 from mctd.planners.base import Planner
 from mctd.planners.meta_actions import SearchTargets
+from mctd.planners.rows import SubplanRows
 from mctd.planners.tree import BACKUPS, Node, backpropagate, select_child
 
 POINTMAZE_GUIDANCE = (0.0, 0.1, 0.5, 1.0, 2.0)   # release, point maze medium/large
@@ -111,28 +112,16 @@ class MCTD(Planner):
             raise ConfigError("guidance_scales is empty; MCTD needs at least one meta-action, e.g. [0, 0.1, 0.5, 1, 2]")
         if backup not in BACKUPS:
             raise choice("backup", backup, BACKUPS)
-        if schedule not in SCHEDULES:
-            raise choice("schedule", schedule, SCHEDULES)
-        self.pyramid_slope = int(model.pyramid_slope if pyramid_slope is None else pyramid_slope)
-        self.matrix = scheduling_matrix(schedule, model.plan_tokens, model.schedule.sampling_steps, self.pyramid_slope)
-        self.last_row = self.matrix.shape[0] - 1
-        if subplans is not None:
-            if partial_denoising_steps is not None:
-                raise ConfigError(f"give subplans ({subplans!r}) or partial_denoising_steps "
-                                  f"({partial_denoising_steps!r}), not both")
-            if int(subplans) < 1:
-                raise ConfigError(f"subplans must be >= 1, got {subplans!r}")
-            partial_denoising_steps = max(1, -(-self.last_row // int(subplans)))
-        if partial_denoising_steps is None:
-            partial_denoising_steps = model.partial_denoising_steps
-        for name, v in (("partial_denoising_steps", partial_denoising_steps), ("jumpy_interval", jumpy_interval),
-                        ("max_search", max_search), ("parallel_selections", parallel_selections),
-                        ("gradient_every", gradient_every)):
+        self.rows = SubplanRows(model, schedule, pyramid_slope, partial_denoising_steps, subplans)
+        self.schedule, self.pyramid_slope, self.matrix = schedule, self.rows.pyramid_slope, self.rows.matrix
+        self.last_row, self.partial_denoising_steps = self.rows.last_row, self.rows.partial_denoising_steps
+        for name, v in (("jumpy_interval", jumpy_interval), ("max_search", max_search),
+                        ("parallel_selections", parallel_selections), ("gradient_every", gradient_every)):
             if int(v) < 1:
                 raise ConfigError(f"{name} must be >= 1, got {v!r}")
-        self.partial_denoising_steps, self.jumpy_interval = int(partial_denoising_steps), int(jumpy_interval)
+        self.jumpy_interval = int(jumpy_interval)
         self.max_search, self.uct_weight = int(max_search), float(uct_weight)
-        self.backup, self.schedule, self.early_stop = backup, schedule, bool(early_stop)
+        self.backup, self.early_stop = backup, bool(early_stop)
         self.parallel_selections, self.gradient_every = int(parallel_selections), int(gradient_every)
         self.object_wise, self.hold_others = bool(object_wise), bool(hold_others)
         if self.hold_others and not self.object_wise:
@@ -156,13 +145,10 @@ class MCTD(Planner):
 
     @property
     def max_depth(self) -> int:
-        """Depth of terminal nodes: ceil(last_row / partial_denoising_steps) (release: 5 for 50 tokens)."""
-        return -(-self.last_row // self.partial_denoising_steps)
+        return self.rows.max_depth
 
     def rows_of_depth(self, depth: int) -> tuple[int, int]:
-        """Schedule rows [from, to] that the expansion creating a depth-`depth` node denoises."""
-        lo = (depth - 1) * self.partial_denoising_steps
-        return min(lo, self.last_row), min(lo + self.partial_denoising_steps, self.last_row)
+        return self.rows.rows_of_depth(depth)
 
     def _new_node(self, parent: Node | None, action: int | None, row: int, tokens) -> Node:
         depth = 0 if parent is None else parent.depth + 1

@@ -88,7 +88,8 @@ def default_params(method: str, task) -> dict:
                     guidance_gradient="network", eta=0.0, open_loop_horizon=REPLAN_HORIZON)
     scales = CUBE_GUIDANCE if task.guidance_objects else GIANT_GUIDANCE if maze == "giant" else POINTMAZE_GUIDANCE
     if method == "greedy":
-        return dict(children=5, guidance_scales=list(scales), partial_denoising_steps=None, jumpy_interval=10,
+        return dict(children=5, guidance_scales=list(scales), partial_denoising_steps=None, subplans=PAPER_SUBPLANS,
+                    jumpy_interval=10,
                     eta=1.0, schedule="pyramid", pyramid_slope=None, guidance_gradient="network",
                     open_loop_horizon=task.episode_steps)
     return dict(guidance_scales=list(scales), partial_denoising_steps=None, subplans=PAPER_SUBPLANS, jumpy_interval=10,
