@@ -25,34 +25,38 @@ def plot_plans_vs_rollouts(task, episodes: dict, path) -> None:
     save_figure(fig, path)
 
 
-def plot_tree(task, tree, chosen, guidance_scales, path, decode, max_nodes: int = 24) -> None:
-    """Tree layout by depth; each node is a small maze showing its noisy plan (grey; the x_t tokens
-    decoded as if clean by `decode`, tokens -> frames) and its simulated plan (colour); the chosen
-    path is outlined in red."""
-    nodes = [n for n in tree.nodes() if n.depth > 0][:max_nodes]
-    on_path = set(map(id, chosen.path())) if chosen is not None else set()
-    depths = sorted({n.depth for n in nodes})
-    per_depth = {d: [n for n in nodes if n.depth == d] for d in depths}
-    cols = max(len(v) for v in per_depth.values())
-    number = {id(n): k for k, n in enumerate(nodes, start=1)}  # node numbers shown in the titles
-    fig = plt.figure(figsize=(1.9 * cols, 2.3 * len(depths) + 0.4))
-    for r, d in enumerate(depths):
-        for c, n in enumerate(per_depth[d]):
-            ax = fig.add_subplot(len(depths), cols, r * cols + c + 1)
+def plot_tree(task, tree, chosen, guidance_scales, path, decode) -> None:
+    """The search along its chosen path, one row per depth: the path's node at that depth and its
+    siblings (one per meta-action tried), each a small maze with its partially denoised plan (grey;
+    the x_t tokens decoded as if clean by `decode`) and its jumpy simulation (blue); the chosen path
+    is outlined in red. Without a chosen node the path follows the most visited child."""
+    if chosen is None:
+        chosen = tree
+        while chosen.children:
+            chosen = max(chosen.children.values(), key=lambda n: n.visits)
+    steps = chosen.path()[1:]
+    cols = max(len(n.parent.children) for n in steps) if steps else 1
+    fig, axes = plt.subplots(max(1, len(steps)), cols, figsize=(2.4 * cols, 2.9 * max(1, len(steps)) + 0.6),
+                             squeeze=False)
+    for row, node in zip(axes, steps):
+        siblings = sorted(node.parent.children.values(), key=lambda n: n.action)
+        for ax, n in zip(row, siblings):
             draw_maze(ax, task.geometry)
             if n.tokens is not None:
                 noisy = decode(n.tokens)
-                ax.plot(noisy[:, 0], noisy[:, 1], ".", color="0.35", ms=1.5)
+                ax.plot(noisy[:, 0], noisy[:, 1], ".", color="0.35", ms=2)
             if n.simulated is not None:
-                ax.plot(n.simulated[:, 0], n.simulated[:, 1], "-", color="tab:blue", lw=1)
-            scale = guidance_scales[n.action]
-            parent = f"#{number[id(n.parent)]}" if id(n.parent) in number else "root"
-            ax.set_title(f"#{number[id(n)]} <- {parent} g={scale:g}\nr={n.reward:.2f} visits={n.visits}", fontsize=7,
-                         color="red" if id(n) in on_path else "black")
-            if id(n) in on_path:
-                for s in ax.spines.values():
-                    s.set_edgecolor("red")
-                    s.set_linewidth(2)
-    fig.suptitle("MCTD search tree: rows are depths, '#k <- #p g=s' is node k expanded from p with guidance s; "
-                 "grey: partially denoised plan, blue: its jumpy simulation; red: chosen path", fontsize=8)
+                ax.plot(n.simulated[:, 0], n.simulated[:, 1], "-", color="tab:blue", lw=1.3)
+            ax.set_title(f"depth {n.depth}, g={guidance_scales[n.action]:g}\nr={n.reward:.2f}, visits {n.visits}",
+                         fontsize=9, color="red" if n is node else "black")
+            if n is node:
+                for spine in ax.spines.values():
+                    spine.set_edgecolor("red")
+                    spine.set_linewidth(2.5)
+        for ax in row[len(siblings):]:
+            ax.axis("off")
+    fig.suptitle(f"MCTD search tree ({len(tree.nodes()) - 1} nodes) along the chosen path (red), one row per depth,\n"
+                 "each with its siblings; g: guidance scale (meta-action), r: simulation reward; "
+                 "grey: partially denoised plan, blue: its jumpy simulation", fontsize=10)
+    fig.tight_layout()
     save_figure(fig, path)
