@@ -155,7 +155,7 @@ def main(argv=None) -> int:
 
             from mctd.planners.registry import setting_overrides
 
-            check_sweep(args.preset, args.tasks, args.methods, args.seeds)  # before the store is opened
+            check_sweep(args.preset, args.tasks, args.methods, args.seeds, args.task_ids)  # before the store is opened
             overrides = setting_overrides(args.setting, args.methods, _method_overrides(args.set))
             root = Path(args.checkpoints) if args.checkpoints else None
             records = run_sweep(EpisodeStore(Path(args.store)), args.preset, args.tasks, args.methods,

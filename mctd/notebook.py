@@ -8,24 +8,77 @@ that runs it. `run_missing=true` runs the missing episodes; `publish=true` write
 `runs/small/<notebook>/`.
 
 papermill `-p` passes strings ("true", "[1, 2]"); `parameters(...)` parses each value to the type of
-its default and rejects unknown names, including a misspelt `-p` that papermill injects as a new
-variable, before any work starts.
+its default, checks it against its name's domain (`DOMAINS`: known names, ranges) and rejects
+unknown names, including a misspelt `-p` that papermill injects as a new variable, before any work
+starts.
 """
 from __future__ import annotations
 
 import ast
 from pathlib import Path
 
-from mctd.config import parse_value
+from mctd.config import parse_value, preset_names
 from mctd.errors import ConfigError, choice
 from mctd.eval.provenance import set_command
 from mctd.eval.store import EpisodeStore, missing_episodes
+from mctd.eval.sweep import MAX_SEED, TASK_IDS
+from mctd.sections.ablations import ABLATIONS
+from mctd.sections.maze import MAZE_TABLES
+from mctd.tasks.cube_data import CUBES
+from mctd.tasks.pointmaze import MAZES
 
 REPO = Path(__file__).resolve().parent.parent
 FIGURES = REPO / "figures"                # what notebooks publish (tracked)
 RUNS = REPO / "runs"                      # default output of every notebook run (ignored by git)
 SMALL_OUT = RUNS / "small"                # small mode never writes into the tracked figures/
 STORE = "episodes.jsonl"                  # each notebook's episode store, in its output folder
+
+
+def _names(valid, kind: str, allow: tuple = ()):
+    """A domain: every value one of `valid` (or of `allow`)."""
+    def check(name, values):
+        for v in values:
+            if v not in valid and v not in allow:
+                raise choice(f"{kind} in {name}:", v, valid)
+    return check
+
+
+def _numbers(low: float, high: float | None = None, kind: str = "a whole number"):
+    """A domain: every value in [low, high] (None: no upper bound)."""
+    def check(name, values):
+        for v in values:
+            if v < low or (high is not None and v > high):
+                bound = f"at least {low}" if high is None else f"in {low}..{high}"
+                raise ConfigError(f"{name} must be {kind} {bound}, got {v!r}")
+    return check
+
+
+_presets = _names(preset_names(), "preset")
+_point_mazes = _names(tuple(MAZES), "point maze")
+_positive = _numbers(1, kind="a count")
+_seeds = _numbers(0, MAX_SEED)
+_non_negative = _numbers(0, kind="a number")
+# Every notebook parameter's domain beyond its type, by name (one place for all notebooks).
+DOMAINS = {
+    "preset": _presets, "presets": _presets, "other_presets": _presets, "bench_presets": _presets,
+    "diffuser_preset": _names(preset_names(), "preset", allow=("",)),
+    "mazes": _point_mazes, "bench_mazes": _point_mazes, "subplan_mazes": _point_mazes,
+    "stitch_mazes": _names(tuple(f"{m}-stitch" for m in ("medium", "large")), "stitch maze"),
+    "cubes": _names(tuple(CUBES), "cube count"), "tables": _names(tuple(MAZE_TABLES), "maze table"),
+    "ablations": _names(ABLATIONS, "ablation"),
+    "task_ids": _numbers(min(TASK_IDS), max(TASK_IDS)), "seeds": _seeds, "bench_seeds": _seeds, "gate_seeds": _seeds,
+    "max_search": _positive, "max_searches": _positive, "slope_max_searches": _positive,
+    "eta1_max_searches": _positive, "diffuser_steps": _positive, "random_search_samples": _positive,
+    "samples": _positive, "performer_trials": _positive, "pyramid_slopes": _positive,
+    "guidance_scale": _non_negative, "diffuser_guidance_scale": _non_negative, "gate_eta": _non_negative,
+}
+
+
+def check_domains(values: dict) -> None:
+    """ConfigError for the first value outside its name's domain (`DOMAINS`; None passes)."""
+    for name, value in values.items():
+        if name in DOMAINS and value is not None:
+            DOMAINS[name](name, value if isinstance(value, list) else [value])
 
 
 def injected_names(history: list[str] | None = None) -> list[str]:
@@ -58,6 +111,7 @@ def parameters(given: dict, types: dict, notebook: str | None = None, injected: 
         if name not in types:
             raise choice("notebook parameter", name, types)
     out = {name: parse_value(name, value, types[name]) for name, value in given.items()}
+    check_domains(out)
     if notebook:
         set_command(f"notebooks/{notebook}.ipynb " + " ".join(f"-p {k} {v!r}" for k, v in out.items()))
     return out

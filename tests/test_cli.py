@@ -95,6 +95,7 @@ def test_train_stop_at_and_init_root(tmp_path, data_root, capsys):
 
 @pytest.mark.parametrize("args, message", [
     (["--seeds", "-1"], "seeds must be whole numbers in 0..4294966, got -1"),
+    (["--task-ids", "6"], "unknown task id 6; valid choices: 1, 2, 3, 4, 5"),
     (["--set", "mctd.eta=abc"], "mctd parameter eta must be a float, got 'abc'"),
     (["--set", "mctd.max_search=1.5"], "mctd parameter max_search must be an int, got 1.5"),
     (["--set", "mctd.subplans=two"], "mctd parameter subplans must be an int or None, got 'two'"),

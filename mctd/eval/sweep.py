@@ -38,17 +38,22 @@ def method_variants(methods: list[str], overrides: dict | None = None) -> list[t
     return [(LABELS.get(m, m), m, (overrides or {}).get(m, {})) for m in methods]
 
 
+TASK_IDS = (1, 2, 3, 4, 5)  # every task's evaluation tasks (OGBench's five)
 MAX_SEED = 2 ** 32 // 1000 - 1  # run_episode seeds numpy with the seed and torch with seed * 1000 + task id
 
 
-def check_sweep(preset: str, tasks: list[str], methods: list[str], seeds: list[int] = ()) -> None:
-    """Refuse an unknown preset, task or method (ConfigError naming the valid ones) or a seed outside
-    0..MAX_SEED before anything runs."""
+def check_sweep(preset: str, tasks: list[str], methods: list[str], seeds: list[int] = (),
+                task_ids: list[int] = ()) -> None:
+    """Refuse an unknown preset, task, method or task id (ConfigError naming the valid ones) or a
+    seed outside 0..MAX_SEED before anything runs."""
     named = (("preset", [preset], preset_names()), ("task", tasks, TASKS), ("method", methods, METHODS))
     for kind, values, valid in named:
         for value in values:
             if value not in valid:
                 raise choice(kind, value, valid)
+    for task_id in task_ids:
+        if task_id not in TASK_IDS:
+            raise choice("task id", task_id, TASK_IDS)
     for seed in seeds:
         if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed <= MAX_SEED:
             raise ConfigError(f"seeds must be whole numbers in 0..{MAX_SEED}, got {seed!r}")
@@ -80,7 +85,7 @@ def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[
     share the cores (measured, README).
     """
     variants = variants or method_variants(methods, overrides)
-    check_sweep(preset, tasks, [method for _, method, _ in variants], seeds)
+    check_sweep(preset, tasks, [method for _, method, _ in variants], seeds, task_ids)
     torch.set_num_threads(threads)
     out = []
     for task_name in tasks:
