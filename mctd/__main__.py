@@ -1,4 +1,4 @@
-"""Command line: `python -m mctd {generate,train,performer,expert,quality,gate,sweep,failures,convert} ...` (see `python -m mctd -h`)."""
+"""Command line: `python -m mctd {generate,sprites,train,performer,expert,quality,gate,sweep,failures,convert} ...` (see `python -m mctd -h`)."""
 from __future__ import annotations
 
 import argparse
@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from mctd.config import key_values, load_preset
-from mctd.errors import ConfigError
+from mctd.errors import ConfigError, choice
 
 
 def _overrides(pairs):
@@ -37,6 +37,11 @@ def main(argv=None) -> int:
     g.add_argument("--size", default="paper", help="cubes: paper (OGBench's episode counts) or cpu (ours, smaller)")
     g.add_argument("--splits", nargs="+", default=["train", "val"])
     g.add_argument("--root", default=None, help="dataset cache root (default: $MCTD_CACHE or ~/.cache/mctd)")
+    sp = sub.add_parser("sprites", help="render the visual point maze's ball sprites (mctd.tasks.visual_frames)")
+    sp.add_argument("mazes", nargs="+", metavar="MAZE", help="medium, large")
+    sp.add_argument("--out", default=None, help="folder of pointmaze-<maze>.npz (default: the committed checkpoints/sprites/)")
+    sp.add_argument("--probes", type=int, default=300, help="positions its frames are compared with MuJoCo's at")
+    sp.add_argument("--check", action="store_true", help="only compare the existing sprites with MuJoCo (no rendering)")
     t = sub.add_parser("train", help="train (or resume) a denoiser from a preset")
     t.add_argument("--preset", required=True)
     t.add_argument("--task", required=True)
@@ -126,6 +131,23 @@ def main(argv=None) -> int:
                     else:
                         rec = pointmaze_data.recipe(name, args.dataset, split=split)
                         print(pointmaze_data.generate(rec, args.root), flush=True)
+        elif args.command == "sprites":
+            from mctd.tasks.visual_frames import SPRITES, VISUAL_MAZES, BallCompositor, MujocoFrames, fidelity, \
+                probe_positions
+
+            for maze in args.mazes:  # every name checked before minutes of rendering
+                if maze not in VISUAL_MAZES:
+                    raise choice("visual maze", maze, VISUAL_MAZES)
+            for maze in args.mazes:
+                out = Path(args.out or SPRITES) / f"pointmaze-{maze}.npz"
+                if args.check:
+                    compositor = BallCompositor.load(maze, out)
+                else:
+                    compositor = BallCompositor.build(maze)
+                    compositor.save(out)
+                reference = MujocoFrames(maze)
+                report = fidelity(compositor, reference, probe_positions(reference.env.unwrapped.maze_map, args.probes))
+                print(f"pointmaze-{maze}: " + json.dumps({k: round(v, 4) for k, v in report.items()}), flush=True)
         elif args.command == "train":
             from mctd.checkpoints import train_checkpoint
 

@@ -1,10 +1,14 @@
-"""Atomic file writes: a killed process never leaves a half-written file under the final name."""
+"""Atomic file writes (a killed process never leaves a half-written file under the final name), the
+dataset cache folder, and the log-and-checkpoint cadence of training loops."""
 from __future__ import annotations
 
 import json
 import os
 import tempfile
+import time
 from pathlib import Path
+
+import numpy as np
 
 
 def atomic_path(final: Path):
@@ -55,3 +59,33 @@ def trim_log(path: Path, step: int) -> None:
     tmp = atomic_path(path)
     tmp.write_text("".join(x + "\n" for x in kept))
     commit(tmp, path)
+
+
+class StepCadence:
+    """A training loop's bookkeeping after each step: the mean of the logged values every
+    `log_every` steps appended to `<out_dir>/train_log.jsonl` (and printed with `progress`), and
+    `save()` every `checkpoint_every` steps, at `stop` and once `time_limit` seconds have passed
+    since it was made (then `done` says to stop: the run resumes from that checkpoint)."""
+
+    def __init__(self, out_dir: Path, log_every: int, checkpoint_every: int, stop: int, save,
+                 time_limit: float | None = None, progress: bool = True):
+        self.path, self.log_every, self.checkpoint_every, self.stop = Path(out_dir) / "train_log.jsonl", log_every, \
+            checkpoint_every, stop
+        self.save, self.time_limit, self.progress = save, time_limit, progress
+        self.began, self.values = time.perf_counter(), []
+
+    def done(self, step: int, elapsed: float, **values: float) -> bool:
+        """Record step `step`'s values (training seconds so far: `elapsed`); True if the run stops now."""
+        self.values.append(values)
+        if step % self.log_every == 0 or step == self.stop:
+            line = dict(step=step, **{k: float(np.mean([v[k] for v in self.values])) for k in values},
+                        seconds=round(elapsed, 1))
+            with open(self.path, "a") as f:
+                f.write(json.dumps(line) + "\n")
+            if self.progress:
+                print(line, flush=True)
+            self.values = []
+        out_of_time = self.time_limit is not None and time.perf_counter() - self.began > self.time_limit
+        if step % self.checkpoint_every == 0 or step == self.stop or out_of_time:
+            self.save()
+        return out_of_time

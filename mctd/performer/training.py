@@ -7,7 +7,6 @@ training, `train_state.pt` (weights, optimiser, RNG states) so a killed run resu
 from __future__ import annotations
 
 import copy
-import json
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -17,7 +16,7 @@ import torch
 
 from mctd.diffusion import checkpoint
 from mctd.errors import ConfigError, choice
-from mctd.io import atomic_path, commit, trim_log
+from mctd.io import StepCadence, atomic_path, commit, trim_log
 from mctd.performer.dql import DQLConfig, DQLPolicy
 from mctd.performer.goal_data import GoalTransitions
 from mctd.tasks import cube_data
@@ -98,7 +97,7 @@ def train_performer(recipe_name: str, cubes: str, out_dir: Path, dataset_root: P
                         numpy_rng=rng.bit_generator.state, step=step, elapsed=elapsed, config=config), tmp)
         commit(tmp, state_path)
 
-    began, log = time.perf_counter(), []
+    cadence = StepCadence(out_dir, cfg.log_every, cfg.checkpoint_every, stop, save, time_limit, progress)
     while step < stop:
         t0 = time.perf_counter()
         b = {k: torch.from_numpy(v) for k, v in samples.sample(rng, cfg.batch_size).items()}
@@ -120,19 +119,7 @@ def train_performer(recipe_name: str, cubes: str, out_dir: Path, dataset_root: P
                 pt.lerp_(p, cfg.tau)
         step += 1
         elapsed += time.perf_counter() - t0
-        log.append((actor_loss.item(), critic_loss.item()))
-        if step % cfg.log_every == 0 or step == stop:
-            a, c = np.mean(log, axis=0)
-            line = dict(step=step, actor_loss=float(a), critic_loss=float(c), seconds=round(elapsed, 1))
-            with open(out_dir / "train_log.jsonl", "a") as f:
-                f.write(json.dumps(line) + "\n")
-            if progress:
-                print(line, flush=True)
-            log = []
-        out_of_time = time_limit is not None and time.perf_counter() - began > time_limit
-        if step % cfg.checkpoint_every == 0 or step == stop or out_of_time:
-            save()
-        if out_of_time:
+        if cadence.done(step, elapsed, actor_loss=actor_loss.item(), critic_loss=critic_loss.item()):
             break
     if not (out_dir / "model.safetensors").exists():
         save()

@@ -30,15 +30,16 @@ EPISODE_STEPS = 1000        # OGBench evaluation episode cap, every maze size
 ENV_STEP_SCALE = 0.2        # the point env moves qpos += 0.2 * action
 
 
-def make_ogbench_env(maze: str, *, noise: bool, max_episode_steps: int, terminate_at_goal: bool):
-    """Build OGBench's `pointmaze-<maze>-v0`; `noise=False` removes start/goal noise (paper)."""
+def make_ogbench_env(maze: str, *, noise: bool, max_episode_steps: int, terminate_at_goal: bool, **kwargs):
+    """Build OGBench's `pointmaze-<maze>-v0`; `noise=False` removes start/goal noise (paper);
+    `kwargs` go to the env (e.g. ob_type="pixels", width=64, height=64)."""
     import gymnasium
     import ogbench  # noqa: F401  (registers the OGBench environments)
 
     if maze not in MAZES:
         raise choice("maze", maze, MAZES)
     env = gymnasium.make(f"pointmaze-{maze}-v0", terminate_at_goal=terminate_at_goal,
-                         max_episode_steps=max_episode_steps, add_noise_to_goal=noise)
+                         max_episode_steps=max_episode_steps, add_noise_to_goal=noise, **kwargs)
     if not noise:
         env.unwrapped._noise = 0.0
     return env

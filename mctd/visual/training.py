@@ -1,0 +1,97 @@
+"""Train (or resume) the visual point maze's VAE on frames of the navigate dataset's positions.
+
+Frames are rendered on the fly from dataset positions (`mctd.tasks.visual_frames`: ~10k frames per
+CPU-second), so no frame is stored. A checkpoint directory holds `model.safetensors` (the VAE),
+`config.json` (`kind`, VAE config, training settings, data recipe, step) and, while training,
+`train_state.pt` (weights, optimiser, RNG states, step) so a killed run resumes exactly.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from mctd.diffusion import checkpoint
+from mctd.errors import ConfigError
+from mctd.io import StepCadence, atomic_path, commit, trim_log
+from mctd.visual.vae import FrameVAE, VAEConfig
+
+KIND = "visual VAE"
+
+
+@dataclass
+class VAETrainConfig:
+    steps: int = 20_000
+    batch_size: int = 64
+    lr: float = 3e-4
+    checkpoint_every: int = 1000
+    log_every: int = 200
+    seed: int = 0
+    threads: int = 1
+
+
+def train_vae(positions: np.ndarray, renderer, out_dir: Path, vae: VAEConfig | None = None,
+              train: VAETrainConfig | None = None, data: dict | None = None, max_steps: int | None = None,
+              time_limit: float | None = None, progress: bool = True) -> dict:
+    """Train (or resume) a FrameVAE on frames `renderer.render_batch(positions[batch])` into
+    `out_dir`; `data` (the positions' recipe) is recorded and must match on resume."""
+    vae, cfg = vae or VAEConfig(), train or VAETrainConfig()
+    positions = np.asarray(positions, dtype=np.float64).reshape(-1, 2)
+    torch.set_num_threads(cfg.threads)
+    torch.manual_seed(cfg.seed)
+    model = FrameVAE(vae)
+    opt = torch.optim.Adam(model.parameters(), lr=cfg.lr)
+    gen, rng = torch.Generator().manual_seed(cfg.seed), np.random.default_rng(cfg.seed)
+    background = torch.from_numpy(np.asarray(renderer.arrays["background"]))
+    config = dict(kind=KIND, vae=vae.to_dict(), train=asdict(cfg), data=data or {}, step=0)
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    state_path, step, elapsed = out_dir / "train_state.pt", 0, 0.0
+    if state_path.exists():
+        state = torch.load(state_path, weights_only=False)
+        if {k: state["config"][k] for k in ("vae", "data")} != {k: config[k] for k in ("vae", "data")}:
+            raise ConfigError(f"{state_path} was trained with another VAE or data; use a new directory")
+        model.load_state_dict(state["model"])
+        opt.load_state_dict(state["opt"])
+        gen.set_state(state["torch_rng"])
+        rng.bit_generator.state = state["numpy_rng"]
+        step, elapsed = state["step"], state["elapsed"]
+    stop = min(cfg.steps, max_steps) if max_steps is not None else cfg.steps
+    trim_log(out_dir / "train_log.jsonl", step)
+
+    def save():
+        config.update(step=step, train_seconds=round(elapsed, 1))
+        checkpoint.save(out_dir, model, config)
+        tmp = atomic_path(state_path)
+        torch.save(dict(model=model.state_dict(), opt=opt.state_dict(), torch_rng=gen.get_state(),
+                        numpy_rng=rng.bit_generator.state, step=step, elapsed=elapsed, config=config), tmp)
+        commit(tmp, state_path)
+
+    cadence = StepCadence(out_dir, cfg.log_every, cfg.checkpoint_every, stop, save, time_limit, progress)
+    while step < stop:
+        t0 = time.perf_counter()
+        frames = torch.from_numpy(renderer.render_batch(positions[rng.integers(0, len(positions), cfg.batch_size)]))
+        loss, recon, kl = model.loss(frames, background, gen)
+        opt.zero_grad(set_to_none=True)
+        loss.backward()
+        opt.step()
+        step += 1
+        elapsed += time.perf_counter() - t0
+        if cadence.done(step, elapsed, reconstruction=recon.item(), kl=kl.item()):
+            break
+    if not (out_dir / "model.safetensors").exists():
+        save()
+    return config
+
+
+def load_vae(directory: Path) -> tuple[FrameVAE, dict]:
+    """A trained VAE (eval mode, float32) and its config; a ConfigError for anything else."""
+    config = checkpoint.read_config(directory, keys=())
+    if config.get("kind") != KIND:
+        raise ConfigError(f"{directory} is not a {KIND} checkpoint (kind {config.get('kind')!r})")
+    vae = FrameVAE(VAEConfig(**{k: tuple(v) if isinstance(v, list) else v for k, v in config["vae"].items()}))
+    vae.load_state_dict({k: v.float() for k, v in checkpoint.read_weights(directory).items()})
+    return vae.eval().requires_grad_(False), config

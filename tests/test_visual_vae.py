@@ -1,0 +1,55 @@
+"""The visual point maze's VAE: the ball-weighted loss, training that resumes exactly, loading."""
+import json
+
+import numpy as np
+import pytest
+import torch
+
+from mctd.errors import ConfigError
+from mctd.tasks.visual_frames import BallCompositor
+from mctd.visual.training import VAETrainConfig, load_vae, train_vae
+from mctd.visual.vae import FrameVAE, VAEConfig
+
+TINY = VAEConfig(channels=(4, 8))
+
+
+@pytest.fixture(scope="module")
+def renderer():
+    return BallCompositor.for_maze("medium")
+
+
+def test_the_ball_pixels_weigh_ball_weight_times_the_rest(renderer):
+    frames = torch.from_numpy(renderer.render_batch([[0.0, 0.0], [12.0, 13.0]]))
+    background = torch.from_numpy(renderer.arrays["background"])
+    ball = (frames.float() - background.float()).abs().amax(-1) > 8
+    assert 8 <= ball[0].sum() <= 40 and 8 <= ball[1].sum() <= 40  # a few pixels: the ball
+    torch.manual_seed(0)
+    vae = FrameVAE(TINY)
+    g = lambda: torch.Generator().manual_seed(1)  # noqa: E731  (the same z both times)
+    vae.config.ball_weight = 1.0
+    _, plain, kl = vae.loss(frames, background, g())
+    vae.config.ball_weight = 50.0
+    _, weighted, kl2 = vae.loss(frames, background, g())
+    recon = vae.decode(vae.encode(frames)[0] + (0.5 * vae.encode(frames)[1]).exp()
+                       * torch.randn((2, 8), generator=g()))
+    err = (recon - FrameVAE.pixels(frames)) ** 2
+    on_ball = (err * ball[:, None]).sum((1, 2, 3)).mean()
+    assert weighted.item() == pytest.approx(plain.item() + 49 * on_ball.item(), rel=1e-4)
+    assert kl.item() == pytest.approx(kl2.item())
+
+
+def test_training_resumes_exactly_and_the_loss_falls(renderer, tmp_path):
+    positions = np.random.default_rng(0).uniform(0, 20, (500, 2))
+    cfg = VAETrainConfig(steps=40, batch_size=8, log_every=10, checkpoint_every=20)
+    straight = train_vae(positions, renderer, tmp_path / "a", TINY, cfg, data=dict(maze="medium"), progress=False)
+    train_vae(positions, renderer, tmp_path / "b", TINY, cfg, data=dict(maze="medium"), max_steps=20, progress=False)
+    resumed = train_vae(positions, renderer, tmp_path / "b", TINY, cfg, data=dict(maze="medium"), progress=False)
+    assert straight["step"] == resumed["step"] == 40
+    logs = [[json.loads(x) for x in (tmp_path / d / "train_log.jsonl").read_text().splitlines()] for d in "ab"]
+    strip = lambda log: [{k: v for k, v in e.items() if k != "seconds"} for e in log]  # noqa: E731
+    assert strip(logs[0]) == strip(logs[1])  # the resumed run continued exactly
+    assert logs[0][-1]["reconstruction"] < logs[0][0]["reconstruction"]
+    vae, config = load_vae(tmp_path / "a")
+    assert config["kind"] == "visual VAE" and vae.config.channels == (4, 8)
+    with pytest.raises(ConfigError, match="another VAE or data"):
+        train_vae(positions, renderer, tmp_path / "b", TINY, cfg, data=dict(maze="large"), progress=False)
