@@ -90,3 +90,30 @@ def convert_weights(directory: Path, dtype: str) -> int:
     _write_weights(directory, {k: v.to(WEIGHT_DTYPES[dtype]) for k, v in read_weights(directory).items()})
     write_json(directory / "config.json", dict(config, weights_dtype=dtype))
     return (directory / "model.safetensors").stat().st_size
+
+
+def save_resume_state(path: Path, parts: dict, generator: torch.Generator, rng, step: int, elapsed: float,
+                      config: dict) -> None:
+    """Atomically write a training run's resume state: each of `parts` ({name: module or optimiser})
+    by its state_dict, the torch generator's and numpy Generator's states, step, seconds, config."""
+    tmp = atomic_path(Path(path))
+    try:
+        torch.save(dict({name: p.state_dict() for name, p in parts.items()}, torch_rng=generator.get_state(),
+                        numpy_rng=rng.bit_generator.state, step=step, elapsed=elapsed, config=config), tmp)
+        commit(tmp, Path(path))
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def load_resume_state(path: Path, parts: dict, generator: torch.Generator, rng, same: tuple, config: dict,
+                      what: str) -> tuple[int, float]:
+    """Restore what `save_resume_state` wrote into `parts` and the generators; (step, seconds).
+    The saved config must equal `config` in the keys `same`, else a ConfigError (`what` names it)."""
+    state = torch.load(path, weights_only=False)
+    if any(state["config"][k] != config[k] for k in same):
+        raise ConfigError(f"{path} was trained with another {what}; use a new directory")
+    for name, p in parts.items():
+        p.load_state_dict(state[name])
+    generator.set_state(state["torch_rng"])
+    rng.bit_generator.state = state["numpy_rng"]
+    return state["step"], state["elapsed"]

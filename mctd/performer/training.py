@@ -16,7 +16,7 @@ import torch
 
 from mctd.diffusion import checkpoint
 from mctd.errors import ConfigError, choice
-from mctd.io import StepCadence, atomic_path, commit, trim_log
+from mctd.io import StepCadence, trim_log
 from mctd.performer.dql import DQLConfig, DQLPolicy
 from mctd.performer.goal_data import GoalTransitions
 from mctd.tasks import cube_data
@@ -72,17 +72,10 @@ def train_performer(recipe_name: str, cubes: str, out_dir: Path, dataset_root: P
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     state_path, step, elapsed = out_dir / "train_state.pt", 0, 0.0
+    parts = dict(policy=policy, target=target, opt_actor=opt_actor, opt_critic=opt_critic)
     if state_path.exists():
-        state = torch.load(state_path, weights_only=False)
-        if state["config"]["dql"] != config["dql"] or state["config"]["data"] != config["data"]:
-            raise ConfigError(f"{state_path} was trained with another performer or dataset; use a new directory")
-        policy.load_state_dict(state["policy"])
-        target.load_state_dict(state["target"])
-        opt_actor.load_state_dict(state["opt_actor"])
-        opt_critic.load_state_dict(state["opt_critic"])
-        gen.set_state(state["torch_rng"])
-        rng.bit_generator.state = state["numpy_rng"]
-        step, elapsed = state["step"], state["elapsed"]
+        step, elapsed = checkpoint.load_resume_state(state_path, parts, gen, rng, ("dql", "data"), config,
+                                                     "performer or dataset")
     stop = min(cfg.steps, max_steps) if max_steps is not None else cfg.steps
     trim_log(out_dir / "train_log.jsonl", step)
 
@@ -91,11 +84,7 @@ def train_performer(recipe_name: str, cubes: str, out_dir: Path, dataset_root: P
         acting = copy.deepcopy(policy)
         acting.critics.load_state_dict(target.state_dict())   # acting ranks with the target critics (authors)
         checkpoint.save(out_dir, acting, config)
-        tmp = atomic_path(state_path)
-        torch.save(dict(policy=policy.state_dict(), target=target.state_dict(), opt_actor=opt_actor.state_dict(),
-                        opt_critic=opt_critic.state_dict(), torch_rng=gen.get_state(),
-                        numpy_rng=rng.bit_generator.state, step=step, elapsed=elapsed, config=config), tmp)
-        commit(tmp, state_path)
+        checkpoint.save_resume_state(state_path, parts, gen, rng, step, elapsed, config)
 
     cadence = StepCadence(out_dir, cfg.log_every, cfg.checkpoint_every, stop, save, time_limit, progress)
     while step < stop:

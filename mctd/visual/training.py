@@ -16,7 +16,7 @@ import torch
 
 from mctd.diffusion import checkpoint
 from mctd.errors import ConfigError
-from mctd.io import StepCadence, atomic_path, commit, trim_log
+from mctd.io import StepCadence, trim_log
 from mctd.visual.vae import FrameVAE, VAEConfig
 
 KIND = "visual VAE"
@@ -50,25 +50,16 @@ def train_vae(positions: np.ndarray, renderer, out_dir: Path, vae: VAEConfig | N
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     state_path, step, elapsed = out_dir / "train_state.pt", 0, 0.0
+    parts = dict(model=model, opt=opt)
     if state_path.exists():
-        state = torch.load(state_path, weights_only=False)
-        if {k: state["config"][k] for k in ("vae", "data")} != {k: config[k] for k in ("vae", "data")}:
-            raise ConfigError(f"{state_path} was trained with another VAE or data; use a new directory")
-        model.load_state_dict(state["model"])
-        opt.load_state_dict(state["opt"])
-        gen.set_state(state["torch_rng"])
-        rng.bit_generator.state = state["numpy_rng"]
-        step, elapsed = state["step"], state["elapsed"]
+        step, elapsed = checkpoint.load_resume_state(state_path, parts, gen, rng, ("vae", "data"), config, "VAE or data")
     stop = min(cfg.steps, max_steps) if max_steps is not None else cfg.steps
     trim_log(out_dir / "train_log.jsonl", step)
 
     def save():
         config.update(step=step, train_seconds=round(elapsed, 1))
         checkpoint.save(out_dir, model, config)
-        tmp = atomic_path(state_path)
-        torch.save(dict(model=model.state_dict(), opt=opt.state_dict(), torch_rng=gen.get_state(),
-                        numpy_rng=rng.bit_generator.state, step=step, elapsed=elapsed, config=config), tmp)
-        commit(tmp, state_path)
+        checkpoint.save_resume_state(state_path, parts, gen, rng, step, elapsed, config)
 
     cadence = StepCadence(out_dir, cfg.log_every, cfg.checkpoint_every, stop, save, time_limit, progress)
     while step < stop:
