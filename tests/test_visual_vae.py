@@ -53,3 +53,28 @@ def test_training_resumes_exactly_and_the_loss_falls(renderer, tmp_path):
     assert config["kind"] == "visual VAE" and vae.config.channels == (4, 8)
     with pytest.raises(ConfigError, match="another VAE or data"):
         train_vae(positions, renderer, tmp_path / "b", TINY, cfg, data=dict(maze="large"), progress=False)
+
+
+def test_the_position_estimator_learns_a_positions_code_and_reports_world_units():
+    from mctd.visual.readouts import PositionEstimator, fit
+
+    rng = np.random.default_rng(0)
+    xy = rng.uniform(0, 20, (3000, 2))
+    mix = rng.normal(size=(2, 8))
+    z = np.tanh(xy / 10 - 1) @ mix + 0.01 * rng.normal(size=(3000, 8))  # a smooth code of the position
+    est = PositionEstimator()
+    losses = fit(est, z[:2500], xy[:2500], steps=1500)
+    with torch.no_grad():
+        err = np.linalg.norm(est(torch.tensor(z[2500:], dtype=torch.float32)).numpy() - xy[2500:], axis=-1)
+    assert losses[-1] < 0.1 * losses[0] and np.median(err) < 0.5  # held out, in world units
+
+
+def test_inverse_dynamics_triples_hold_the_first_latent_before_the_start():
+    from mctd.visual.readouts import InverseDynamics
+
+    z = np.arange(6, dtype=float)[:, None] * np.ones((1, 8))
+    x = InverseDynamics.triples(z, stride=2)
+    assert x.shape == (4, 24)
+    assert x[:, 0].tolist() == [0, 0, 0, 1] and x[:, 8].tolist() == [0, 1, 2, 3] and x[:, 16].tolist() == [2, 3, 4, 5]
+    a = InverseDynamics().act(z[0], z[1], z[2])
+    assert a.shape == (2,) and np.abs(a).max() <= 1
