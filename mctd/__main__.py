@@ -32,9 +32,12 @@ def main(argv=None) -> int:
     sub = parser.add_subparsers(dest="command", required=True)
     g = sub.add_parser("generate", help="generate offline OGBench datasets (resumable)")
     g.add_argument("mazes", nargs="+", metavar="NAME",
-                   help="point mazes (medium, large, giant) or cube tasks (cube-single ... cube-quadruple)")
+                   help="point mazes (medium, large, giant), ant mazes (antmaze-medium ... antmaze-giant: give "
+                        "--expert) or cube tasks (cube-single ... cube-quadruple)")
     g.add_argument("--dataset", default="navigate", help="point maze: navigate or stitch")
     g.add_argument("--size", default="paper", help="cubes: paper (OGBench's episode counts) or cpu (ours, smaller)")
+    g.add_argument("--expert", default=None, metavar="DIR", help="ant mazes: the trained expert (python -m mctd expert)")
+    g.add_argument("--episodes", type=int, default=None, help="ant mazes: episodes (default: OGBench's)")
     g.add_argument("--splits", nargs="+", default=["train", "val"])
     g.add_argument("--root", default=None, help="dataset cache root (default: $MCTD_CACHE or ~/.cache/mctd)")
     sp = sub.add_parser("sprites", help="render the visual point maze's ball sprites (mctd.tasks.visual_frames)")
@@ -121,11 +124,25 @@ def main(argv=None) -> int:
     try:  # each command imports what it needs (torch, environments) only when it runs
 
         if args.command == "generate":
-            from mctd.tasks import cube_data, pointmaze_data
+            from mctd.tasks import antmaze_data, cube_data, pointmaze_data
 
+            policy = None
+            if any(name.startswith("antmaze-") for name in args.mazes):
+                from mctd.expert.evaluation import expert_policy
+
+                for name in args.mazes:  # every name checked before an hour of rollouts
+                    if name.startswith("antmaze-") and name.removeprefix("antmaze-") not in antmaze_data.ANT_MAZES:
+                        raise choice("ant maze", name, [f"antmaze-{m}" for m in antmaze_data.ANT_MAZES])
+                if not args.expert or not (Path(args.expert) / "actor.safetensors").exists():
+                    raise ConfigError(f"ant mazes need --expert DIR holding a trained expert's actor.safetensors "
+                                      f"(python -m mctd expert --out DIR); got {args.expert!r}")
+                policy, weights = expert_policy(Path(args.expert))
             for name in args.mazes:
                 for split in args.splits:
-                    if name.startswith("cube-"):
+                    if name.startswith("antmaze-"):
+                        rec = antmaze_data.recipe(name.removeprefix("antmaze-"), weights, args.episodes, split=split)
+                        print(antmaze_data.generate(rec, policy, args.root), flush=True)
+                    elif name.startswith("cube-"):
                         rec = cube_data.recipe(name.removeprefix("cube-"), args.size, split=split)
                         print(cube_data.generate(rec, args.root), flush=True)
                     else:

@@ -1,5 +1,6 @@
 """How good the ant expert is (issue 38, before any data is generated from it).
 
+`expert_policy`: the trained expert as the function the ant-maze data generator calls.
 `direction_speed`: the expert, acting on its mean action, in fresh `online-ant-xy-v0` episodes:
 the xy displacement along the commanded direction per env step (the reward it was trained on), as
 a mean over episodes and steps, and the share of episodes in which the ant fell (terminated).
@@ -25,6 +26,16 @@ def load_actor(directory: Path) -> SAC:
     agent = SAC(cfg["obs_dim"], cfg["action_dim"], recipe)
     agent.actor.load_state_dict({k: v.float() for k, v in load_file(str(Path(directory) / ACTOR)).items()})
     return agent.eval()
+
+
+def expert_policy(directory: Path):
+    """(the expert's deterministic policy: its 29-D input (ant state without x, y + direction) ->
+    mean action, its weights' identity: the first 12 hex digits of actor.safetensors' SHA-256)."""
+    import hashlib
+
+    agent = load_actor(directory)
+    weights = hashlib.sha256((Path(directory) / ACTOR).read_bytes()).hexdigest()[:12]
+    return (lambda x: agent.act(x, deterministic=True)), weights
 
 
 def direction_speed(agent: SAC, episodes: int = 5, seed: int = 1000, steps: int | None = None) -> dict:

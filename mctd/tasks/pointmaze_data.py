@@ -25,6 +25,7 @@ from mctd.tasks.pointmaze import DATASETS, MAZES, STITCH, PointMaze, make_ogbenc
 KEYS = {"observations": np.float32, "actions": np.float32, "terminals": np.float32,
         "qpos": np.float32, "qvel": np.float32}
 STITCH_HOP_CELLS = 4        # stitch goals lie at most this many cells (BFS) from the start
+POINT_DIMS = dict(observations=2, actions=2, qpos=2, qvel=2)
 
 
 def recipe(maze: str, dataset: str = "navigate", episodes: int | None = None,
@@ -57,8 +58,15 @@ def dataset_path(rec: dict, root: Path | None = None) -> Path:
     return root / "datasets" / name
 
 
-def _episode(env, geometry: MazeGeometry, rec: dict, rng: np.random.Generator) -> dict:
-    """Roll out one data-collection episode with the noisy BFS-oracle policy."""
+def navigate_episode(env, geometry: MazeGeometry, rec: dict, rng: np.random.Generator, policy,
+                     dims: dict[str, int]) -> dict:
+    """Roll out one data-collection episode of OGBench's maze recipes (point and ant alike).
+
+    Start in a random free cell, goal a random vertex cell (navigate) or a cell at most
+    STITCH_HOP_CELLS away (stitch), a new one on every success; each step the agent is told the
+    unit direction to the env's BFS-oracle subgoal: `policy(env, ob, direction, rng)` returns the
+    (noisy, clipped) action. `dims`: the width of each stored array (observations, actions, qpos,
+    qvel); each step stores the state before the action."""
     free = geometry.free_cells()
     vertices = geometry.vertex_cells()
 
@@ -76,14 +84,14 @@ def _episode(env, geometry: MazeGeometry, rec: dict, rng: np.random.Generator) -
     ob, _ = env.reset(seed=int(rng.integers(2**31)), options=dict(task_info=dict(init_ij=init_ij, goal_ij=goal_ij)))
     u = env.unwrapped
     n = rec["episode_length"]
-    out = {k: np.zeros((n, 2), np.float32) for k in ("observations", "actions", "qpos", "qvel")}
+    out = {k: np.zeros((n, dims[k]), np.float32) for k in ("observations", "actions", "qpos", "qvel")}
     out["terminals"] = np.zeros(n, np.float32)
     for t in range(n):
         xy = u.get_xy()
         subgoal, _ = u.get_oracle_subgoal(xy, u.cur_goal_xy)
         direction = subgoal - xy
         direction = direction / (np.linalg.norm(direction) + 1e-6)
-        action = np.clip(direction + rng.normal(0.0, rec["action_noise"], 2), -1.0, 1.0)
+        action = policy(env, ob, direction, rng)
         out["observations"][t] = ob
         out["qpos"][t] = u.data.qpos
         out["qvel"][t] = u.data.qvel
@@ -93,6 +101,11 @@ def _episode(env, geometry: MazeGeometry, rec: dict, rng: np.random.Generator) -
             u.set_goal(goal_ij=pick_goal(geometry.xy_to_ij(u.get_xy())))
     out["terminals"][-1] = 1.0
     return out
+
+
+def _oracle_step(rec: dict):
+    """The point's data policy: the oracle's direction + N(0, action_noise^2), clipped to [-1, 1]."""
+    return lambda env, ob, direction, rng: np.clip(direction + rng.normal(0.0, rec["action_noise"], 2), -1.0, 1.0)
 
 
 def generate(rec: dict, root: Path | None = None, chunk_episodes: int = 50, progress: bool = True) -> Path:
@@ -106,7 +119,8 @@ def generate(rec: dict, root: Path | None = None, chunk_episodes: int = 50, prog
         return env
 
     return episode_files.generate(dataset_path(rec, root), rec["episodes"], rec["seed"], KEYS, make_env,
-                                  lambda env, rng: _episode(env, geometry["maze"], rec, rng),
+                                  lambda env, rng: navigate_episode(env, geometry["maze"], rec, rng, _oracle_step(rec),
+                                                                    POINT_DIMS),
                                   chunk_episodes, progress)
 
 

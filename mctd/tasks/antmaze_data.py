@@ -1,0 +1,91 @@
+"""Offline regeneration of OGBench's ant-maze `navigate` datasets (issue 38).
+
+OGBench's recipe (data_gen_scripts/generate_locomaze.py) with its maze loop shared with the point
+maze (`pointmaze_data.navigate_episode`): the directional ant expert is fed the ant's state without
+x, y plus the unit direction to the BFS-oracle subgoal; its mean action gets N(0, 0.2^2) noise and
+is clipped to [-1, 1]. 1000 episodes of 1001 steps (medium, large), 500 of 2001 (giant), + 10 %
+validation; observations are the env's 29-D states (x, y first), qpos 15-D, qvel 14-D.
+
+The expert is handed in as a function (`policy`: ant state without x, y + direction -> mean action;
+`mctd.expert` builds it from a trained expert), and its weights' identity is part of the recipe,
+so data from another expert is another dataset. Generation is seeded, chunked and resumable like
+the point maze's (`episode_files`).
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from mctd.errors import choice
+from mctd.io import cache_dir
+from mctd.tasks import episode_files
+from mctd.tasks.maze_geometry import MazeGeometry
+from mctd.tasks.pointmaze_data import KEYS, navigate_episode
+
+ANT_MAZES = {"medium": dict(episodes=1000, episode_length=1001), "large": dict(episodes=1000, episode_length=1001),
+             "giant": dict(episodes=500, episode_length=2001)}
+ANT_DIMS = dict(observations=29, actions=8, qpos=15, qvel=14)
+
+
+def make_env(maze: str, max_episode_steps: int):
+    """OGBench's `antmaze-<maze>-v0` (its own start/goal noise kept: the dataset has it)."""
+    import gymnasium
+    import ogbench  # noqa: F401  (registers the OGBench environments)
+
+    if maze not in ANT_MAZES:
+        raise choice("ant maze", maze, ANT_MAZES)
+    return gymnasium.make(f"antmaze-{maze}-v0", terminate_at_goal=False, max_episode_steps=max_episode_steps)
+
+
+def recipe(maze: str, expert: str, episodes: int | None = None, episode_length: int | None = None,
+           action_noise: float = 0.2, seed: int = 0, split: str = "train") -> dict:
+    """The full description of one dataset (its cache key); `expert`: the expert's weights id."""
+    if maze not in ANT_MAZES:
+        raise choice("ant maze", maze, ANT_MAZES)
+    if split not in ("train", "val"):
+        raise choice("split", split, ("train", "val"))
+    size = ANT_MAZES[maze]
+    episodes = int(episodes if episodes is not None else size["episodes"])
+    if split == "val":
+        episodes = max(1, episodes // 10)
+    return dict(maze=maze, dataset="navigate", episodes=episodes,
+                episode_length=int(episode_length or size["episode_length"]), action_noise=float(action_noise),
+                seed=int(seed) + (10_000 if split == "val" else 0), split=split, expert=str(expert))
+
+
+def dataset_path(rec: dict, root: Path | None = None) -> Path:
+    root = Path(root) if root is not None else cache_dir()
+    name = (f"antmaze-{rec['maze']}-navigate-{rec['split']}-e{rec['episodes']}-l{rec['episode_length']}"
+            f"-n{rec['action_noise']:g}-s{rec['seed']}-x{rec['expert']}.npz")
+    return root / "datasets" / name
+
+
+def expert_step(policy, noise: float):
+    """The data policy: the expert's mean action on (state without x, y; direction) + N(0, noise^2)."""
+    def act(env, ob, direction, rng):
+        mean = policy(np.concatenate([np.asarray(ob, dtype=np.float64)[2:], direction]))
+        return np.clip(mean + rng.normal(0.0, noise, mean.shape), -1.0, 1.0)
+    return act
+
+
+def generate(rec: dict, policy, root: Path | None = None, chunk_episodes: int = 50, progress: bool = True) -> Path:
+    """Generate the dataset `rec` with the expert `policy` unless it exists; return its path."""
+    geometry = {}
+
+    def make():
+        env = make_env(rec["maze"], rec["episode_length"] + 1)
+        geometry["maze"] = MazeGeometry(np.array(env.unwrapped.maze_map, dtype=int))
+        return env
+
+    step = expert_step(policy, rec["action_noise"])
+    return episode_files.generate(dataset_path(rec, root), rec["episodes"], rec["seed"], KEYS, make,
+                                  lambda env, rng: navigate_episode(env, geometry["maze"], rec, rng, step, ANT_DIMS),
+                                  chunk_episodes, progress)
+
+
+def load(path: Path, rec: dict | None = None) -> dict[str, np.ndarray]:
+    """Load and check a dataset file (keys, dtypes, (episodes, length, 29) observations)."""
+    return episode_files.load(path, KEYS, feature_dims={"observations": ANT_DIMS["observations"]},
+                              shape=None if rec is None else (rec["episodes"], rec["episode_length"]),
+                              how_to_make="generate it with `python -m mctd generate antmaze-<maze> --expert DIR`")
