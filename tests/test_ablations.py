@@ -11,11 +11,17 @@ from tests.helpers import ScriptedTask
 
 
 def test_subplan_count_maps_to_rows_per_expansion():
-    last = 59  # cpu preset: 50 sampling steps + 10 plan tokens - 1
-    assert [subplan_steps(s, last) for s in (1, 3, 5, 20)] == [59, 20, 12, 3]
-    for s in (1, 3, 5, 20):  # S expansions reach the last row, S - 1 do not
-        p = subplan_steps(s, last)
-        assert -(-last // p) == s
+    from types import SimpleNamespace
+
+    from mctd.planners.rows import SubplanRows
+
+    # the cpu transformer: 50 sampling steps, 10 plan tokens -> last row 59
+    cpu = SimpleNamespace(plan_tokens=10, schedule=SimpleNamespace(sampling_steps=50), pyramid_slope=1,
+                          partial_denoising_steps=20)
+    assert [subplan_steps(s, 59) for s in (1, 3, 5, 20)] == [59, 20, 12, 3]
+    for s in (1, 3, 5, 20):  # the tree these rows build is S expansions deep
+        rows = SubplanRows(cpu, partial_denoising_steps=subplan_steps(s, 59))
+        assert rows.last_row == 59 and rows.max_depth == s
 
 
 def test_ablation_tables_have_the_papers_columns():

@@ -35,6 +35,7 @@ def test_benchmark_runs_every_planner_on_the_same_episodes(tmp_path, small_ckpt,
         assert get[(label + suffix, "success")]["n"] == 2
     assert get[(mctd + " + x0 guidance", "time_ratio")]["mean"] > 0
     assert {k[0] for k in get} == {mctd, fast} | {label + suffix for label, suffix in twins}
+    assert len(twins) == 11 and len({k[0] for k in get}) == 13  # 5 Sparse MCTD twins, 6 Fast-MCTD twins
     with open(tmp_path / "planning_benchmark.csv") as f:
         metrics = {r["metric"] for r in csv.DictReader(f)}
     assert {"success", "planning_seconds", "nfe"} <= metrics

@@ -215,6 +215,11 @@ def test_cube_plan_windows_hold_cube_positions(tiny_cubes, data_root):
     windows = cube_data.plan_dataset(task, episodes=3, seed=2, root=data_root, episode_length=60)
     batch = windows.sample(np.random.default_rng(0), 4)
     assert batch.shape == (4, 1 + 8, 6)
+    # window 0: episode 0's cube positions (2 cubes x 3) at steps 0, 5, ..., 40, normalised
+    positions = cube_data.cube_positions(cube_data.load(cube_data.dataset_path(rec, data_root), rec)["observations"],
+                                         "double")
+    np.testing.assert_allclose(windows.batch(np.array([0]))[0] * windows.std + windows.mean, positions[0, 0:41:5],
+                               atol=1e-5)
     with pytest.raises(ConfigError, match="unknown dataset size"):
         get_dataset("pointmaze-medium", size="tiny")
 

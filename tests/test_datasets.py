@@ -4,8 +4,6 @@ import pytest
 from mctd.errors import ConfigError
 from mctd.diffusion.windows import PlanWindows
 from mctd.tasks import pointmaze_data as data
-from mctd.tasks.maze_geometry import MazeGeometry
-from mctd.tasks.pointmaze import make_ogbench_env
 
 
 @pytest.fixture(scope="module")
@@ -48,16 +46,6 @@ def test_generation_is_deterministic_given_the_seed(tiny, tmp_path):
     np.testing.assert_array_equal(same["observations"], d["observations"])
     other = data.load(data.generate(dict(rec, seed=rec["seed"] + 1), tmp_path, chunk_episodes=4, progress=False))
     assert not np.array_equal(other["observations"], d["observations"])
-
-
-def test_vertex_goal_sampling_matches_definition():
-    env = make_ogbench_env("large", noise=True, max_episode_steps=5, terminate_at_goal=False)
-    g = MazeGeometry(np.array(env.unwrapped.maze_map))
-    env.close()
-    m = g.maze_map
-    for i, j in g.vertex_cells():
-        corridor = {(m[i - 1, j], m[i + 1, j], m[i, j - 1], m[i, j + 1])} & {(0, 0, 1, 1), (1, 1, 0, 0)}
-        assert not corridor
 
 
 def test_generation_resumes_from_finished_chunks(tmp_path):

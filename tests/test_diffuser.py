@@ -19,8 +19,12 @@ from tests.helpers import ScriptedTask
 @pytest.mark.parametrize("frames", [101, 201, 501, 1001])  # context + sparse/dense plans of each maze
 def test_unet_keeps_the_shape_for_every_horizon(frames):
     net = TemporalUNet(UNetConfig(token_dim=2))
-    out = net(torch.randn(2, frames, 2), torch.randint(0, 256, (2, frames)))
+    x, levels = torch.randn(2, frames, 2), torch.randint(0, 256, (2, frames))
+    out = net(x, levels)
     assert out.shape == (2, frames, 2)
+    moved = x.clone()
+    moved[:, -1] += 1.0  # the last frame reaches the output: nothing is lost to padding or cropping
+    assert not torch.allclose(net(moved, levels)[:, -1], out[:, -1])
 
 
 def test_paper_unet_size_and_single_noise_level():
@@ -117,7 +121,7 @@ def test_random_search_returns_the_highest_scoring_sample(setup):
     planner = Diffuser(model, samples=5, scale_set=[0.01, 0.3], batch=2)
     res = planner.plan(scripted, np.zeros(4), np.array([20.0, 20.0]), torch.Generator().manual_seed(0))
     np.testing.assert_array_equal(scripted.seen[5], scripted.seen[1])  # first of the tied best
-    assert res.searches == 5
+    assert res.searches == 5 and len(res.info["scales"]) == 5
     assert all(min(abs(v - 0.01), abs(v - 0.3)) < 1e-6 for v in res.info["scales"])
 
 

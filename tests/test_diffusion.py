@@ -92,8 +92,11 @@ def test_denoise_row_skipping_reaches_the_same_row_with_fewer_calls(small_ckpt):
     full = denoise(model, x, ctx, matrix, 0, matrix.shape[0] - 1)
     n_full, model.nfe = model.nfe, 0
     jumpy = denoise(model, x, ctx, matrix, 0, matrix.shape[0] - 1, row_stride=5)
-    assert n_full == matrix.shape[0] - 1 and model.nfe == -(-(matrix.shape[0] - 1) // 5)
-    assert full.shape == jumpy.shape
+    assert n_full == matrix.shape[0] - 1 == 29 and model.nfe == 6  # rows 0, 5, ..., 25, then 29
+    # the same as denoising through the sub-matrix of the rows it visits, one step each
+    visited = matrix[list(range(0, 29, 5)) + [29]]
+    through = denoise(model, x, ctx, visited, 0, visited.shape[0] - 1)
+    assert torch.allclose(jumpy, through, atol=1e-6) and not torch.allclose(jumpy, full, atol=1e-3)
     # Rows that keep a token at pure noise leave it untouched.
     part = denoise(model, x, ctx, matrix, 0, 3)
     untouched = matrix[3] == matrix[0]

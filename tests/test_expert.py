@@ -65,6 +65,11 @@ def test_direction_speed_of_a_saved_expert_is_measured_on_seeded_episodes(tmp_pa
 
     train_expert(tmp_path / "e", SACConfig(**TINY), progress=False)
     agent = load_actor(tmp_path / "e")
+    before = np.random.get_state()[1].copy()
     one, two = direction_speed(agent, episodes=2, steps=30), direction_speed(agent, episodes=2, steps=30)
+    assert np.array_equal(np.random.get_state()[1], before)  # numpy's global generator is given back
     assert one == two and len(one["speed_per_episode"]) == 2 and 0.0 <= one["fell"] <= 1.0
-    assert abs(one["speed_per_step"]) < 1.0  # an ant moves well under 1 unit per 0.05 s step
+    assert one["speed_per_step"] == pytest.approx(np.mean(one["speed_per_episode"]))
+    other = direction_speed(agent, episodes=2, steps=30, seed=7)
+    assert other["speed_per_episode"] != one["speed_per_episode"]  # other episodes, other directions
+    assert 0 < abs(one["speed_per_step"]) < 1.0  # an ant moves, but well under 1 unit per step

@@ -55,16 +55,10 @@ def test_a_new_planner_parameter_keeps_the_committed_episodes_found(monkeypatch,
     before = EpisodeStore(store_path)
     mctd_keys = [k for k, r in before.records.items() if r.get("schema") == SCHEMA and r["method"] == "mctd"]
     assert mctd_keys
-    real = registry.default_params
-
-    def with_knob(method, task):
-        return dict(real(method, task), new_knob=7) if method == "mctd" else real(method, task)
-
-    monkeypatch.setattr(registry, "default_params", with_knob)
-    # unlisted, the new parameter would orphan them: new sweeps hash it, the old records lack it
+    # a new parameter's default joins every new sweep's setting (build_planner resolves all): unlisted,
+    # the old records, which lack it, would answer to other keys than those sweeps look up
     rec = before.records[mctd_keys[0]]
-    fresh = dict(rec["params"], new_knob=7)
-    assert setting_hash(rec["task"], "mctd", fresh) != rec["param_hash"]
+    assert setting_hash(rec["task"], "mctd", dict(rec["params"], new_knob=7)) != rec["param_hash"]
     # listed in INTRODUCED with the value they ran with, every one answers to the new sweeps' key
     monkeypatch.setattr(keys, "INTRODUCED", {"mctd": {"new_knob": 7}})
     after = EpisodeStore(store_path)
@@ -73,4 +67,4 @@ def test_a_new_planner_parameter_keeps_the_committed_episodes_found(monkeypatch,
         r = before.records[k]
         new_key = keys.record_key(r["task"], "mctd", setting_hash(r["task"], "mctd", dict(r["params"], new_knob=7)),
                                   r["task_id"], r["seed"])
-        assert new_key in after and after.records[new_key] is not None
+        assert new_key in after and new_key not in before

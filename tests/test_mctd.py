@@ -1,4 +1,5 @@
 from dataclasses import replace
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -9,6 +10,7 @@ from mctd.errors import ConfigError
 from mctd.planners.diffusion_forcing import DiffusionForcing
 from mctd.planners.mctd import MCTD
 from mctd.planners.registry import build_planner
+from mctd.planners.rows import SubplanRows
 from mctd.tasks import get_task
 
 
@@ -27,13 +29,14 @@ def obs_goal(task, task_id=1):
 def test_rows_each_depth_covers(setup):
     model, _ = setup
     planner = MCTD(model, partial_denoising_steps=20)
-    last = planner.matrix.shape[0] - 1  # pyramid: K + T rows
-    assert last == model.schedule.sampling_steps + model.plan_tokens - 1
-    assert planner.rows_of_depth(1) == (0, 20)
-    assert planner.rows_of_depth(2) == (20, min(40, last))
-    assert planner.max_depth == -(-last // 20)
+    assert planner.matrix.shape[0] - 1 == planner.last_row == 29  # pyramid: K (20) + T (10) rows
+    assert planner.rows_of_depth(1) == (0, 20) and planner.rows_of_depth(2) == (20, 29)
+    assert planner.max_depth == 2
     # Release sizes: 50 plan tokens, 50 sampling steps -> 99 rows after the first -> depth 5.
-    assert -(-(50 + 50 - 1) // 20) == 5
+    release = SimpleNamespace(plan_tokens=50, schedule=SimpleNamespace(sampling_steps=50), pyramid_slope=1,
+                              partial_denoising_steps=20)
+    rows = SubplanRows(release)
+    assert rows.last_row == 99 and rows.max_depth == 5 and rows.rows_of_depth(5) == (80, 99)
 
 
 def test_seeded_plan_is_reproducible(setup):
@@ -141,8 +144,8 @@ def test_pyramid_slope_deepens_the_tree(setup):
     model, task = setup
     flat, steep = (build_planner("mctd", model, task, {"pyramid_slope": s, "subplans": None})[0] for s in (1, 5))
     k, t = model.schedule.sampling_steps, model.plan_tokens
-    assert flat.last_row == k + t - 1 and steep.last_row == k + 5 * (t - 1)
-    assert steep.max_depth == -(-steep.last_row // 20) > flat.max_depth
+    assert (k, t) == (20, 10) and flat.last_row == 29 and steep.last_row == 65
+    assert steep.max_depth == 4 and flat.max_depth == 2
     with pytest.raises(ConfigError, match="pyramid_slope must be >= 1"):
         build_planner("diffusion_forcing", model, task, {"pyramid_slope": 0})
 
@@ -158,10 +161,10 @@ def test_partial_denoising_steps_default_to_the_models_and_are_reported(setup):
         # by default both search trees are the paper's S = 5 subplans deep
         planner, _, params = build_planner(method, deep, task)
         assert planner.rows.max_depth == 5 and params["subplans"] is None
-        assert params["partial_denoising_steps"] == -(-planner.rows.last_row // 5)
+        assert params["partial_denoising_steps"] == 6  # ceil(29 / 5)
     planner, _, params = build_planner("mctd", deep, task, {"partial_denoising_steps": 20})
-    assert params["partial_denoising_steps"] == 20 and planner.max_depth == -(-planner.last_row // 20)
-    assert build_planner("mctd", deep, task, {"subplans": None})[0].max_depth == -(-planner.last_row // 7)
+    assert params["partial_denoising_steps"] == 20 and planner.max_depth == 2
+    assert build_planner("mctd", deep, task, {"subplans": None})[0].max_depth == 5  # ceil(29 / 7)
 
 
 def test_fewer_sampling_steps_shorten_the_pyramid_and_the_search(setup):
@@ -169,13 +172,13 @@ def test_fewer_sampling_steps_shorten_the_pyramid_and_the_search(setup):
     k, t = model.schedule.sampling_steps, model.plan_tokens
     few, _, params = build_planner("mctd", model, task, {"sampling_steps": 4, "partial_denoising_steps": 3,
                                                          "early_stop": False, "max_search": 1})
-    assert few.last_row == 4 + t - 1 and few.max_depth == -(-(4 + t - 1) // 3) and params["sampling_steps"] == 4
+    assert few.last_row == 13 and few.max_depth == 5 and params["sampling_steps"] == 4
     assert model.schedule.sampling_steps == k  # the shared checkpoint model is left as it was
     obs, goal = obs_goal(task)
     res = few.plan(task, obs, goal, torch.Generator().manual_seed(0))
     # One search: the root child's 3 rows of partial denoising, then a jumpy simulation of the
     # remaining rows (interval 10) to the last row.
-    assert res.nfe == 3 + -(-(few.last_row - 3) // 10)
+    assert res.nfe == 3 + 1  # rows 3 -> 13 in one jump
     with pytest.raises(ConfigError, match="sampling_steps"):
         build_planner("mctd", model, task, {"sampling_steps": 0})
 
@@ -272,11 +275,11 @@ def test_parallel_search_spends_the_same_work_per_search_in_fewer_rounds(setup):
 
 def test_subplans_set_the_tree_depth_and_store_as_the_rows_they_resolve_to(setup):
     model, task = setup
-    last = MCTD(model).last_row
-    for s in (1, 3, 5):
+    assert MCTD(model).last_row == 29
+    for s, rows in ((1, 29), (3, 10), (5, 6)):
         planner, _, params = build_planner("mctd", model, task, {"subplans": s})
-        assert planner.max_depth == -(-last // -(-last // s)) <= s
-        assert params["partial_denoising_steps"] == -(-last // s) and params["subplans"] is None
+        assert planner.max_depth == s
+        assert params["partial_denoising_steps"] == rows and params["subplans"] is None
     with pytest.raises(ConfigError, match="not both"):
         MCTD(model, subplans=5, partial_denoising_steps=12)
     with pytest.raises(ConfigError, match="subplans must be >= 1"):

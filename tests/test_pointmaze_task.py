@@ -36,14 +36,12 @@ def test_wall_touch_reports_first_segment_depth_and_cell(medium):
 
 def test_vertex_cells_exclude_straight_corridors(medium):
     g = medium.geometry
-    vertices = set(g.vertex_cells())
-    # (3, 4) in medium has free cells left/right and walls above/below? check by definition
-    for i, j in g.free_cells():
-        m = g.maze_map
-        straight = (m[i - 1, j] == 0 and m[i + 1, j] == 0 and m[i, j - 1] == 1 and m[i, j + 1] == 1) or \
-                   (m[i, j - 1] == 0 and m[i, j + 1] == 0 and m[i - 1, j] == 1 and m[i + 1, j] == 1)
-        assert ((i, j) in vertices) != straight
-    assert 0 < len(vertices) < len(g.free_cells())
+    # medium's five straight corridor cells (two opposite free neighbours, two walls); every other
+    # free cell, junctions such as (3, 2) and dead ends such as (1, 1), is a vertex (goal) cell
+    corridors = {(3, 3), (4, 5), (5, 1), (5, 6), (6, 2)}
+    assert len(g.free_cells()) == 26
+    assert set(map(tuple, g.vertex_cells())) == set(map(tuple, g.free_cells())) - corridors
+    assert (3, 2) in set(map(tuple, g.vertex_cells())) and (1, 1) in set(map(tuple, g.vertex_cells()))
 
 
 def test_evaluator_on_hand_made_plans(medium):

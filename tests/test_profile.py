@@ -32,6 +32,11 @@ def setup(small_ckpt):
 
 def test_profile_phases_add_up_to_the_plans_and_leave_the_plan_unchanged(setup):
     model, task = setup
+    originals = [(mctd_module, "denoise"), (torch.autograd, "grad"), (mctd_module, "backpropagate"),
+                 (PlanDenoiser, "predict_x0"), (PlanDenoiser, "tokens_to_plan"), (mctd_module.MCTD, "_select"),
+                 (mctd_module.MCTD, "_new_node"), (type(task), "evaluate_plan"), (type(task), "warps")]
+    before = [getattr(obj, name) for obj, name in originals]
+    fallback = vars(mctd_module.MCTD)["_fallback"]  # a staticmethod, and one again afterwards
     params = dict(max_search=12, parallel_selections=4, stop_on="simulation", eta=1.0, gradient_every=2)
     planner, _, _ = build_planner("parallel_mctd", model, task, params)
     start, goal = task.task_start_goal(1)
@@ -43,6 +48,7 @@ def test_profile_phases_add_up_to_the_plans_and_leave_the_plan_unchanged(setup):
     assert seconds["forward"] > 0 and seconds["guidance"] > 0 and seconds["tree"] > 0
     assert sum(out["forward_calls_by_batch"].values()) > 0 and max(out["forward_calls_by_batch"]) <= 4
     # the instrumentation is gone afterwards and did not change the search
-    assert mctd_module.denoise.__name__ == "denoise"
+    assert all(getattr(obj, name) is was for (obj, name), was in zip(originals, before))
+    assert vars(mctd_module.MCTD)["_fallback"] is fallback
     again = planner.plan(task, np.concatenate([start, np.zeros(2)]), goal, torch.Generator().manual_seed(3))
     assert np.array_equal(plain.plan, again.plan) and plain.nfe == again.nfe
