@@ -98,3 +98,12 @@ def test_greedy_search_denoises_at_its_eta_in_expansion_and_simulation(small_ckp
     g.plan(task, np.concatenate([start, np.zeros(2)]), goal, torch.Generator().manual_seed(0))
     assert g.rows.max_depth == 2 and set(seen) == {0.3}
     assert len(seen) == 2 * 2 + 2  # each child expands; those above the last row are simulated too
+
+
+def test_set_2_is_the_point_mazes_default_meta_action_set_to_the_key():
+    from mctd.eval.keys import setting_hash
+    from mctd.planners.mctd import POINTMAZE_GUIDANCE
+
+    assert META_ACTION_SETS["Set 2"] == list(POINTMAZE_GUIDANCE)
+    assert setting_hash("t", "mctd", {"guidance_scales": META_ACTION_SETS["Set 2"]}) == \
+        setting_hash("t", "mctd", {"guidance_scales": list(POINTMAZE_GUIDANCE)})

@@ -20,9 +20,11 @@ from mctd.eval.sweep import checkpoint_steps, cost_rows, run_sweep, success_rows
 from mctd.eval.tables import write_table
 from mctd.planners.registry import MCTD_SETTINGS
 
-META_ACTION_SETS = {  # paper Sec. 5.6.2: exploration-biased (1) .. exploitation-biased (4), extremes (5)
-    "Set 1": [0, 0.02, 0.05, 0.07, 0.1], "Set 2": [0, 0.1, 0.5, 1, 2], "Set 3": [0.5, 1, 2, 3, 4],
-    "Set 4": [4, 5, 6, 7, 8], "Set 5": [0.1, 0.1, 1, 10, 100],
+# paper Sec. 5.6.2: exploration-biased (1) .. exploitation-biased (4), extremes (5); floats, as the
+# planners' defaults are, so Set 2 (the point maze's default) keys Table 1's episodes
+META_ACTION_SETS = {
+    "Set 1": [0.0, 0.02, 0.05, 0.07, 0.1], "Set 2": [0.0, 0.1, 0.5, 1.0, 2.0], "Set 3": [0.5, 1.0, 2.0, 3.0, 4.0],
+    "Set 4": [4.0, 5.0, 6.0, 7.0, 8.0], "Set 5": [0.1, 0.1, 1.0, 10.0, 100.0],
 }
 ONE_SHOT = 10_000  # a jumpy interval past the last row: simulation jumps straight to a clean plan
 
