@@ -71,6 +71,11 @@ def main(argv=None) -> int:
                     help="override a recipe value (mctd.expert.sac.SACConfig), e.g. train_steps=100000")
     ex.add_argument("--minutes", type=float, default=None, help="stop (resumably) after this many minutes")
     ex.add_argument("--stop-at", type=int, default=None, metavar="STEP", help="stop (resumably) at this step")
+    ex.add_argument("--evaluate", action="store_true",
+                    help="measure the trained expert instead (speed along its direction; the BFS oracle + expert "
+                         "on each ant maze's 5 tasks) into DIR/quality.json")
+    ex.add_argument("--export", default=None, metavar="DEST",
+                    help="write the trained expert's actor (float16), config and log into DEST (to commit)")
     q = sub.add_parser("quality", help="sample-quality gate of a checkpoint")
     q.add_argument("checkpoint")
     q.add_argument("--samples", type=int, default=100)
@@ -185,6 +190,23 @@ def main(argv=None) -> int:
             from mctd.expert.sac import recipe_with
             from mctd.expert.training import train_expert
 
+            if args.export:
+                from mctd.expert.training import export_expert
+
+                print(f"expert exported to {export_expert(Path(args.out), Path(args.export))}")
+                return 0
+            if args.evaluate:
+                from mctd.expert.evaluation import direction_speed, expert_policy, load_actor
+                from mctd.io import write_json
+                from mctd.tasks.antmaze_data import ANT_MAZES, oracle_reach
+
+                policy, weights = expert_policy(Path(args.out))
+                report = dict(weights=weights, direction_speed=direction_speed(load_actor(Path(args.out))),
+                              oracle_reach={m: oracle_reach(m, policy, max_steps=1500 if m == "giant" else 1000)
+                                            for m in ANT_MAZES})
+                write_json(Path(args.out) / "quality.json", report)
+                print(json.dumps(report))
+                return 0
             recipe = recipe_with(_overrides(args.set))
             cfg = train_expert(Path(args.out), recipe, minutes=args.minutes, stop_at=args.stop_at)
             print(f"step {cfg['step']} of {recipe.train_steps}, {cfg['train_seconds']} s trained, in {args.out}")

@@ -42,3 +42,9 @@ def test_ant_mazes_need_a_trained_expert_and_a_known_name(tmp_path, capsys):
     assert not (tmp_path / "datasets").exists()
     with pytest.raises(Exception, match="unknown ant maze 'huge'"):
         ad.recipe("huge", "x")
+
+
+def test_oracle_reach_runs_each_task_until_success_or_the_cap():
+    still = ad.oracle_reach("medium", lambda x: np.zeros(8), task_ids=(1, 2), max_steps=15)
+    assert [r["task_id"] for r in still] == [1, 2]
+    assert all(not r["success"] and r["steps"] == 15 for r in still)  # an ant that does not move

@@ -73,3 +73,20 @@ def test_direction_speed_of_a_saved_expert_is_measured_on_seeded_episodes(tmp_pa
     other = direction_speed(agent, episodes=2, steps=30, seed=7)
     assert other["speed_per_episode"] != one["speed_per_episode"]  # other episodes, other directions
     assert 0 < abs(one["speed_per_step"]) < 1.0  # an ant moves, but well under 1 unit per step
+
+
+def test_an_exported_expert_is_float16_and_acts_as_the_trained_one_to_half_precision(tmp_path, capsys):
+    from safetensors.torch import load_file
+
+    from mctd.__main__ import main
+    from mctd.expert.evaluation import expert_policy
+
+    train_expert(tmp_path / "e", SACConfig(**TINY), progress=False)
+    assert main(["expert", "--out", str(tmp_path / "e"), "--export", str(tmp_path / "x")]) == 0
+    assert sorted(p.name for p in (tmp_path / "x").iterdir()) == ["actor.safetensors", "config.json"]  # no log yet
+    assert {v.dtype for v in load_file(str(tmp_path / "x" / "actor.safetensors")).values()} == {torch.float16}
+    (full, a), (half, b) = expert_policy(tmp_path / "e"), expert_policy(tmp_path / "x")
+    x = np.random.default_rng(0).normal(size=29)
+    assert a != b and np.abs(full(x) - half(x)).max() < 1e-2
+    assert main(["expert", "--out", str(tmp_path / "none"), "--export", str(tmp_path / "y")]) == 2
+    assert "holds no trained expert" in capsys.readouterr().err and not (tmp_path / "y").exists()

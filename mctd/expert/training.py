@@ -10,8 +10,8 @@ Resumable: at the first episode end after every `checkpoint_every` steps (and wh
 out) the run writes, atomically, its networks, optimiser, temperature, replay buffer, step and
 every random state (torch, numpy's global state the wrapper draws directions from, the env's own
 generator), so a killed run resumes from its last checkpoint and continues as it would have.
-The actor alone goes to `actor.safetensors` (float16 on `export`): the dataset generator needs
-nothing else.
+The actor alone goes to `actor.safetensors` (`export_expert` writes it as float16 with the config
+and log, to commit): the dataset generator needs nothing else.
 """
 from __future__ import annotations
 
@@ -187,6 +187,29 @@ def train_expert(out: Path, config: SACConfig | None = None, minutes: float | No
     if not (out / CONFIG).exists() or json.loads((out / CONFIG).read_text())["step"] != run["step"]:
         checkpoint()  # a run stopped before its first episode ended
     return json.loads((out / CONFIG).read_text())
+
+
+def export_expert(source: Path, dest: Path) -> Path:
+    """What the dataset generator needs of a trained expert, to commit: its config.json, train log
+    and actor as float16 (never the optimiser or the replay); written atomically into `dest`."""
+    from safetensors.torch import load_file, save_file
+
+    source, dest = Path(source), Path(dest)
+    if not (source / ACTOR).exists() or not (source / CONFIG).exists():
+        raise ConfigError(f"{source} holds no trained expert ({ACTOR} and {CONFIG}); train one with "
+                          f"`python -m mctd expert --out {source}`")
+    dest.mkdir(parents=True, exist_ok=True)
+    for name in (n for n in (CONFIG, LOG) if (source / n).exists()):
+        tmp = atomic_path(dest / name)
+        tmp.write_bytes((source / name).read_bytes())
+        commit(tmp, dest / name)
+    tmp = atomic_path(dest / ACTOR)
+    try:
+        save_file({k: v.half().contiguous() for k, v in load_file(str(source / ACTOR)).items()}, str(tmp))
+        commit(tmp, dest / ACTOR)
+    finally:
+        tmp.unlink(missing_ok=True)
+    return dest
 
 
 def _truncate_log(out: Path, step: int) -> None:

@@ -89,3 +89,28 @@ def load(path: Path, rec: dict | None = None) -> dict[str, np.ndarray]:
     return episode_files.load(path, KEYS, feature_dims={"observations": ANT_DIMS["observations"]},
                               shape=None if rec is None else (rec["episodes"], rec["episode_length"]),
                               how_to_make="generate it with `python -m mctd generate antmaze-<maze> --expert DIR`")
+
+
+def oracle_reach(maze: str, policy, task_ids=(1, 2, 3, 4, 5), max_steps: int = 1000, seed: int = 0) -> list[dict]:
+    """The expert's ceiling on each evaluation task: fed the noiseless direction to the BFS oracle's
+    subgoal (no action noise), does the ant reach the goal (the env's `success`) within `max_steps`?
+    One seeded episode per task; [{task_id, success, steps}]."""
+    env = make_env(maze, max_steps)
+    u, out = env.unwrapped, []
+    try:
+        for task_id in task_ids:
+            np.random.seed(seed)  # OGBench's reset draws its start noise and stabilising steps here
+            ob, _ = env.reset(seed=seed, options=dict(task_id=task_id))
+            success, steps, done = False, 0, False
+            while not (success or done):
+                xy = u.get_xy()
+                subgoal, _ = u.get_oracle_subgoal(xy, u.cur_goal_xy)
+                direction = (subgoal - xy) / (np.linalg.norm(subgoal - xy) + 1e-6)
+                ob, _, terminated, truncated, info = env.step(np.clip(policy(
+                    np.concatenate([np.asarray(ob, dtype=np.float64)[2:], direction])), -1.0, 1.0))
+                steps += 1
+                success, done = bool(info["success"]), terminated or truncated
+            out.append(dict(task_id=task_id, success=success, steps=steps))
+    finally:
+        env.close()
+    return out
