@@ -80,16 +80,17 @@ def test_early_stop_fires_on_a_goal_reaching_terminal_plan(setup):
         def goal_step(self, plan, start, goal):  # ... and reaches the goal at its last frame
             return len(plan) - 1
 
-    planner = MCTD(model, max_search=50)
+    planner = MCTD(model, max_search=50, stop_on="terminal", subplans=None)  # Algorithm 1 as printed, depth 2
     res = planner.plan(Always(), obs, goal, torch.Generator().manual_seed(0))
     assert res.info["solved"]
     # Unvisited children go first, so every level is filled before the next; the first terminal
     # plan (all are "successes" here) ends the search.
     assert res.searches == len(planner.guidance_scales) * (planner.max_depth - 1) + 1
-    never = MCTD(model, max_search=50).plan(task, obs, np.array([1e3, 1e3]), torch.Generator().manual_seed(0))
+    never = MCTD(model, max_search=50, stop_on="terminal", subplans=None).plan(task, obs, np.array([1e3, 1e3]),
+                                                                              torch.Generator().manual_seed(0))
     assert not never.info["solved"] and never.searches > planner.max_depth
     # The release's rule: the first goal-reaching simulation (the first expansion here) ends it.
-    first = MCTD(model, max_search=50, stop_on="simulation").plan(Always(), obs, goal, torch.Generator().manual_seed(0))
+    first = MCTD(model, max_search=50).plan(Always(), obs, goal, torch.Generator().manual_seed(0))  # the default
     assert first.info["solved"] and first.searches == 1 and first.info["chosen"].depth == 1
     np.testing.assert_array_equal(first.plan[:-1], first.info["chosen"].simulated)  # + the goal appended
     with pytest.raises(ConfigError, match="unknown stop_on 'leaf'.*terminal.*simulation"):
@@ -138,6 +139,17 @@ def test_the_tree_planners_default_to_the_papers_mctd(setup):
     assert old.stop_on == "terminal" and old.partial_denoising_steps == model.partial_denoising_steps
     # rows per expansion given: they set the depth instead of the default S
     assert build_planner("mctd", model, task, {"partial_denoising_steps": 7})[0].partial_denoising_steps == 7
+    assert MCTD(model, partial_denoising_steps=7).partial_denoising_steps == 7
+    # the class's own defaults are the registry's: MCTD(model) is the paper's MCTD too
+    from mctd.planners.mctd import MCTDSettings
+    from mctd.planners.registry import default_params
+
+    defaults = default_params("mctd", task)
+    own = {f: getattr(MCTDSettings(), f) for f in MCTDSettings.__dataclass_fields__}
+    assert {k: list(v) if isinstance(v, tuple) else v for k, v in own.items()} == \
+        {k: defaults[k] for k in own}
+    with pytest.raises(ConfigError, match="unknown MCTD setting 'depth'; valid choices: guidance_scales"):
+        MCTD(model, depth=3)
 
 
 def test_pyramid_slope_deepens_the_tree(setup):

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 from collections import defaultdict
+from dataclasses import dataclass, fields, replace
 
 import numpy as np
 import torch
@@ -28,19 +29,25 @@ from mctd.diffusion.sampling import check_guidance_gradient, denoise, initial_no
 from mctd.errors import ConfigError, choice
 from mctd.planners.base import Planner
 from mctd.planners.meta_actions import SearchTargets
-from mctd.planners.rows import SubplanRows
+from mctd.planners.rows import SubplanRows, depth_overrides
 from mctd.planners.tree import BACKUPS, Node, backpropagate, select_child
 
 POINTMAZE_GUIDANCE = (0.0, 0.1, 0.5, 1.0, 2.0)   # release, point maze medium/large
 GIANT_GUIDANCE = (0.5, 1.0, 2.0, 3.0, 4.0)       # paper, giant maze
 CUBE_GUIDANCE = (1.0, 2.0, 4.0)                  # paper, cubes: per cube (Appendix "Guidance Set")
 STOP_RULES = ("terminal", "simulation")          # which goal-reaching plans end the search early
+PAPER_SUBPLANS = 5  # S (Sec. 3.1: "S = 5 and N = 500"); the release: 50 tokens, 20 rows per expansion
 
 
-class MCTD(Planner):
-    """Args (paper Appendix, "MCTD Hyperparameters"):
+@dataclass(frozen=True)
+class MCTDSettings:
+    """Every parameter of MCTD (paper Appendix "MCTD Hyperparameters"); the defaults are the paper's
+    MCTD as the release runs it (Table 1's MCTD row). Grouped: the tree search, the denoising, the
+    plan evaluator, object-wise planning. Fields:
+
         guidance_scales: the meta-action set, one child per scale (release point maze: 0,.1,.5,1,2).
-        partial_denoising_steps: schedule rows one expansion advances (None: the model's; paper 20).
+        partial_denoising_steps: schedule rows one expansion advances (given without S, they set the
+            depth; None with S None: the model's own, paper 20).
         subplans: the paper's S (Sec. 5.6.3), expansions from noise to a clean plan = the tree's depth;
             sets partial_denoising_steps = ceil(last row / S) (None: use partial_denoising_steps).
             The release's depth is 5 (50 tokens, 20 rows each); the sparse cpu transformer's 10
@@ -88,47 +95,79 @@ class MCTD(Planner):
             double task 4). False: every object to its target.
     """
 
+    # the tree search (Sec. 3.1, 3.4; Algorithm 1)
+    guidance_scales: tuple = POINTMAZE_GUIDANCE
+    max_search: int = 500
+    uct_weight: float = math.sqrt(2)
+    backup: str = "max"
+    early_stop: bool = True
+    stop_on: str = "simulation"
+    parallel_selections: int = 1
+    # the denoising (Sec. 3.1-3.3)
+    subplans: int | None = PAPER_SUBPLANS
+    partial_denoising_steps: int | None = None
+    jumpy_interval: int = 10
+    schedule: str = "pyramid"
+    pyramid_slope: int | None = None
+    sampling_steps: int | None = None
+    eta: float = 0.0
+    guidance_gradient: str = "network"
+    gradient_every: int = 1
+    # the plan evaluator (Sec. 3.5)
+    warp_threshold: float | None = None
+    slide_step: float | None = None
+    # object-wise planning (Sec. 5.3)
+    object_wise: bool = False
+    hold_others: bool = False
+    legal_moves: bool = False
+
+    def with_overrides(self, **overrides) -> "MCTDSettings":
+        """These settings with `overrides` (an unknown name is a ConfigError naming the valid ones);
+        rows per expansion given without S set the depth (`rows.depth_overrides`)."""
+        names = [f.name for f in fields(self)]
+        for key in overrides:
+            if key not in names:
+                raise choice("MCTD setting", key, names)
+        return replace(self, **depth_overrides(overrides))
+
+
+class MCTD(Planner):
+    """MCTD with `settings` (MCTDSettings; default: the paper's) and keyword overrides of any of its
+    fields: `MCTD(model, max_search=100)` is the paper's MCTD with 100 searches."""
+
     name = "mctd"
 
-    def __init__(self, model, guidance_scales=POINTMAZE_GUIDANCE, partial_denoising_steps: int | None = None,
-                 jumpy_interval: int = 10, max_search: int = 500, uct_weight: float = math.sqrt(2),
-                 backup: str = "max", schedule: str = "pyramid", early_stop: bool = True,
-                 parallel_selections: int = 1, guidance_gradient: str = "network",
-                 pyramid_slope: int | None = None, stop_on: str = "terminal", eta: float = 0.0,
-                 gradient_every: int = 1, sampling_steps: int | None = None, warp_threshold: float | None = None,
-                 slide_step: float | None = None, subplans: int | None = None, object_wise: bool = False,
-                 hold_others: bool = False, legal_moves: bool = False):
-        evaluator = {k: float(v) for k, v in dict(warp_threshold=warp_threshold, slide_step=slide_step).items()
+    def __init__(self, model, settings: MCTDSettings | None = None, **overrides):
+        st = (settings or MCTDSettings()).with_overrides(**overrides)
+        self.settings = st
+        evaluator = {k: float(v) for k, v in dict(warp_threshold=st.warp_threshold, slide_step=st.slide_step).items()
                      if v is not None}
-        super().__init__(model if sampling_steps is None else model.with_sampling_steps(sampling_steps),
+        super().__init__(model if st.sampling_steps is None else model.with_sampling_steps(st.sampling_steps),
                          evaluator=evaluator)
-        model = self.model
-        if stop_on not in STOP_RULES:
-            raise choice("stop_on", stop_on, STOP_RULES)
-        self.stop_on, self.eta = stop_on, float(eta)
-        self.guidance_gradient = check_guidance_gradient(guidance_gradient)
-        self.guidance_scales = [float(s) for s in guidance_scales]
+        if st.stop_on not in STOP_RULES:
+            raise choice("stop_on", st.stop_on, STOP_RULES)
+        if st.backup not in BACKUPS:
+            raise choice("backup", st.backup, BACKUPS)
+        for name in ("jumpy_interval", "max_search", "parallel_selections", "gradient_every"):
+            if int(getattr(st, name)) < 1:
+                raise ConfigError(f"{name} must be >= 1, got {getattr(st, name)!r}")
+        if st.hold_others and not st.object_wise:
+            raise ConfigError("hold_others needs object_wise=True (it holds every object but the meta-action's)")
+        if st.legal_moves and not st.hold_others:
+            raise ConfigError("legal_moves needs hold_others=True (its moves are one object's each)")
+        self.guidance_scales = [float(x) for x in st.guidance_scales]
         if not self.guidance_scales:
             raise ConfigError("guidance_scales is empty; MCTD needs at least one meta-action, e.g. [0, 0.1, 0.5, 1, 2]")
-        if backup not in BACKUPS:
-            raise choice("backup", backup, BACKUPS)
-        self.rows = SubplanRows(model, schedule, pyramid_slope, partial_denoising_steps, subplans)
-        self.schedule, self.pyramid_slope, self.matrix = schedule, self.rows.pyramid_slope, self.rows.matrix
+        self.guidance_gradient = check_guidance_gradient(st.guidance_gradient)
+        self.rows = SubplanRows(self.model, st.schedule, st.pyramid_slope, st.partial_denoising_steps, st.subplans)
+        self.schedule, self.pyramid_slope, self.matrix = st.schedule, self.rows.pyramid_slope, self.rows.matrix
         self.last_row, self.partial_denoising_steps = self.rows.last_row, self.rows.partial_denoising_steps
-        for name, v in (("jumpy_interval", jumpy_interval), ("max_search", max_search),
-                        ("parallel_selections", parallel_selections), ("gradient_every", gradient_every)):
-            if int(v) < 1:
-                raise ConfigError(f"{name} must be >= 1, got {v!r}")
-        self.jumpy_interval = int(jumpy_interval)
-        self.max_search, self.uct_weight = int(max_search), float(uct_weight)
-        self.backup, self.early_stop = backup, bool(early_stop)
-        self.parallel_selections, self.gradient_every = int(parallel_selections), int(gradient_every)
-        self.object_wise, self.hold_others = bool(object_wise), bool(hold_others)
-        if self.hold_others and not self.object_wise:
-            raise ConfigError("hold_others needs object_wise=True (it holds every object but the meta-action's)")
-        self.legal_moves = bool(legal_moves)
-        if self.legal_moves and not self.hold_others:
-            raise ConfigError("legal_moves needs hold_others=True (its moves are one object's each)")
+        self.stop_on, self.eta, self.backup, self.early_stop = st.stop_on, float(st.eta), st.backup, bool(st.early_stop)
+        self.jumpy_interval, self.max_search, self.uct_weight = int(st.jumpy_interval), int(st.max_search), \
+            float(st.uct_weight)
+        self.parallel_selections, self.gradient_every = int(st.parallel_selections), int(st.gradient_every)
+        self.object_wise, self.hold_others, self.legal_moves = bool(st.object_wise), bool(st.hold_others), \
+            bool(st.legal_moves)
         self.actions = [(None, s, 0) for s in self.guidance_scales]  # (object, scale, target); set by _plan
 
     def meta_actions(self, task, moves: tuple = ()) -> list[tuple[int | None, float, int]]:

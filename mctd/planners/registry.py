@@ -14,7 +14,8 @@ from mctd.errors import ConfigError, choice
 from mctd.planners.diffuser import RANDOM_SEARCH_SCALES, Diffuser
 from mctd.planners.diffusion_forcing import DiffusionForcing
 from mctd.planners.greedy import GreedySearch
-from mctd.planners.mctd import CUBE_GUIDANCE, GIANT_GUIDANCE, MCTD, POINTMAZE_GUIDANCE
+from mctd.planners.mctd import CUBE_GUIDANCE, GIANT_GUIDANCE, MCTD, PAPER_SUBPLANS, POINTMAZE_GUIDANCE
+from mctd.planners.rows import depth_overrides
 
 METHODS = ("diffusion_forcing", "mctd", "mctd_replanning", "parallel_mctd", "greedy", "diffuser",
            "diffuser_replanning", "diffuser_random_search", "diffuser_inpainting", "diffuser_inpainting_replanning")
@@ -29,7 +30,6 @@ LABELS = {"diffusion_forcing": "Diffusion Forcing", "mctd": "MCTD", "mctd_replan
 RANDOM_SEARCH_SAMPLES = 40
 PARALLEL_SELECTIONS = 25  # P-MCTD selections per round (Fast-MCTD: up to 200 on a GPU; CPU batching gains less)
 REPLAN_HORIZON = 50
-PAPER_SUBPLANS = 5  # S (Sec. 3.1: "S = 5 and N = 500"); the release: 50 tokens, 20 rows per expansion
 # Named settings of the tree planners, as overrides of their (paper's) defaults:
 # - algorithm1: Algorithm 1 as printed stops at a fully denoised node, and the model's own rows per
 #   expansion (20: depth 3 on the sparse cpu transformer's 60 rows); the base of 04's and 05's
@@ -129,8 +129,7 @@ def build_planner(method: str, model, task, overrides: dict | None = None):
         if key not in params:
             raise choice(f"{method} parameter", key, params)
         params[key] = checked_value(method, key, value, params[key])
-    if (overrides or {}).get("partial_denoising_steps") is not None and "subplans" not in overrides:
-        params["subplans"] = None  # rows per expansion given: they set the depth, not the default S
+    params.update({k: v for k, v in depth_overrides(overrides or {}).items() if k == "subplans"})
     horizon = int(params["open_loop_horizon"])
     if horizon < 1:
         raise ConfigError(f"open_loop_horizon must be >= 1, got {horizon}")

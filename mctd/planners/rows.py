@@ -10,6 +10,14 @@ from mctd.diffusion.sampling import SCHEDULES, scheduling_matrix
 from mctd.errors import ConfigError, choice
 
 
+def depth_overrides(overrides: dict) -> dict:
+    """Planner overrides with S dropped (None) where rows per expansion are given without it: the
+    rows then set the depth, not a default S."""
+    if overrides.get("partial_denoising_steps") is not None and "subplans" not in overrides:
+        return dict(overrides, subplans=None)
+    return dict(overrides)
+
+
 class SubplanRows:
     """Args:
         model: the PlanDenoiser (its plan tokens, sampling steps, and defaults for the two below).
