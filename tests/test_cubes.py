@@ -157,7 +157,7 @@ def test_mctd_object_wise_meta_actions_are_cubes_times_scales(task):
 
 def test_cube_recipes_and_bad_input():
     assert cube_data.recipe("quadruple")["episodes"] == 5000
-    assert cube_data.recipe("triple", "cpu")["episodes"] == cube_data.CUBES["triple"]["cpu_episodes"]
+    assert cube_data.recipe("triple", "cpu")["episodes"] == 600
     assert cube_data.recipe("double", split="val")["episodes"] == 100
     with pytest.raises(ConfigError, match="unknown cube count 'quintuple'.*single"):
         cube_data.recipe("quintuple")

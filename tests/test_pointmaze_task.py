@@ -48,8 +48,8 @@ def test_evaluator_on_hand_made_plans(medium):
     start, goal = np.zeros(2), np.array([3.0, 0.0])
     line = np.stack([np.linspace(0.5, 5.0, 10), np.zeros(10)], axis=1)  # steps of 0.5
     t = medium.goal_step(line, start, goal)
-    assert t == int(np.nonzero(np.abs(line[:, 0] - 3.0) < 2.0)[0][0])
-    assert medium.evaluate_plan(line, start, goal) == pytest.approx((10 - t) / 10)
+    assert t == 2  # x = 1.5, the first frame within 2.0 of the goal
+    assert medium.evaluate_plan(line, start, goal) == pytest.approx(0.8)  # (10 - 2) / 10
     warp = line.copy()
     warp[1:] += 5.0  # a jump of > 1.0 before the goal: no credit after it
     assert medium.evaluate_plan(warp, start, goal) == 0.0
@@ -117,7 +117,7 @@ def test_sparse_controller_holds_each_waypoint_for_k_steps():
     for k in range(3):  # env steps 5k .. 5k + 4 all track waypoint k
         np.testing.assert_array_equal(actions[5 * k:5 * k + 5], np.repeat(actions[5 * k][None], 5, axis=0))
     assert not np.allclose(actions[4], actions[5]) and not np.allclose(actions[9], actions[10])
-    np.testing.assert_allclose(actions[0], np.clip(task.kp * (plan[0] - obs[:2]), -1, 1))
+    np.testing.assert_allclose(actions[0], [0.25, 0.0])  # kp 12.5 x 0.02
 
 
 def test_warp_locations_separate_start_token_boundary_and_inside_jumps():
