@@ -1,4 +1,4 @@
-"""Command line: `python -m mctd {generate,sprites,train,performer,expert,quality,gate,sweep,failures,convert} ...` (see `python -m mctd -h`)."""
+"""Command line: `python -m mctd {generate,sprites,vae,train,performer,expert,quality,gate,sweep,failures,convert} ...` (see `python -m mctd -h`)."""
 from __future__ import annotations
 
 import argparse
@@ -45,6 +45,12 @@ def main(argv=None) -> int:
     sp.add_argument("--out", default=None, help="folder of pointmaze-<maze>.npz (default: the committed checkpoints/sprites/)")
     sp.add_argument("--probes", type=int, default=300, help="positions its frames are compared with MuJoCo's at")
     sp.add_argument("--check", action="store_true", help="only compare the existing sprites with MuJoCo (no rendering)")
+    va = sub.add_parser("vae", help="train (or resume) the visual maze's frame VAE (mctd.visual) on a navigate dataset")
+    va.add_argument("--maze", required=True, help="medium or large")
+    va.add_argument("--out", required=True)
+    va.add_argument("--steps", type=int, default=None, help="optimiser steps (default: VAETrainConfig's)")
+    va.add_argument("--minutes", type=float, default=None, help="stop (resumably) after this many minutes")
+    va.add_argument("--root", default=None, help="dataset cache root (default: $MCTD_CACHE or ~/.cache/mctd)")
     t = sub.add_parser("train", help="train (or resume) a denoiser from a preset")
     t.add_argument("--preset", required=True)
     t.add_argument("--task", required=True)
@@ -170,6 +176,21 @@ def main(argv=None) -> int:
                 reference = MujocoFrames(maze)
                 report = fidelity(compositor, reference, probe_positions(reference.env.unwrapped.maze_map, args.probes))
                 print(f"pointmaze-{maze}: " + json.dumps({k: round(v, 4) for k, v in report.items()}), flush=True)
+        elif args.command == "vae":
+            from mctd.tasks import pointmaze_data
+            from mctd.tasks.visual_frames import VISUAL_MAZES, BallCompositor
+            from mctd.visual.training import VAETrainConfig, train_vae
+
+            if args.maze not in VISUAL_MAZES:
+                raise choice("visual maze", args.maze, VISUAL_MAZES)
+            if args.steps is not None and args.steps < 1:
+                raise ConfigError(f"--steps must be >= 1, got {args.steps}")
+            rec = pointmaze_data.recipe(args.maze)
+            positions = pointmaze_data.load_or_generate(rec, args.root)["observations"][..., :2]
+            train = VAETrainConfig(**({} if args.steps is None else {"steps": args.steps}))
+            cfg = train_vae(positions, BallCompositor.for_maze(args.maze), Path(args.out), train=train, data=rec,
+                            time_limit=args.minutes * 60 if args.minutes else None)
+            print(f"step {cfg['step']} of {train.steps}, {cfg['train_seconds']} s trained, in {args.out}")
         elif args.command == "train":
             from mctd.checkpoints import train_checkpoint
 

@@ -78,3 +78,12 @@ def test_inverse_dynamics_triples_hold_the_first_latent_before_the_start():
     assert x[:, 0].tolist() == [0, 0, 0, 1] and x[:, 8].tolist() == [0, 1, 2, 3] and x[:, 16].tolist() == [2, 3, 4, 5]
     a = InverseDynamics().act(z[0], z[1], z[2])
     assert a.shape == (2,) and np.abs(a).max() <= 1
+
+
+def test_the_vae_command_refuses_an_unknown_maze_and_a_bad_step_count(tmp_path, capsys):
+    from mctd.__main__ import main
+
+    assert main(["vae", "--maze", "giant", "--out", str(tmp_path / "v")]) == 2
+    assert "unknown visual maze 'giant'; valid choices: medium, large" in capsys.readouterr().err
+    assert main(["vae", "--maze", "medium", "--steps", "0", "--out", str(tmp_path / "v")]) == 2
+    assert "--steps must be >= 1, got 0" in capsys.readouterr().err and not (tmp_path / "v").exists()
