@@ -64,7 +64,7 @@ def main(argv=None) -> int:
                         "(default: the committed checkpoints/)")
     t.add_argument("--root", default=None, help="dataset cache root (default: $MCTD_CACHE or ~/.cache/mctd)")
     pf = sub.add_parser("performer", help="train (or resume) the cube performer (a DQL policy) on play data")
-    pf.add_argument("--recipe", default="cpu", help="paper, cpu or small (mctd.performer.training.RECIPES)")
+    pf.add_argument("--recipe", default="cpu", help="a recipe of params/performers/ (paper, cpu, small)")
     pf.add_argument("--cubes", required=True, help="the play data it learns from: single, double, triple, quadruple")
     pf.add_argument("--out", required=True)
     pf.add_argument("--episodes", type=int, default=None,

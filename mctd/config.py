@@ -1,7 +1,7 @@
 """Presets (params/presets/*.yaml, params/experiments/*.yaml) and typed parameter parsing.
 
 A preset is found by name in params/presets/ (the canonical presets) first, then in
-params/experiments/ (probes). It has four sections whose keys are the fields of the dataclasses
+params/experiments/ (probes). It has five sections whose keys are the fields of the dataclasses
 below (and `DenoiserConfig` / `UNetConfig`); every key is documented where its dataclass defines
 it. A preset may name a `base:` preset (in either folder) and set only the keys it changes.
 
@@ -162,15 +162,32 @@ class TrainConfig:
 
 
 @dataclass
+class PerformerChoice:
+    recipe: str = "cpu"    # the cube performer that executes this preset's cube plans: the recipe
+                           # params/performers/<recipe>.yaml (its committed checkpoints: performer_<recipe>/)
+
+    def __post_init__(self):
+        if self.recipe not in (names := performer_recipe_names()):
+            raise choice("performer.recipe", self.recipe, names)
+
+
+def performer_recipe_names() -> tuple[str, ...]:
+    """The cube performer's recipes: the stems of params/performers/*.yaml."""
+    return tuple(sorted(p.stem for p in (PARAMS_DIR / "performers").glob("*.yaml")))
+
+
+@dataclass
 class Preset:
     name: str
     denoiser: dict = field(default_factory=dict)   # DenoiserConfig fields except token_dim
     data: DataConfig = field(default_factory=DataConfig)
     schedule: ScheduleConfig = field(default_factory=ScheduleConfig)
     train: TrainConfig = field(default_factory=TrainConfig)
+    performer: PerformerChoice = field(default_factory=PerformerChoice)
 
 
-SECTIONS = {"denoiser": DenoiserConfig, "data": DataConfig, "schedule": ScheduleConfig, "train": TrainConfig}
+SECTIONS = {"denoiser": DenoiserConfig, "data": DataConfig, "schedule": ScheduleConfig, "train": TrainConfig,
+            "performer": PerformerChoice}
 NOT_SECTIONS = ("base", "tasks")  # top-level keys of a preset file that `read_preset` does not merge
 TRUE, FALSE = ("true", "yes", "1", "on"), ("false", "no", "0", "off", "")
 
@@ -305,4 +322,5 @@ def load_preset(name: str, overrides: dict | None = None) -> Preset:
     return Preset(name=name, denoiser=denoiser,
                   data=DataConfig(**build(DataConfig, "data", raw.get("data"))),
                   schedule=ScheduleConfig(**build(ScheduleConfig, "schedule", raw.get("schedule"))),
-                  train=TrainConfig(**build(TrainConfig, "train", raw.get("train"))))
+                  train=TrainConfig(**build(TrainConfig, "train", raw.get("train"))),
+                  performer=PerformerChoice(**build(PerformerChoice, "performer", raw.get("performer"))))

@@ -54,7 +54,7 @@ stage cpu_unet_long_clean_context_70k pointmaze-giant
 stage cpu_unet_low_lr_ema_snr100 pointmaze-giant
 # Cubes (02_cubes): each cube count's cpu-sized play data is generated on first use (resumable;
 # mctd.tasks.cube_data), then its planner (cube_cpu), its Diffuser twin (diffuser_cube_cpu) and its
-# performer (a DQL policy, mctd.performer.training.RECIPES["cpu"]).
+# performer (a DQL policy, params/performers/cpu.yaml).
 for cubes in single double triple quadruple; do
   stage cube_cpu "cube-$cubes"
   stage diffuser_cube_cpu "cube-$cubes"

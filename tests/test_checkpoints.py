@@ -91,6 +91,7 @@ def test_checkpoints_follow_a_presets_task_mapping(tmp_path, small_ckpt, monkeyp
     for name in ("small", "diffuser_small", "cube_small", "diffuser_cube_small"):  # small's tasks: name the cube ones
         shutil.copy(mctd.config.preset_path(name), tmp_path / "presets")
     (tmp_path / "presets" / "mapped.yaml").write_text("base: small\ntasks: {pointmaze-medium: small}\n")
+    shutil.copytree(mctd.config.PARAMS_DIR / "performers", tmp_path / "performers")
     monkeypatch.setattr(mctd.config, "PARAMS_DIR", tmp_path)
     root = small_ckpt.parent.parent                          # holds small/pointmaze-medium only
     assert get_checkpoint("mapped", "pointmaze-medium", root) == small_ckpt

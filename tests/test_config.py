@@ -1,4 +1,5 @@
 import dataclasses
+import shutil
 
 import pytest
 
@@ -79,7 +80,9 @@ def test_unknown_task_and_maze():
 
 
 def write_presets(root, **folders):
-    """PARAMS_DIR layout under `root`: folders={"presets": {name: yaml text}, "experiments": {...}}."""
+    """PARAMS_DIR layout under `root`: folders={"presets": {name: yaml text}, "experiments": {...}},
+    with the real performer recipes (every preset names one)."""
+    shutil.copytree(mctd.config.PARAMS_DIR / "performers", root / "performers", dirs_exist_ok=True)
     for folder, files in folders.items():
         (root / folder).mkdir(parents=True, exist_ok=True)
         for name, text in files.items():
@@ -149,3 +152,16 @@ def test_init_mode_is_resume_or_warm_start():
     assert load_preset("small", {"train.init_mode": "warm_start"}).train.init_mode == "warm_start"
     with pytest.raises(ConfigError, match="unknown train.init_mode 'restart'; valid choices: resume, warm_start"):
         load_preset("small", {"train.init_mode": "restart"})
+
+
+def test_a_preset_names_its_cube_performer_and_recipes_are_files():
+    from mctd.performer.training import read_recipe
+
+    assert load_preset("cpu").performer.recipe == "cpu" and load_preset("cube_small").performer.recipe == "small"
+    with pytest.raises(ConfigError, match="unknown performer.recipe 'gpu'; valid choices: cpu, paper, small"):
+        load_preset("small", {"performer.recipe": "gpu"})
+    dql, train, size, episodes = read_recipe("paper")
+    assert (dql.critics, dql.candidates, train.steps, size, episodes) == (64, 50, 200_000, "paper", None)
+    assert read_recipe("small")[2:] == ("cpu", 3) and read_recipe("cpu")[1].steps == 60_000
+    with pytest.raises(ConfigError, match="unknown performer recipe 'huge'"):
+        read_recipe("huge")

@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from mctd.config import preset_lineage
+from mctd.config import load_preset
 from mctd.errors import choice
 from mctd.performer.goal_data import cube_slice, features
 from mctd.performer.training import get_performer, has_performer
@@ -215,8 +215,8 @@ class CubePerformer:
 
 
 def performer_recipe(preset: str) -> str:
-    """The performer recipe that goes with a named planning preset: small mode's, else cpu."""
-    return "small" if "small" in preset_lineage(preset) else "cpu"
+    """The performer recipe a planning preset names (its `performer.recipe`; default cpu)."""
+    return load_preset(preset).performer.recipe
 
 
 def performer_missing(task_name: str, preset: str, trained_on: str | None = None, root=None) -> str | None:

@@ -13,7 +13,9 @@ from pathlib import Path
 
 import numpy as np
 import torch
+import yaml
 
+from mctd.config import PARAMS_DIR, build, performer_recipe_names
 from mctd.diffusion import checkpoint
 from mctd.errors import ConfigError, choice
 from mctd.io import StepCadence, trim_log
@@ -38,12 +40,26 @@ class PerformerTrainConfig:
     threads: int = 1
 
 
-RECIPES = {   # name -> (DQL config, training config, dataset size, episodes (None: the size's))
-    "paper": (DQLConfig(critics=64, candidates=50), PerformerTrainConfig(), "paper", None),
-    "cpu": (DQLConfig(), PerformerTrainConfig(steps=60_000), "cpu", None),
-    "small": (DQLConfig(hidden=32, candidates=4), PerformerTrainConfig(steps=40, batch_size=32, checkpoint_every=20,
-                                                                        log_every=10), "cpu", 3),
-}
+RECIPES_DIR = PARAMS_DIR / "performers"  # one YAML file a recipe: sections dql, train, data
+
+
+def read_recipe(name: str) -> tuple[DQLConfig, PerformerTrainConfig, str, int | None]:
+    """(DQL config, training config, dataset size, episodes (None: the size's)) of recipe `name`,
+    params/performers/<name>.yaml: `dql` and `train` set fields of DQLConfig and
+    PerformerTrainConfig (the rest keep their defaults), `data` the play data's size and episodes."""
+    if name not in performer_recipe_names():
+        raise choice("performer recipe", name, performer_recipe_names())
+    raw = yaml.safe_load((RECIPES_DIR / f"{name}.yaml").read_text()) or {}
+    for section in raw:
+        if section not in ("dql", "train", "data"):
+            raise choice(f"section of performer recipe {name!r}:", section, ("dql", "train", "data"))
+    data = raw.get("data") or {}
+    for key in data:
+        if key not in ("size", "episodes"):
+            raise choice(f"data key of performer recipe {name!r}:", key, ("size", "episodes"))
+    return (DQLConfig(**build(DQLConfig, "dql", raw.get("dql"))),
+            PerformerTrainConfig(**build(PerformerTrainConfig, "train", raw.get("train"))),
+            str(data.get("size", "cpu")), None if data.get("episodes") is None else int(data["episodes"]))
 
 
 def train_performer(recipe_name: str, cubes: str, out_dir: Path, dataset_root: Path | None = None,
@@ -53,9 +69,7 @@ def train_performer(recipe_name: str, cubes: str, out_dir: Path, dataset_root: P
 
     episodes / episode_length: another dataset size than the recipe's; max_steps / time_limit stop
     early (resumably: the run goes on exactly where it stopped)."""
-    if recipe_name not in RECIPES:
-        raise choice("performer recipe", recipe_name, RECIPES)
-    dql_cfg, cfg, size, recipe_episodes = RECIPES[recipe_name]
+    dql_cfg, cfg, size, recipe_episodes = read_recipe(recipe_name)
     rec = cube_data.recipe(cubes, size, episodes=episodes if episodes is not None else recipe_episodes,
                            episode_length=episode_length)
     data = cube_data.load_or_generate(rec, dataset_root, progress=progress)
@@ -141,8 +155,8 @@ def has_performer(recipe_name: str, cubes: str, root: Path | None = None) -> boo
 def get_performer(recipe_name: str, cubes: str, root: Path | None = None, train_if_missing: bool = False,
                   dataset_root: Path | None = None) -> tuple[DQLPolicy, dict]:
     """The `recipe_name` performer trained on `cubes`' play data (trained first if missing and allowed)."""
-    if recipe_name not in RECIPES:
-        raise choice("performer recipe", recipe_name, RECIPES)
+    if recipe_name not in performer_recipe_names():
+        raise choice("performer recipe", recipe_name, performer_recipe_names())
     directory = performer_dir(recipe_name, cubes, root)
     if not (directory / "config.json").exists():
         if not train_if_missing:
