@@ -107,3 +107,15 @@ def test_set_2_is_the_point_mazes_default_meta_action_set_to_the_key():
     assert META_ACTION_SETS["Set 2"] == list(POINTMAZE_GUIDANCE)
     assert setting_hash("t", "mctd", {"guidance_scales": META_ACTION_SETS["Set 2"]}) == \
         setting_hash("t", "mctd", {"guidance_scales": list(POINTMAZE_GUIDANCE)})
+
+
+def test_an_ablation_frame_shows_a_missing_cell_as_a_dash():
+    from mctd.sections.ablations import ablation_frame
+
+    rows = [dict(task="pointmaze-medium", metric="success", source="ours", method="W=0", mean=0.5, std=0.1),
+            dict(task="pointmaze-large", metric="success", source="ours", method="W=3", mean=0.25, std=0.0),
+            dict(task="pointmaze-large", metric="planning_seconds", source="ours", method="W=3", mean=1.234, std=0.5)]
+    t = ablation_frame(rows)
+    assert t.loc[("pointmaze-medium", "success"), ("ours", "W=0")] == "50 ± 10"
+    assert t.loc[("pointmaze-medium", "success"), ("ours", "W=3")] == "—"
+    assert t.loc[("pointmaze-large", "planning_seconds"), ("ours", "W=3")] == "1.23 ± 0.5"

@@ -130,3 +130,32 @@ def run_ablation(name: str, preset: str, mazes: list[str], task_ids: list[int], 
                      episodes=len(records), checkpoint_steps=checkpoint_steps(records),
                      missing_checkpoints=missing)
     return rows
+
+
+def ablation_frame(rows: list[dict]):
+    """A table's rows as a DataFrame: one row per (task, metric), one column per (source, method),
+    cells "mean ± std" (success in %), "—" where a table has no such cell."""
+    import pandas as pd
+
+    t = pd.DataFrame(rows)
+    t["cell"] = [f"{100 * m:.0f} ± {100 * s:.0f}" if k == "success" else f"{m:.3g} ± {s:.2g}"
+                 for m, s, k in zip(t["mean"], t["std"], t["metric"])]
+    return t.pivot_table(index=["task", "metric"], columns=["source", "method"], values="cell",
+                         aggfunc="first").fillna("—")
+
+
+class AblationTables:
+    """Notebook 05's tables from its parsed parameters `p`, run (resuming) into `out_dir`; the base
+    cells read from `base_stores` (Table 1's episodes); the subplan table on `p["subplan_mazes"]`."""
+
+    def __init__(self, p: dict, out_dir: Path, checkpoints_root: Path | None = None, base_stores: list[Path] = ()):
+        self.p, self.out, self.checkpoints_root, self.base_stores = p, Path(out_dir), checkpoints_root, base_stores
+
+    def table(self, name: str):
+        p = self.p
+        if name not in p["ablations"]:
+            return "skipped (not in `ablations`)"
+        mazes = p["subplan_mazes"] if name == "subplan_count" else p["mazes"]
+        return ablation_frame(run_ablation(name, p["preset"], mazes, p["task_ids"], p["seeds"], self.out,
+                                           p["max_search"], self.checkpoints_root, train_if_missing=p["small"],
+                                           run_missing=p["run_missing"] or p["small"], base_stores=self.base_stores))

@@ -11,7 +11,7 @@ from mctd.errors import choice
 from mctd.eval.sweep import load_model_and_task
 from mctd.eval.tables import cell_text, write_text
 from mctd.planners.registry import MCTD_SETTINGS, build_planner, model_preset
-from mctd.sections.paper_table import run_table
+from mctd.sections.paper_table import paper_layout, run_table
 
 
 # The paper's MCTD as the authors' release runs it is the tree planners' default (its numbers are
@@ -65,6 +65,39 @@ def maze_table(table: str, preset: str, mazes: list[str], task_ids: list[int], s
     return run_table(table, table_columns(table, methods, overrides), preset, [f"pointmaze-{m}" for m in mazes],
                      task_ids, seeds, out_dir, checkpoints_root, train_if_missing, progress, run_missing,
                      dict(mazes=mazes))
+
+
+class MazeTables:
+    """Notebook 01's tables from its parsed parameters `p`: each run (resuming) into `out_dir` and
+    returned as Markdown in the paper's layout (`paper_layout`: "mean ± std (n seeds)", "—" for no
+    cell); `shown` keeps each table's rows for the claims."""
+
+    def __init__(self, p: dict, out_dir: Path, checkpoints_root: Path | None = None):
+        self.p, self.out, self.checkpoints_root, self.shown = p, Path(out_dir), checkpoints_root, {}
+        self.overrides = {m: {"max_search": p["max_search"]} for m in ("mctd", "mctd_replanning", "parallel_mctd")} \
+            if p.get("max_search") else {}
+
+    def table(self, name: str, preset: str | None = None, methods: list[str] | None = None,
+              directory: Path | None = None) -> str:
+        """Run (resuming) and lay out one table, ours beside the paper's."""
+        p = self.p
+        if name not in p["tables"]:
+            return "skipped (not in `tables`)"
+        mazes = p["stitch_mazes"] if name == "stitch" else p["mazes"]
+        rows = maze_table(name, preset or p["preset"], mazes, p["task_ids"], p["seeds"], directory or self.out,
+                          methods, overrides=self.overrides, checkpoints_root=self.checkpoints_root,
+                          train_if_missing=p["small"], run_missing=p["run_missing"] or p["small"])
+        self.shown.setdefault(name, rows)
+        return paper_layout(rows) if rows else "no rows (no maze selected)"
+
+    def cost(self, name: str):
+        """Mean planning seconds, NFE and searches per episode of a table's methods (a DataFrame)."""
+        import pandas as pd
+
+        if name not in self.p["tables"]:
+            return "skipped"
+        return pd.read_csv(self.out / f"{name}_cost.csv").pivot_table(index=["task", "method"], columns="metric",
+                                                                       values="mean")
 
 
 # Table 1's qualitative claims (Sec. 5.2), checked on our rows: (claim, mazes, kind, columns). "order":
