@@ -101,7 +101,10 @@ class BallCompositor:
     # --- building ---------------------------------------------------------------------------
     @classmethod
     def build(cls, maze: str, anchor_spacing: float = 2.0, phases: int = 4, progress: bool = True) -> "BallCompositor":
-        """Render the background and every sprite with MuJoCo (minutes; `cached` keeps them)."""
+        """Render the background and every sprite with MuJoCo (minutes; `save` and `for_maze` keep them).
+
+        anchor_spacing: world units between the anchors sprites are rendered at; phases: sub-pixel
+        positions per pixel and axis (4: quarter pixels)."""
         import mujoco
 
         env = pixel_env(maze)
