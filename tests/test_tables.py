@@ -5,6 +5,7 @@ import pytest
 
 from mctd.errors import ConfigError
 from mctd.eval.paper_numbers import paper_rows
+import mctd.eval.provenance as provenance
 from mctd.eval.provenance import git_revision, write_provenance
 from mctd.eval.tables import COLUMNS, row, write_table
 from mctd.notebook import output_dir, parameters
@@ -28,6 +29,7 @@ def test_provenance_records_revision_parameters_and_machine(tmp_path):
     p = json.loads((tmp_path / "p.json").read_text())
     assert p["parameters"] == {"seeds": [0, 1]} and p["wall_seconds"] == 12.3
     assert p["machine"]["cores"] >= 1 and len(p["git_revision"]) >= 7
+    assert p["git_revision"] == provenance.STARTED_AT == git_revision()  # nothing committed since import
 
 
 def test_revision_is_dirty_when_an_input_changed_or_is_new_but_not_for_outputs(tmp_path):
@@ -211,3 +213,9 @@ def test_cost_rows_give_medians_beside_means_with_the_episode_count():
     got = {r["metric"]: r for r in cost_rows(recs, "")}
     assert got["planning_seconds"]["mean"] == 26.5 and got["planning_seconds_median"]["mean"] == 2.5
     assert got["nfe_median"]["mean"] == 25.0 and got["planning_seconds_median"]["n"] == 4
+
+
+def test_provenance_records_the_revision_the_run_started_with(tmp_path, monkeypatch):
+    monkeypatch.setattr(provenance, "STARTED_AT", "0123abc")  # HEAD moved on while a long run ran
+    write_provenance(tmp_path / "p.json", {}, 1.0)
+    assert json.loads((tmp_path / "p.json").read_text())["git_revision"] == "0123abc"

@@ -39,6 +39,11 @@ def git_revision(root: Path = Path(__file__).resolve().parents[2]) -> str:
         return "unknown"
 
 
+# The revision whose code this process runs: read when the module is first imported (a run imports
+# it before it starts), not when a long run writes its tables hours later.
+STARTED_AT = git_revision()
+
+
 def machine() -> dict:
     cpu = platform.processor() or platform.machine()
     try:
@@ -53,5 +58,5 @@ def machine() -> dict:
 
 
 def write_provenance(path: Path, parameters: dict, wall_seconds: float, **extra) -> None:
-    write_json(Path(path), dict(git_revision=git_revision(), date=datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+    write_json(Path(path), dict(git_revision=STARTED_AT, date=datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
                                 machine=machine(), command=command(), parameters=parameters, wall_seconds=round(wall_seconds, 1), **extra))
