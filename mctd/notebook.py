@@ -19,6 +19,7 @@ from pathlib import Path
 
 from mctd.config import parse_value, preset_names
 from mctd.errors import ConfigError, choice
+from mctd.eval.compare import COMMITTED_MARK
 from mctd.eval.provenance import set_command
 from mctd.eval.store import EpisodeStore, missing_episodes
 from mctd.eval.sweep import MAX_SEED, TASK_IDS
@@ -133,6 +134,16 @@ def output_dir(notebook: str, small: bool, out_dir: str | None = None, publish: 
     for store in sorted((FIGURES / notebook).glob("*.jsonl")):  # episodes and what is derived from them
         seed_store(store, path / store.name)
     return path
+
+
+def shown_as_committed(notebook: str, out: Path, table: str) -> str:
+    """The committed figures/<notebook>/<table>.md, for a run that does not measure it; a mark in
+    `out` tells `make figures`'s comparison so (`mctd.eval.compare.COMMITTED_MARK`)."""
+    out = Path(out)
+    if out.resolve() != (FIGURES / notebook).resolve():
+        out.mkdir(parents=True, exist_ok=True)
+        (out / f"{table}{COMMITTED_MARK}").write_text(f"figures/{notebook}/{table}.md shown as committed\n")
+    return (FIGURES / notebook / f"{table}.md").read_text()
 
 
 def section_stores(notebook: str, out: Path) -> list[Path]:

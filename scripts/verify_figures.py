@@ -46,9 +46,9 @@ def main() -> int:
             differs = True
             continue
         results = compare_folders(ROOT / "figures" / name, out)
-        differs |= not all(r["identical"] for r in results)
+        differs |= any(r["identical"] is False for r in results)  # None: shown as committed
         print("\n".join(report_lines(results)), flush=True)
-    print("every table identical to figures/" if not differs else
+    print("every rebuilt table identical to figures/" if not differs else
           "some tables differ from figures/ (above); `make publish` writes the rebuilt ones")
     return int(differs)
 

@@ -219,3 +219,20 @@ def test_provenance_records_the_revision_the_run_started_with(tmp_path, monkeypa
     monkeypatch.setattr(provenance, "STARTED_AT", "0123abc")  # HEAD moved on while a long run ran
     write_provenance(tmp_path / "p.json", {}, 1.0)
     assert json.loads((tmp_path / "p.json").read_text())["git_revision"] == "0123abc"
+
+
+def test_a_table_shown_as_committed_neither_matches_nor_differs(tmp_path):
+    from mctd.eval.compare import COMMITTED_MARK, compare_folders, report_lines
+
+    committed, rebuilt = tmp_path / "figures", tmp_path / "runs"
+    rows = [row("pointmaze-medium", "MCTD", "cpu", "success", [1.0, 0.8, 0.6])]
+    write_table(rows, committed, "same")
+    write_table(rows, committed, "measured")
+    write_table(rows, committed, "lost")
+    write_table(rows, rebuilt, "same")
+    (rebuilt / f"measured{COMMITTED_MARK}").write_text("shown as committed\n")
+    r = {x["table"]: x for x in compare_folders(committed, rebuilt)}
+    assert r["same"]["identical"] is True and r["measured"]["identical"] is None and r["lost"]["identical"] is False
+    lines = report_lines(list(r.values()))
+    assert "measured: shown as committed (a default run does not measure it; FULL=true does)" in lines
+    assert "lost: not rebuilt" in lines

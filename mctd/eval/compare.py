@@ -27,15 +27,24 @@ def compare_table(committed: Path, rebuilt: Path) -> dict:
                 added=[(c, new[c]) for c in added], removed=[(c, old[c]) for c in removed])
 
 
+COMMITTED_MARK = ".committed"  # beside a rebuilt table's place: the run showed the committed table
+
+
 def compare_folders(committed: Path, rebuilt: Path) -> list[dict]:
-    """Every committed table (*.csv) of a notebook against the rebuilt folder's; a table the rebuild
-    did not write counts as every cell removed."""
+    """Every committed table (*.csv) of a notebook against the rebuilt folder's. A table the run
+    showed as committed (a `<table>.committed` mark there: measuring it is `run_missing`'s work) is
+    neither identical nor different (`identical` None); one the rebuild lost counts as every cell
+    removed."""
     out = []
     for path in sorted(Path(committed).glob("*.csv")):
         other = Path(rebuilt) / path.name
-        out.append(compare_table(path, other) if other.exists() else
-                   dict(table=path.stem, identical=False, changed=[], added=[],
-                        removed=list(read_cells(path).items()), missing=True))
+        if other.exists():
+            out.append(compare_table(path, other))
+        elif (Path(rebuilt) / f"{path.stem}{COMMITTED_MARK}").exists():
+            out.append(dict(table=path.stem, identical=None, changed=[], added=[], removed=[], committed=True))
+        else:
+            out.append(dict(table=path.stem, identical=False, changed=[], added=[],
+                            removed=list(read_cells(path).items()), missing=True))
     return out
 
 
@@ -45,6 +54,9 @@ def report_lines(results: list[dict], limit: int = 8) -> list[str]:
     for r in results:
         if r["identical"]:
             lines.append(f"{r['table']}: identical")
+            continue
+        if r.get("committed"):
+            lines.append(f"{r['table']}: shown as committed (a default run does not measure it; FULL=true does)")
             continue
         what = "not rebuilt" if r.get("missing") else (f"{len(r['changed'])} changed, {len(r['added'])} new, "
                                                        f"{len(r['removed'])} gone")
