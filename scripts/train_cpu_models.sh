@@ -30,6 +30,13 @@ performer() {  # performer RECIPE CUBES: the cube performer trained on that cube
   python -m mctd performer --recipe "$recipe" --cubes "$cubes" --out "$out/performer_$recipe/cube-$cubes"
 }
 
+expert() {  # the ant expert (SAC, OGBench's recipe: ~2.5 h on one core), then its committed form
+  [[ -n "$filter" && "ant_expert" != *"$filter"* ]] && return 0
+  echo "== ant_expert"
+  python -m mctd expert --out "$out/ant_expert_run"
+  python -m mctd expert --out "$out/ant_expert_run" --export "$out/ant_expert"
+}
+
 # The Diffusion-Forcing transformer (`cpu`): the planning model on medium, large and the stitch sets.
 for task in pointmaze-medium pointmaze-large pointmaze-medium-stitch pointmaze-large-stitch; do
   stage cpu "$task"
@@ -60,4 +67,6 @@ for cubes in single double triple quadruple; do
   stage diffuser_cube_cpu "cube-$cubes"
   performer cpu "$cubes"
 done
+# The ant maze's expert (checkpoints/ant_expert/: the source of the ant datasets).
+expert
 echo "models in $out/"

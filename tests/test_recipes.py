@@ -13,7 +13,7 @@ SCRIPT = REPO / "scripts" / "train_cpu_models.sh"
 def stages() -> list[tuple[str, str]]:
     """(preset, task) of each `stage` (and `performer`: performer_<recipe>, cube-<cubes>) the script
     runs, in order (loops unrolled as bash would)."""
-    stubs = 'stage() { echo "$1 $2"; }; performer() { echo "performer_$1 cube-$2"; }'
+    stubs = 'stage() { echo "$1 $2"; }; performer() { echo "performer_$1 cube-$2"; }; expert() { echo "ant_expert -"; }'
     out = subprocess.run(["bash", "-c", f'{stubs}; source <(sed -n "/^# The Diffusion/,$ p" {SCRIPT})'],
                          capture_output=True, text=True, check=True, cwd=REPO).stdout
     return [tuple(line.split()) for line in out.splitlines() if line and not line.startswith("models in")]
@@ -24,12 +24,13 @@ def test_every_committed_checkpoint_has_a_stage():
                                cwd=REPO, check=True).stdout.split()
     wanted = {tuple(Path(p).parts[1:3]) for p in committed}
     assert wanted and wanted <= set(stages()), sorted(wanted - set(stages()))
+    assert (REPO / "checkpoints" / "ant_expert" / "actor.safetensors").exists() and ("ant_expert", "-") in stages()
 
 
 def test_each_stage_starts_from_a_stage_run_before_it():
     done = []
     for preset, task in stages():
-        if preset.startswith("performer_"):   # cube performers: trained from scratch, no preset
+        if preset.startswith("performer_") or preset == "ant_expert":  # trained from scratch, no preset
             done.append((preset, task))
             continue
         source = load_preset(preset).train.init_from
@@ -44,7 +45,7 @@ def test_each_committed_checkpoint_is_its_canonical_presets_whole_recipe():
     assert not re.search(r"^stage .*--", SCRIPT.read_text(), re.M)  # no stage takes extra arguments
     canonical = canonical_preset_names()
     for preset, task in stages():
-        if preset.startswith("performer_"):
+        if preset.startswith("performer_") or preset == "ant_expert":
             continue
         assert set(preset_lineage(preset)) <= set(canonical), (preset, preset_lineage(preset))
         config = REPO / "checkpoints" / preset / task / "config.json"
