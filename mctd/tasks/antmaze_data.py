@@ -21,7 +21,7 @@ from mctd.errors import choice
 from mctd.io import cache_dir
 from mctd.tasks import episode_files
 from mctd.tasks.maze_geometry import MazeGeometry
-from mctd.tasks.pointmaze_data import KEYS, navigate_episode
+from mctd.tasks.pointmaze_data import KEYS, navigate_episode, oracle_direction
 
 ANT_MAZES = {"medium": dict(episodes=1000, episode_length=1001), "large": dict(episodes=1000, episode_length=1001),
              "giant": dict(episodes=500, episode_length=2001)}
@@ -61,10 +61,15 @@ def dataset_path(rec: dict, root: Path | None = None) -> Path:
     return root / "datasets" / name
 
 
+def expert_mean(policy, ob, direction) -> np.ndarray:
+    """The expert's mean action on its input: the ant's state without x, y, then the direction."""
+    return policy(np.concatenate([np.asarray(ob, dtype=np.float64)[2:], direction]))
+
+
 def expert_step(policy, noise: float):
-    """The data policy: the expert's mean action on (state without x, y; direction) + N(0, noise^2)."""
+    """The data policy: the expert's mean action + N(0, noise^2), clipped to [-1, 1]."""
     def act(env, ob, direction, rng):
-        mean = policy(np.concatenate([np.asarray(ob, dtype=np.float64)[2:], direction]))
+        mean = expert_mean(policy, ob, direction)
         return np.clip(mean + rng.normal(0.0, noise, mean.shape), -1.0, 1.0)
     return act
 
@@ -103,11 +108,8 @@ def oracle_reach(maze: str, policy, task_ids=(1, 2, 3, 4, 5), max_steps: int = 1
             ob, _ = env.reset(seed=seed, options=dict(task_id=task_id))
             success, steps, done = False, 0, False
             while not (success or done):
-                xy = u.get_xy()
-                subgoal, _ = u.get_oracle_subgoal(xy, u.cur_goal_xy)
-                direction = (subgoal - xy) / (np.linalg.norm(subgoal - xy) + 1e-6)
-                ob, _, terminated, truncated, info = env.step(np.clip(policy(
-                    np.concatenate([np.asarray(ob, dtype=np.float64)[2:], direction])), -1.0, 1.0))
+                action = np.clip(expert_mean(policy, ob, oracle_direction(u)), -1.0, 1.0)
+                ob, _, terminated, truncated, info = env.step(action)
                 steps += 1
                 success, done = bool(info["success"]), terminated or truncated
             out.append(dict(task_id=task_id, success=success, steps=steps))

@@ -58,6 +58,13 @@ def dataset_path(rec: dict, root: Path | None = None) -> Path:
     return root / "datasets" / name
 
 
+def oracle_direction(u) -> np.ndarray:
+    """The unit direction from the agent to the env's BFS-oracle subgoal toward its current goal."""
+    xy = u.get_xy()
+    subgoal, _ = u.get_oracle_subgoal(xy, u.cur_goal_xy)
+    return (subgoal - xy) / (np.linalg.norm(subgoal - xy) + 1e-6)
+
+
 def navigate_episode(env, geometry: MazeGeometry, rec: dict, rng: np.random.Generator, policy,
                      dims: dict[str, int]) -> dict:
     """Roll out one data-collection episode of OGBench's maze recipes (point and ant alike).
@@ -87,11 +94,7 @@ def navigate_episode(env, geometry: MazeGeometry, rec: dict, rng: np.random.Gene
     out = {k: np.zeros((n, dims[k]), np.float32) for k in ("observations", "actions", "qpos", "qvel")}
     out["terminals"] = np.zeros(n, np.float32)
     for t in range(n):
-        xy = u.get_xy()
-        subgoal, _ = u.get_oracle_subgoal(xy, u.cur_goal_xy)
-        direction = subgoal - xy
-        direction = direction / (np.linalg.norm(direction) + 1e-6)
-        action = policy(env, ob, direction, rng)
+        action = policy(env, ob, oracle_direction(u), rng)
         out["observations"][t] = ob
         out["qpos"][t] = u.data.qpos
         out["qvel"][t] = u.data.qvel

@@ -229,7 +229,7 @@ class BallCompositor:
             k, (i, j) = nearest[n], phase[n]
             col, row = centre[n]
             r0, c0 = row - self.half, col - self.half
-            rs, cs = slice(max(r0, 0), min(r0 + w, size)), slice(max(c0, 0), min(c0 + w, size))
+            rs, cs = _window(r0, c0, w, size)
             if rs.start >= rs.stop or cs.start >= cs.stop:
                 continue  # the ball is outside the view
             ws = (slice(rs.start - r0, rs.stop - r0), slice(cs.start - c0, cs.stop - c0))
