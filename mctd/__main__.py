@@ -51,6 +51,14 @@ def main(argv=None) -> int:
     va.add_argument("--steps", type=int, default=None, help="optimiser steps (default: VAETrainConfig's)")
     va.add_argument("--minutes", type=float, default=None, help="stop (resumably) after this many minutes")
     va.add_argument("--root", default=None, help="dataset cache root (default: $MCTD_CACHE or ~/.cache/mctd)")
+    va.add_argument("--export", default=None, metavar="DEST",
+                    help="once trained, write its float16 weights, config and log into DEST (e.g. checkpoints/visual/pointmaze-medium/vae)")
+    ro = sub.add_parser("readouts", help="encode the navigate data with a maze's VAE and fit its position estimator "
+                                         "and inverse dynamics (mctd.visual.models)")
+    ro.add_argument("--maze", required=True, help="medium or large")
+    ro.add_argument("--models", default=None, help="folder holding vae/ (default: checkpoints/visual/pointmaze-<maze>)")
+    ro.add_argument("--steps", type=int, default=None, help="Adam steps per MLP (default: ReadoutConfig's)")
+    ro.add_argument("--root", default=None, help="dataset cache root (default: $MCTD_CACHE or ~/.cache/mctd)")
     t = sub.add_parser("train", help="train (or resume) a denoiser from a preset")
     t.add_argument("--preset", required=True)
     t.add_argument("--task", required=True)
@@ -160,8 +168,9 @@ def main(argv=None) -> int:
                         rec = pointmaze_data.recipe(name, args.dataset, split=split)
                         print(pointmaze_data.generate(rec, args.root), flush=True)
         elif args.command == "sprites":
-            from mctd.tasks.visual_frames import SPRITES, VISUAL_MAZES, BallCompositor, MujocoFrames, fidelity, \
+            from mctd.tasks.visual_frames import SPRITES, BallCompositor, MujocoFrames, fidelity, \
                 probe_positions
+            from mctd.visual.models import VISUAL_MAZES
 
             for maze in args.mazes:  # every name checked before minutes of rendering
                 if maze not in VISUAL_MAZES:
@@ -178,8 +187,9 @@ def main(argv=None) -> int:
                 print(f"pointmaze-{maze}: " + json.dumps({k: round(v, 4) for k, v in report.items()}), flush=True)
         elif args.command == "vae":
             from mctd.tasks import pointmaze_data
-            from mctd.tasks.visual_frames import VISUAL_MAZES, BallCompositor
-            from mctd.visual.training import VAETrainConfig, train_vae
+            from mctd.tasks.visual_frames import BallCompositor
+            from mctd.visual.models import VISUAL_MAZES
+            from mctd.visual.training import VAETrainConfig, export_vae, train_vae
 
             if args.maze not in VISUAL_MAZES:
                 raise choice("visual maze", args.maze, VISUAL_MAZES)
@@ -191,6 +201,20 @@ def main(argv=None) -> int:
             cfg = train_vae(positions, BallCompositor.for_maze(args.maze), Path(args.out), train=train, data=rec,
                             time_limit=args.minutes * 60 if args.minutes else None)
             print(f"step {cfg['step']} of {train.steps}, {cfg['train_seconds']} s trained, in {args.out}")
+            if args.export and cfg["step"] >= train.steps:
+                print(f"exported to {export_vae(Path(args.out), Path(args.export))}")
+        elif args.command == "readouts":
+            from mctd.diffusion.checkpoint import weights_id
+            from mctd.tasks.visual_data import load_or_encode
+            from mctd.visual.models import ReadoutConfig, fit_readouts, maze_dir
+
+            if args.steps is not None and args.steps < 1:
+                raise ConfigError(f"--steps must be >= 1, got {args.steps}")
+            out = Path(args.models) if args.models else maze_dir(args.maze)
+            cfg = ReadoutConfig(**({} if args.steps is None else {"steps": args.steps}))
+            data = [load_or_encode(args.maze, out / "vae", split, cfg.seed, args.root) for split in ("train", "val")]
+            report = fit_readouts(*data, out, weights_id(out / "vae"), args.maze, cfg)
+            print(json.dumps(report, indent=1))
         elif args.command == "train":
             from mctd.checkpoints import train_checkpoint
 

@@ -12,6 +12,7 @@ PACKAGE = Path(mctd.__file__).parent
 # the library imports the notebooks' helpers.
 FORBIDDEN = [
     ("mctd.diffusion", ("mctd.tasks", "mctd.planners", "mctd.eval", "mctd.checkpoints")),
+    ("mctd.visual", ("mctd.tasks", "mctd.planners", "mctd.eval", "mctd.sections", "mctd.performer")),
     ("mctd.tasks", ("mctd.planners", "mctd.eval", "mctd.checkpoints", "mctd.performer", "mctd.expert")),
     ("mctd.performer", ("mctd.planners", "mctd.eval", "mctd.sections")),
     ("mctd.expert", ("mctd.tasks", "mctd.planners", "mctd.eval", "mctd.sections", "mctd.diffusion")),

@@ -48,8 +48,15 @@ def test_training_resumes_exactly_and_the_loss_falls(renderer, tmp_path):
     logs = [[json.loads(x) for x in (tmp_path / d / "train_log.jsonl").read_text().splitlines()] for d in "ab"]
     strip = lambda log: [{k: v for k, v in e.items() if k != "seconds"} for e in log]  # noqa: E731
     assert strip(logs[0]) == strip(logs[1])  # the resumed run continued exactly
-    assert logs[0][-1]["reconstruction"] < logs[0][0]["reconstruction"]
     vae, config = load_vae(tmp_path / "a")
+    torch.manual_seed(0)
+    untrained = FrameVAE(TINY)  # the weights training started from (seeded the same)
+    untrained.set_background(torch.from_numpy(renderer.arrays["background"]))
+    frames = torch.from_numpy(renderer.render_batch(positions[:64]))
+    background = torch.from_numpy(renderer.arrays["background"])
+    with torch.no_grad():
+        before, after = (m.loss(frames, background, torch.Generator().manual_seed(3))[1] for m in (untrained, vae))
+    assert after < before  # the reconstruction of fixed frames improved
     assert config["kind"] == "visual VAE" and vae.config.channels == (4, 8)
     with pytest.raises(ConfigError, match="another VAE or data"):
         train_vae(positions, renderer, tmp_path / "b", TINY, cfg, data=dict(maze="large"), progress=False)
@@ -87,3 +94,37 @@ def test_the_vae_command_refuses_an_unknown_maze_and_a_bad_step_count(tmp_path, 
     assert "unknown visual maze 'giant'; valid choices: medium, large" in capsys.readouterr().err
     assert main(["vae", "--maze", "medium", "--steps", "0", "--out", str(tmp_path / "v")]) == 2
     assert "--steps must be >= 1, got 0" in capsys.readouterr().err and not (tmp_path / "v").exists()
+
+
+def test_the_decoder_draws_on_the_empty_maze_and_the_encoder_sees_only_what_differs(renderer):
+    background = torch.from_numpy(renderer.arrays["background"])
+    vae = FrameVAE(TINY)
+    vae.set_background(background)
+    last = vae.decoder[-1]
+    torch.nn.init.zeros_(last.weight), torch.nn.init.zeros_(last.bias)
+    empty = vae.decode_frames(torch.zeros(2, 8))
+    assert empty.shape == (2, 64, 64, 3)
+    assert (empty.int() - background.int()).abs().max() <= 1  # a zero drawing is the maze itself
+    # the encoder's input is frame - empty maze: the empty maze encodes as an all-zero image would
+    first = vae.encoder[0]
+    with torch.no_grad():
+        mu_empty = vae.encode(background[None])[0]
+        x = torch.cat([torch.zeros(1, 3, 64, 64), vae.coords], dim=1)
+        mu_zero = vae.to_stats(vae.encoder(x)).chunk(2, dim=-1)[0]
+    assert torch.allclose(mu_empty, mu_zero, atol=1e-6) and first.in_channels == 5
+    plain = FrameVAE(VAEConfig(channels=(4, 8), coordinates=False, background_input=False, background_base=False))
+    plain.set_background(background)
+    assert plain.encoder[0].in_channels == 3 and plain.background.abs().max() == 0 and plain.background_logit.abs().max() == 0
+
+
+def test_the_reconstructed_ball_is_found_where_the_frame_has_it(renderer):
+    from mctd.visual.quality import ball_positions
+
+    from mctd.tasks.pointmaze import PointMaze
+
+    geometry = PointMaze("medium").geometry
+    xy = np.array([geometry.ij_to_xy(c) for c in geometry.free_cells()[::4]]) + [0.3, -0.7]  # off cell centres
+    found, count = ball_positions(renderer.render_batch(xy), renderer.arrays["background"], renderer.projection)
+    assert (count > 0).all() and np.linalg.norm(found - xy, axis=-1).max() < 0.3
+    empty, none = ball_positions(renderer.arrays["background"][None], renderer.arrays["background"], renderer.projection)
+    assert none[0] == 0 and np.isnan(empty).all()

@@ -37,6 +37,12 @@ TABLE2_CUBES = {  # Table 2 ("Robot Arm Cube Manipulation Results"); the parenth
     "cube-quadruple": {"Diffuser": (0, 0), "Diffuser-Replanning": (0, 0), "Diffusion Forcing": (0, 0),
                        "MCTD": (0, 0), "MCTD-Replanning": (0, 0), "MCTD-Replanning (single-cube performer)": (24, 8)},
 }
+TABLE3_VISUAL = {  # Table 3 ("Visual Pointmaze Results")
+    "visual-pointmaze-medium": {"Diffuser": (8, 13), "Diffuser-Replanning": (8, 10), "Diffusion Forcing": (66, 32),
+                                "MCTD": (82, 18), "MCTD-Replanning": (90, 9)},
+    "visual-pointmaze-large": {"Diffuser": (0, 0), "Diffuser-Replanning": (0, 0), "Diffusion Forcing": (8, 12),
+                               "MCTD": (0, 0), "MCTD-Replanning": (20, 21)},
+}
 
 # Sec. 5.6 ablation tables: table -> task -> column label -> (mean %, std %).
 ABLATIONS = {
@@ -73,7 +79,7 @@ ABLATIONS = {
     },
 }
 PAPER_TABLES = dict(table1_pointmaze=TABLE1_POINTMAZE, goal_inpainting=GOAL_INPAINTING, stitch=STITCH,
-                    table2_cubes=TABLE2_CUBES, **ABLATIONS)
+                    table2_cubes=TABLE2_CUBES, table3_visual=TABLE3_VISUAL, **ABLATIONS)
 
 
 def paper_rows(table: str, tasks: list[str], methods: list[str] | None = None) -> list[dict]:

@@ -14,11 +14,15 @@ def goal_guidance(task: Task, model: PlanDenoiser, start: torch.Tensor, goal: to
     focus (B,) long, one per plan of the denoised batch: the object each plan's J acts on
     (object-wise guidance, `Task.guidance_objects`); None: the task's holistic J.
     """
-    s, g = model.normalise(start.float()), model.normalise(goal.float())
+    real = task.guidance_units == "real"
+    s, g = (start.float(), goal.float()) if real else (model.normalise(start.float()), model.normalise(goal.float()))
 
     def objective(frames: torch.Tensor, idx: torch.Tensor) -> torch.Tensor:
         def pick(v):
             return v.expand(len(idx), -1) if v.shape[0] == 1 else v[idx]
+
+        if real:
+            frames = model.unnormalise(frames)
 
         if focus is None:
             return task.guidance_objective(frames, pick(s), pick(g))

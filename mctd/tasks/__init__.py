@@ -8,15 +8,17 @@ from __future__ import annotations
 from pathlib import Path
 
 from mctd.diffusion.data import PlanDataset
-from mctd.errors import choice
-from mctd.tasks import cube_data, pointmaze_data
+from mctd.errors import ConfigError, choice
+from mctd.tasks import cube_data, pointmaze_data, visual_data
 from mctd.tasks.base import Task
 from mctd.tasks.cubes import Cubes
 from mctd.tasks.pointmaze import PointMaze
+from mctd.tasks.visual_pointmaze import VISUAL_MAZES, VisualPointMaze
 
 CUBE_TASKS = tuple(f"cube-{c}" for c in cube_data.CUBES)
+VISUAL_TASKS = tuple(f"visual-pointmaze-{m}" for m in VISUAL_MAZES)
 TASKS = ("pointmaze-medium", "pointmaze-large", "pointmaze-giant",
-         "pointmaze-medium-stitch", "pointmaze-large-stitch") + CUBE_TASKS
+         "pointmaze-medium-stitch", "pointmaze-large-stitch") + CUBE_TASKS + VISUAL_TASKS
 
 
 def get_task(name: str, **kwargs) -> Task:
@@ -25,6 +27,8 @@ def get_task(name: str, **kwargs) -> Task:
         raise choice("task", name, TASKS)
     if name in CUBE_TASKS:
         return Cubes(cubes=name.removeprefix("cube-"), **kwargs)
+    if name in VISUAL_TASKS:
+        return VisualPointMaze(maze=name.removeprefix("visual-pointmaze-"), **kwargs)
     maze, _, dataset = name.partition("-")[2].partition("-")
     return PointMaze(maze=maze, dataset=dataset or "navigate", **kwargs)
 
@@ -43,4 +47,8 @@ def get_dataset(name: str, frame_stride: int = 1, episodes: int | None = None, s
         return cube_data.plan_dataset(task, size, episodes, seed, root, progress)
     if size not in cube_data.SIZES:
         raise choice("dataset size", size, cube_data.SIZES)
+    if name in VISUAL_TASKS:
+        if episodes is not None:
+            raise ConfigError(f"{name} trains on the whole navigate dataset its latents encode; episodes must be None")
+        return visual_data.plan_dataset(task, seed, root, progress)
     return pointmaze_data.plan_dataset(task, episodes, seed, root, progress)

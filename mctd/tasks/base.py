@@ -42,7 +42,8 @@ class Task(ABC):
     def guidance_objective(self, x0: torch.Tensor, start: torch.Tensor, goal: torch.Tensor) -> torch.Tensor:
         """J(x0) per plan (lower is better) on *normalised* plans (batch, frames, state_dim).
 
-        `start` and `goal` (batch, state_dim) are normalised the same way.
+        `start` and `goal` (batch, state_dim) are normalised the same way (all three in real
+        units for a task whose `guidance_units` is "real").
 
         Its gradient, scaled by a guidance level, steers denoising (Sec. 3.2 meta-actions).
         Tasks with `guidance_objects` > 0 also take `focus` (B,) long: the object plan b's J acts on.
@@ -56,6 +57,7 @@ class Task(ABC):
         """True if the plan jumps impossibly somewhere (the evaluator's "warp"); default never."""
         return False
 
+    guidance_units: str = "normalised"  # what J is handed: "normalised" plans, or "real" units (visual maze: latents its estimator reads)
     guidance_objects: int = 0      # objects J can act on one at a time (cubes: the cube count; 0: holistic only)
     evaluator_settings: tuple = ()  # attributes of the plan evaluator a planner may set (with_evaluator)
 

@@ -9,11 +9,11 @@ from __future__ import annotations
 from functools import cached_property
 
 import numpy as np
-import torch
 
 from mctd.errors import choice
 from mctd.tasks.base import Task
 from mctd.tasks.maze_geometry import MazeGeometry
+from mctd.tasks.maze_plans import PositionPlans
 
 # Per maze: plan horizon in env steps (release: 500 medium/large, 1000 giant) and the OGBench
 # `navigate` dataset size (episodes x steps); stitch datasets are 5000 x 201 for every maze.
@@ -71,19 +71,15 @@ class VelocityObservation:
         return self._obs(ob), reward, terminated, truncated, info
 
 
-class PointMaze(Task):
+class PointMaze(PositionPlans, Task):
     """Point-mass navigation in an OGBench maze.
 
     Args:
         maze: "medium", "large" or "giant".
         dataset: "navigate" (long episodes) or "stitch" (short 4-cell hops).
         frame_stride: env steps between consecutive planned frames (1 dense; Fast-MCTD sparse: 5).
-        warp_threshold: largest step between planned frames before the evaluator calls the plan a
-            "warp" (release: 1.0 dense, 2.0 sparse; None picks that).
-        goal_radius: a planned frame within this distance reaches the goal (release: 2.0).
-        guidance_start_weight: weight of the "stay at the start" term on the first token (release: 20).
-        guidance_tanh_scale: J uses tanh(distance / scale) in normalised units (release: 2).
-        start_frames: planned frames pulled to the start by guidance (one token: release 10).
+        warp_threshold, goal_radius, guidance_start_weight, guidance_tanh_scale, start_frames: the
+            evaluator's and J's constants (`PositionPlans`).
         controller_kp, controller_kd: the heuristic PD controller's gains (Diffuser: 12.5, 1.2).
     """
 
@@ -105,11 +101,8 @@ class PointMaze(Task):
         self.maze, self.dataset, self.frame_stride = maze, dataset, int(frame_stride)
         self.name = f"pointmaze-{maze}" + ("" if dataset == "navigate" else "-stitch")
         self.horizon = STITCH["horizon"] if dataset == "stitch" else MAZES[maze]["horizon"]
-        self.warp_threshold = warp_threshold if warp_threshold is not None else (1.0 if frame_stride == 1 else 2.0)
-        self.goal_radius = goal_radius
-        self.guidance_start_weight = guidance_start_weight
-        self.guidance_tanh_scale = guidance_tanh_scale
-        self.start_frames = start_frames
+        PositionPlans.__init__(self, self.frame_stride, warp_threshold, goal_radius, guidance_start_weight,
+                               guidance_tanh_scale, start_frames)
         self.kp, self.kd = controller_kp, controller_kd
 
     # ----- environment -------------------------------------------------------------------------
@@ -146,42 +139,7 @@ class PointMaze(Task):
     def planned_state(self, observation) -> np.ndarray:
         return np.asarray(observation[:2], dtype=np.float64)
 
-    # ----- planning ----------------------------------------------------------------------------
-    def guidance_objective(self, x0, start, goal):
-        """Release's J (Appendix "Guidance Function"; paper: sum_i ||x_i - g||) on normalised plans.
-
-        mean_t w_t tanh(||x0_t - target_t|| / scale) * 1000/16: the first `start_frames` frames are
-        pulled to the start (w = guidance_start_weight), every later frame to the goal (w = 1),
-        so the plan reaches the goal as early as possible. x0: (B, T, 2); start, goal: (B, 2).
-        """
-        frames = x0.shape[1]
-        n_start = min(self.start_frames, frames)
-        target = goal[:, None, :].expand(-1, frames, -1).clone()
-        target[:, :n_start] = start[:, None, :]
-        weight = torch.ones(frames, dtype=x0.dtype, device=x0.device)
-        weight[:n_start] = self.guidance_start_weight
-        dist = torch.linalg.vector_norm(x0 - target, dim=-1)
-        return (weight * torch.tanh(dist / self.guidance_tanh_scale)).mean(dim=-1) * (1000.0 / 16.0)
-
-    def goal_step(self, plan: np.ndarray, start: np.ndarray, goal: np.ndarray) -> int | None:
-        """First frame index reaching the goal before any warp, or None (plan evaluator, Sec. 3.5)."""
-        points = np.concatenate([np.asarray(start)[None, :2], np.asarray(plan)[:, :2]], axis=0)
-        steps = np.linalg.norm(np.diff(points, axis=0), axis=-1)
-        warped = np.nonzero(steps > self.warp_threshold)[0]
-        limit = warped[0] if len(warped) else len(plan)
-        near = np.nonzero(np.linalg.norm(plan[:limit, :2] - goal[:2], axis=-1) < self.goal_radius)[0]
-        return int(near[0]) if len(near) else None
-
-    def evaluate_plan(self, plan, start, goal) -> float:
-        """r(x) = (H - t) / H for the first goal-reaching frame t before any warp, else 0."""
-        t = self.goal_step(plan, start, goal)
-        return 0.0 if t is None else (len(plan) - t) / len(plan)
-
-    def warps(self, plan, start) -> bool:
-        """Some step between planned frames (start included) exceeds warp_threshold."""
-        points = np.concatenate([np.asarray(start)[None, :2], np.asarray(plan)[:, :2]], axis=0)
-        return bool((np.linalg.norm(np.diff(points, axis=0), axis=-1) > self.warp_threshold).any())
-
+    # ----- planning (J, the evaluator and warps: PositionPlans) ------------------------------
     def plan_is_valid(self, plan: np.ndarray, start: np.ndarray) -> bool:
         """No warp and no wall touched (walls are known to this check, never to the planner)."""
         if self.warps(plan, start):

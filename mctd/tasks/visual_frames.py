@@ -31,7 +31,6 @@ import numpy as np
 from mctd.errors import choice
 from mctd.io import atomic_path, cache_dir, commit
 
-VISUAL_MAZES = ("medium", "large")  # the paper's Table 3
 RENDERERS = ("composite", "mujoco")
 SPRITES = Path(__file__).resolve().parents[2] / "checkpoints" / "sprites"  # committed, one file per maze
 FRAME_SIZE = 64     # OGBench's pixel observations: 64 x 64 x 3

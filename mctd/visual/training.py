@@ -16,7 +16,7 @@ import torch
 
 from mctd.diffusion import checkpoint
 from mctd.errors import ConfigError
-from mctd.io import StepCadence, trim_log
+from mctd.io import StepCadence, atomic_path, commit, trim_log
 from mctd.visual.vae import FrameVAE, VAEConfig
 
 KIND = "visual VAE"
@@ -27,6 +27,8 @@ class VAETrainConfig:
     steps: int = 20_000
     batch_size: int = 64
     lr: float = 3e-4
+    kl_warmup_steps: int = 1000   # the KL weight rises linearly from 0 to beta over these steps (as in the
+                                  # variant that first kept the ball: experiments/visual_maze/vae_variants/)
     checkpoint_every: int = 1000
     log_every: int = 200
     seed: int = 0
@@ -43,6 +45,7 @@ def train_vae(positions: np.ndarray, renderer, out_dir: Path, vae: VAEConfig | N
     torch.set_num_threads(cfg.threads)
     torch.manual_seed(cfg.seed)
     model = FrameVAE(vae)
+    model.set_background(torch.from_numpy(np.asarray(renderer.arrays["background"])))
     opt = torch.optim.Adam(model.parameters(), lr=cfg.lr)
     gen, rng = torch.Generator().manual_seed(cfg.seed), np.random.default_rng(cfg.seed)
     background = torch.from_numpy(np.asarray(renderer.arrays["background"]))
@@ -65,7 +68,8 @@ def train_vae(positions: np.ndarray, renderer, out_dir: Path, vae: VAEConfig | N
     while step < stop:
         t0 = time.perf_counter()
         frames = torch.from_numpy(renderer.render_batch(positions[rng.integers(0, len(positions), cfg.batch_size)]))
-        loss, recon, kl = model.loss(frames, background, gen)
+        beta = vae.beta * min(1.0, step / cfg.kl_warmup_steps) if cfg.kl_warmup_steps else vae.beta
+        loss, recon, kl = model.loss(frames, background, gen, beta)
         opt.zero_grad(set_to_none=True)
         loss.backward()
         opt.step()
@@ -76,6 +80,24 @@ def train_vae(positions: np.ndarray, renderer, out_dir: Path, vae: VAEConfig | N
     if not (out_dir / "model.safetensors").exists():
         save()
     return config
+
+
+def export_vae(source: Path, dest: Path) -> Path:
+    """What downstream models need of a trained VAE, to commit: its weights as float16, config and
+    log (never `train_state.pt`), written atomically into `dest`."""
+    source, dest = Path(source), Path(dest)
+    load_vae(source)  # a ConfigError unless `source` holds a trained VAE
+    dest.mkdir(parents=True, exist_ok=True)
+    for name in ("config.json", "train_log.jsonl", "model.safetensors"):
+        if (source / name).exists():
+            tmp = atomic_path(dest / name)
+            try:
+                tmp.write_bytes((source / name).read_bytes())
+                commit(tmp, dest / name)
+            finally:
+                tmp.unlink(missing_ok=True)
+    checkpoint.convert_weights(dest, "float16")
+    return dest
 
 
 def load_vae(directory: Path) -> tuple[FrameVAE, dict]:

@@ -1,0 +1,66 @@
+"""How the maze tasks judge plans of (x, y) positions (paper Sec. 3.2 guidance, Sec. 3.5 evaluator).
+
+`PositionPlans` holds the release's guidance objective J, the plan evaluator r(x) and the warp
+check on plans whose frames are positions. The point maze plans positions directly; the visual
+maze plans latents and judges the positions its estimator reads off them (`VisualPointMaze`).
+"""
+from __future__ import annotations
+
+import numpy as np
+import torch
+
+
+class PositionPlans:
+    """J, r(x) and warps on position plans (frames (..., >= 2), the first two values x, y).
+
+    Args:
+        warp_threshold: largest step between planned frames before the evaluator calls the plan a
+            "warp" (release: 1.0 dense, 2.0 sparse; None picks that from `frame_stride`).
+        goal_radius: a planned frame within this distance reaches the goal (release: 2.0).
+        guidance_start_weight: weight of the "stay at the start" term on the first token (release: 20).
+        guidance_tanh_scale: J uses tanh(distance / scale) in normalised units (release: 2).
+        start_frames: planned frames pulled to the start by guidance (one token: release 10).
+    """
+
+    def __init__(self, frame_stride: int = 1, warp_threshold: float | None = None, goal_radius: float = 2.0,
+                 guidance_start_weight: float = 20.0, guidance_tanh_scale: float = 2.0, start_frames: int = 10):
+        self.warp_threshold = warp_threshold if warp_threshold is not None else (1.0 if frame_stride == 1 else 2.0)
+        self.goal_radius = goal_radius
+        self.guidance_start_weight = guidance_start_weight
+        self.guidance_tanh_scale = guidance_tanh_scale
+        self.start_frames = start_frames
+
+    def guidance_objective(self, x0, start, goal):
+        """Release's J (Appendix "Guidance Function"; paper: sum_i ||x_i - g||) on normalised plans.
+
+        mean_t w_t tanh(||x0_t - target_t|| / scale) * 1000/16: the first `start_frames` frames are
+        pulled to the start (w = guidance_start_weight), every later frame to the goal (w = 1),
+        so the plan reaches the goal as early as possible. x0: (B, T, 2); start, goal: (B, 2).
+        """
+        frames = x0.shape[1]
+        n_start = min(self.start_frames, frames)
+        target = goal[:, None, :].expand(-1, frames, -1).clone()
+        target[:, :n_start] = start[:, None, :]
+        weight = torch.ones(frames, dtype=x0.dtype, device=x0.device)
+        weight[:n_start] = self.guidance_start_weight
+        dist = torch.linalg.vector_norm(x0 - target, dim=-1)
+        return (weight * torch.tanh(dist / self.guidance_tanh_scale)).mean(dim=-1) * (1000.0 / 16.0)
+
+    def goal_step(self, plan: np.ndarray, start: np.ndarray, goal: np.ndarray) -> int | None:
+        """First frame index reaching the goal before any warp, or None (plan evaluator, Sec. 3.5)."""
+        points = np.concatenate([np.asarray(start)[None, :2], np.asarray(plan)[:, :2]], axis=0)
+        steps = np.linalg.norm(np.diff(points, axis=0), axis=-1)
+        warped = np.nonzero(steps > self.warp_threshold)[0]
+        limit = warped[0] if len(warped) else len(plan)
+        near = np.nonzero(np.linalg.norm(plan[:limit, :2] - goal[:2], axis=-1) < self.goal_radius)[0]
+        return int(near[0]) if len(near) else None
+
+    def evaluate_plan(self, plan, start, goal) -> float:
+        """r(x) = (H - t) / H for the first goal-reaching frame t before any warp, else 0."""
+        t = self.goal_step(plan, start, goal)
+        return 0.0 if t is None else (len(plan) - t) / len(plan)
+
+    def warps(self, plan, start) -> bool:
+        """Some step between planned frames (start included) exceeds warp_threshold."""
+        points = np.concatenate([np.asarray(start)[None, :2], np.asarray(plan)[:, :2]], axis=0)
+        return bool((np.linalg.norm(np.diff(points, axis=0), axis=-1) > self.warp_threshold).any())

@@ -1,0 +1,168 @@
+"""The visual point maze (paper Sec. 5.4, appendix "Visual Pointmaze"): the point maze seen only as
+64 x 64 RGB frames from OGBench's top-down camera.
+
+The planner plans sampled VAE latents z (8-d). What it is handed is a frame and the goal's latent
+(the goal is given as the frame rendered at the goal): no position, no maze map. The guidance J,
+the plan evaluator and the warp check are the point maze's (`PositionPlans`), applied to the
+positions the estimator reads off latents; the performer is the inverse dynamics, which holds
+its action a_t = f(z_{t-s}, z_t, z_{t+s}) for the s env steps between planned frames. Success is
+the env's own `info['success']` (within 1.0 of the goal).
+"""
+from __future__ import annotations
+
+from functools import cached_property
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from mctd.errors import ConfigError, choice
+from mctd.tasks.base import Task
+from mctd.tasks.maze_plans import PositionPlans
+from mctd.tasks.pointmaze import EPISODE_STEPS, MAZES, make_ogbench_env
+from mctd.tasks.visual_frames import RENDERERS, frame_renderer
+from mctd.visual.models import VISUAL_MAZES, VisualModels
+
+
+class FrameObservation:
+    """Wraps OGBench's point env so reset and step return the frame of the ball's position (and
+    reset's info the goal's frame, `goal_frame`); frames come from `renderer` (`frame_renderer`)."""
+
+    def __init__(self, env, renderer):
+        self.env, self.renderer = env, renderer
+
+    def __getattr__(self, name):
+        return getattr(self.env, name)
+
+    def _frame(self):
+        return self.renderer.render(self.env.unwrapped.get_xy())
+
+    def reset(self, **kwargs):
+        _, info = self.env.reset(**kwargs)
+        return self._frame(), dict(info, goal_frame=self.renderer.render(self.env.unwrapped.cur_goal_xy))
+
+    def step(self, action):
+        _, reward, terminated, truncated, info = self.env.step(action)
+        return self._frame(), reward, terminated, truncated, info
+
+    def place(self, xy) -> np.ndarray:
+        """Move the ball to `xy` (a replay's start) and return its frame."""
+        self.env.unwrapped.set_xy(np.asarray(xy, dtype=np.float64))
+        return self._frame()
+
+
+class VisualPointMaze(PositionPlans, Task):
+    """Point-mass navigation seen as frames, planned in the VAE's latent space.
+
+    Args:
+        maze: "medium" or "large" (the paper's Table 3).
+        frame_stride: env steps between planned frames; must be the inverse dynamics' stride.
+        renderer: "composite" (the ball composited onto the maze, default) or "mujoco".
+        models_root: the folder holding pointmaze-<maze>/ (default: the committed
+            checkpoints/visual/); the VAE, estimator and inverse dynamics load on first use.
+        warp_threshold, goal_radius, guidance_start_weight, guidance_tanh_scale, start_frames: the
+            point maze's evaluator and J (`PositionPlans`), on estimated positions.
+    """
+
+    task_ids = (1, 2, 3, 4, 5)
+    episode_steps = EPISODE_STEPS
+    evaluator_settings = ("warp_threshold", "goal_radius")
+    guidance_units = "real"
+
+    def __init__(self, maze: str = "medium", frame_stride: int = 5, renderer: str = "composite",
+                 models_root: Path | None = None, warp_threshold: float | None = None, goal_radius: float = 2.0,
+                 guidance_start_weight: float = 20.0, guidance_tanh_scale: float = 2.0, start_frames: int = 10):
+        if maze not in VISUAL_MAZES:
+            raise choice("visual maze", maze, VISUAL_MAZES)
+        if renderer not in RENDERERS:
+            raise choice("renderer", renderer, RENDERERS)
+        if int(frame_stride) < 1:
+            raise ConfigError(f"frame_stride must be >= 1, got {frame_stride!r}")
+        self.maze, self.frame_stride, self.renderer, self.models_root = maze, int(frame_stride), renderer, models_root
+        self.name = f"visual-pointmaze-{maze}"
+        self.horizon = MAZES[maze]["horizon"]
+        PositionPlans.__init__(self, self.frame_stride, warp_threshold, goal_radius, guidance_start_weight,
+                               guidance_tanh_scale, start_frames)
+        self._generator = torch.Generator().manual_seed(0)
+        self._last = (None, None)      # (frame bytes, its z): one frame is encoded once
+        self._previous = self._held = None
+
+    @cached_property
+    def models(self) -> VisualModels:
+        models = VisualModels.load(self.maze, self.models_root)
+        if models.stride != self.frame_stride:
+            raise ConfigError(f"{self.name}: plans {self.frame_stride} env steps apart, but the inverse dynamics "
+                              f"in {models.directory} was fitted {models.stride} apart")
+        return models
+
+    @property
+    def state_dim(self) -> int:
+        return self.models.vae.config.latent
+
+    # ----- environment -------------------------------------------------------------------------
+    def make_env(self, terminate_at_goal: bool = True):
+        """The evaluation env seen through frames (`terminate_at_goal=False`: replays that ignore the task's goal)."""
+        env = make_ogbench_env(self.maze, noise=False, max_episode_steps=self.episode_steps,
+                               terminate_at_goal=terminate_at_goal)
+        return FrameObservation(env, frame_renderer(self.maze, self.renderer))
+
+    def reset(self, env, task_id: int, seed: int):
+        """The start frame and the goal's latent (the goal is handed over as its frame, encoded)."""
+        if task_id not in self.task_ids:
+            raise choice("task id", task_id, self.task_ids)
+        np.random.seed(seed)  # OGBench's reset draws its stabilising steps from the global RNG
+        env.action_space.seed(seed)
+        self._generator.manual_seed(seed)
+        self._last, self._previous, self._held = (None, None), None, None
+        frame, info = env.reset(seed=seed, options=dict(task_id=task_id))
+        return frame, self.encode(info["goal_frame"])
+
+    def encode(self, frame: np.ndarray) -> np.ndarray:
+        """A sampled latent z of one uint8 frame (64, 64, 3); the same frame again gives the same z."""
+        frame = np.asarray(frame)
+        if frame.dtype != np.uint8 or frame.shape[-1] != 3:
+            raise ConfigError(f"{self.name} observes uint8 RGB frames, got {frame.dtype} {frame.shape}")
+        key = frame.tobytes()
+        if self._last[0] != key:
+            with torch.no_grad():
+                z = self.models.vae.sample(torch.from_numpy(frame)[None], self._generator)[0]
+            self._last = (key, z.numpy().astype(np.float64))
+        return self._last[1]
+
+    def planned_state(self, observation) -> np.ndarray:
+        return self.encode(observation)
+
+    # ----- planning: the point maze's J and evaluator on estimated positions -------------------
+    def estimate(self, z) -> np.ndarray:
+        """Estimated (x, y) of latents (..., latent), numpy."""
+        with torch.no_grad():
+            return self.models.estimator(torch.as_tensor(np.asarray(z), dtype=torch.float32)).numpy().astype(np.float64)
+
+    def guidance_objective(self, x0, start, goal):
+        """The point maze's J on the estimator's positions of real-unit latents (B, T, latent),
+        normalised by the training positions' statistics (the estimator's), as a position plan
+        would be; gradients flow through the estimator, never into the VAE."""
+        est = self.models.estimator
+
+        def normalised_xy(z):
+            return (est(z) - est.y_mean) / est.y_std
+
+        return super().guidance_objective(normalised_xy(x0), normalised_xy(start), normalised_xy(goal))
+
+    def goal_step(self, plan, start, goal):
+        return super().goal_step(self.estimate(plan), self.estimate(start), self.estimate(goal))
+
+    def warps(self, plan, start) -> bool:
+        return super().warps(self.estimate(plan), self.estimate(start))
+
+    # ----- execution ---------------------------------------------------------------------------
+    def act(self, observation, plan, t):
+        """Inverse dynamics: every s = frame_stride env steps, a = f(z_{t-s}, z_t, plan frame t // s)
+        (z_{-s} = z_0, paper's z_{-1} = z_0; past the plan's end its last frame), held for s steps."""
+        if t % self.frame_stride == 0 or self._held is None:
+            z = self.encode(observation)
+            previous = z if self._previous is None else self._previous
+            target = np.asarray(plan)[min(t // self.frame_stride, len(plan) - 1)]
+            self._held = self.models.dynamics.act(previous, z, target)
+            self._previous = z
+        return self._held

@@ -1,0 +1,165 @@
+"""The visual point maze as a task: frames in, latents planned, nothing of the true state handed over;
+the readouts' data (inverse-dynamics pairs, latents) and their fitting."""
+import gymnasium
+import mujoco
+import numpy as np
+import pytest
+import torch
+
+from mctd.diffusion import checkpoint
+from mctd.errors import ConfigError
+from mctd.eval.episodes import run_episode
+from mctd.planners.base import PlanResult
+from mctd.tasks import get_task
+from mctd.tasks import visual_data
+from mctd.tasks.visual_frames import BallCompositor
+from mctd.tasks.visual_pointmaze import VisualPointMaze
+from mctd.visual.models import ReadoutConfig, VisualModels, dynamics_pairs, fit_readouts, maze_dir
+from mctd.visual.training import KIND
+from mctd.visual.vae import FrameVAE, VAEConfig
+
+TINY = VAEConfig(channels=(4, 8))
+
+
+def synthetic_data(episodes, steps, seed):
+    """Latents that carry the position (z[:2] = xy / 5, the rest noise) and the actions that made it."""
+    rng = np.random.default_rng(seed)
+    actions = np.clip(rng.normal(0, 0.6, (episodes, steps, 2)), -1, 1).astype(np.float32)
+    positions = np.cumsum(0.2 * actions, axis=1) - 0.2 * actions + rng.uniform(9, 11, (episodes, 1, 2))  # before each action
+    z = np.concatenate([positions / 5, rng.normal(0, 0.01, (episodes, steps, 6))], -1).astype(np.float32)
+    return dict(z=z, positions=positions.astype(np.float32), actions=actions)
+
+
+@pytest.fixture(scope="module")
+def models_root(tmp_path_factory):
+    """checkpoints/visual/-like folder: an untrained tiny VAE and readouts fitted on synthetic latents."""
+    root = tmp_path_factory.mktemp("visual")
+    out = maze_dir("medium", root)
+    torch.manual_seed(0)
+    checkpoint.save(out / "vae", FrameVAE(TINY), dict(kind=KIND, vae=TINY.to_dict(), step=0))
+    fit_readouts(synthetic_data(40, 60, 0), synthetic_data(8, 60, 1), out, "test", "medium",
+                 ReadoutConfig(steps=800, samples=10_000))
+    return root
+
+
+@pytest.fixture(scope="module")
+def task(models_root):
+    return VisualPointMaze("medium", models_root=models_root)
+
+
+def test_dynamics_targets_are_the_mean_action_over_the_stride():
+    z = np.arange(2 * 7 * 1, dtype=np.float32).reshape(2, 7, 1)
+    actions = np.arange(2 * 7 * 2, dtype=np.float32).reshape(2, 7, 2)
+    x, y = dynamics_pairs(z, actions, 3)
+    assert x.shape == (2 * 4, 3) and y.shape == (2 * 4, 2)
+    assert x[0].tolist() == [0, 0, 3] and x[3].tolist() == [0, 3, 6]  # z_{-s} = z_0; (z_{t-s}, z_t, z_{t+s})
+    assert y[0].tolist() == actions[0, 0:3].mean(0).tolist() and y[5].tolist() == actions[1, 1:4].mean(0).tolist()
+    with pytest.raises(ConfigError, match="stride"):
+        dynamics_pairs(z, actions, 0)
+
+
+def test_fitted_readouts_recover_position_and_action(models_root):
+    cfg = checkpoint.read_config(maze_dir("medium", models_root) / "estimator", keys=())
+    assert cfg["held_out"]["mean"] < 0.05  # env units, on held-out synthetic latents
+    dyn = checkpoint.read_config(maze_dir("medium", models_root) / "inverse_dynamics", keys=())
+    # z[:2] moves 0.2 / 5 per unit action: from (z_t, z_{t+5}) the mean action over the 5 steps is recoverable
+    assert dyn["held_out"]["mean"] < 0.2 * dyn["held_out"]["target_norm"]
+    assert dyn["weights_dtype"] == "float16"
+
+
+def test_latents_do_not_depend_on_batching(monkeypatch):
+    vae = FrameVAE(TINY).eval()
+    renderer = BallCompositor.for_maze("medium")
+    positions = np.random.default_rng(0).uniform(2, 18, (3, 5, 2))
+    whole = visual_data.encode_episodes(vae, renderer, positions, seed=4)
+    monkeypatch.setattr(visual_data, "ENCODE_BATCH", 5)  # one episode per batch
+    one_by_one = visual_data.encode_episodes(vae, renderer, positions, seed=4)
+    np.testing.assert_array_equal(whole, one_by_one)
+    np.testing.assert_array_equal(visual_data.encode_episodes(vae, renderer, positions[1:], seed=4, first_episode=1),
+                                  whole[1:])
+    assert not np.array_equal(visual_data.encode_episodes(vae, renderer, positions, seed=5), whole)
+
+
+class SpyPlanner:
+    """Records what a planner is handed; plans the goal's latent for every frame."""
+
+    def __init__(self):
+        self.handed = []
+
+    def plan(self, task, observation, goal, generator):
+        self.handed.append((task, observation, goal))
+        return PlanResult(plan=np.repeat(np.asarray(goal)[None], 10, axis=0), nfe=0, seconds=0.0)
+
+
+def reachable(obj, depth=4, seen=None):
+    """Every object reachable from `obj` through attributes, containers and cached properties."""
+    seen = set() if seen is None else seen
+    if id(obj) in seen or depth < 0:
+        return
+    seen.add(id(obj))
+    yield obj
+    if isinstance(obj, (str, bytes, int, float, np.ndarray, torch.Tensor)):
+        return
+    children = list(obj.values()) if isinstance(obj, dict) else list(obj) if isinstance(obj, (list, tuple)) else []
+    children += list(getattr(obj, "__dict__", {}).values())
+    for child in children:
+        yield from reachable(child, depth - 1, seen)
+
+
+def test_the_planner_is_handed_frames_and_latents_never_the_true_state(task):
+    planner = SpyPlanner()
+    env = task.make_env()
+    record = run_episode(task, planner, task_id=1, seed=0, open_loop_horizon=20, env=env)
+    assert record["steps"] > 0 and planner.handed
+    true_xy = np.asarray(env.unwrapped.get_xy())
+    for handed_task, observation, goal in planner.handed:
+        assert observation.dtype == np.uint8 and observation.shape == (64, 64, 3)
+        assert np.asarray(goal).shape == (task.state_dim,) == (TINY.latent,)
+        for obj in reachable(handed_task):
+            assert not isinstance(obj, (gymnasium.Env, mujoco.MjData, mujoco.MjModel)), type(obj)
+            if isinstance(obj, np.ndarray) and obj.dtype.kind in "iu" and obj.ndim == 2:
+                raise AssertionError(f"an integer grid (a maze map?) of shape {obj.shape} is reachable")
+        assert not any(isinstance(o, np.ndarray) and o.size == 2 and np.allclose(o, true_xy)
+                       for o in reachable(handed_task))
+    env.close()
+
+
+def test_one_frame_is_one_latent_and_the_action_is_held_for_the_stride(task):
+    env = task.make_env()
+    frame, goal = task.reset(env, 2, seed=3)
+    assert np.array_equal(task.planned_state(frame), task.planned_state(frame.copy()))
+    plan = np.random.default_rng(0).normal(size=(20, TINY.latent))
+    first = task.act(frame, plan, 0)
+    moved, *_ = env.step(first)
+    assert np.array_equal(task.act(moved, plan, 1), first)           # held until t = stride
+    assert not np.array_equal(task.act(moved, plan, task.frame_stride), first)
+    assert np.all(np.abs(first) <= 1)
+    env.close()
+
+
+def test_guidance_and_evaluator_read_estimated_positions(task):
+    est = task.models.estimator
+    start, goal = np.array([0.6, 0.6] + [0] * 6), np.array([3.0, 3.0] + [0] * 6)
+    toward = np.linspace(start, goal, 20)   # z[:2] * 5 = xy: from (3, 3) to (15, 15) in 20 frames
+    assert task.goal_step(toward, start, goal) is not None
+    assert task.goal_step(np.repeat(start[None], 20, 0), start, goal) is None
+    assert task.warps(np.stack([start, goal]), start)  # 17 units in one planned frame
+    x0 = torch.tensor(toward[None], dtype=torch.float32, requires_grad=True)
+    j = task.guidance_objective(x0, torch.tensor(start[None]).float(), torch.tensor(goal[None]).float())
+    j.sum().backward()
+    assert x0.grad.abs().sum() > 0 and all(p.grad is None for p in task.models.vae.parameters())
+    assert all(not p.requires_grad for p in est.parameters())
+
+
+def test_bad_input_names_the_choices(models_root):
+    with pytest.raises(ConfigError, match="medium, large"):
+        VisualPointMaze("giant")
+    with pytest.raises(ConfigError, match="composite, mujoco"):
+        VisualPointMaze("medium", renderer="opengl")
+    with pytest.raises(ConfigError, match="fitted 5 apart"):
+        VisualPointMaze("medium", frame_stride=1, models_root=models_root).models
+    with pytest.raises(ConfigError, match="uint8 RGB frames"):
+        VisualPointMaze("medium", models_root=models_root).encode(np.zeros((64, 64, 3)))
+    with pytest.raises(ConfigError, match="no visual models"):
+        VisualModels.load("large", models_root)
+    assert get_task("visual-pointmaze-large").name == "visual-pointmaze-large"
