@@ -16,7 +16,11 @@ from mctd.config import Preset, load_preset, model_preset_for
 from mctd.diffusion.data import PlanDataset
 from mctd.diffusion.training import train
 from mctd.errors import ConfigError
-from mctd.tasks import get_dataset
+from mctd.diffusion.checkpoint import weights_id
+from mctd.tasks import VISUAL_TASKS, get_dataset, pointmaze_data, visual_data
+from mctd.tasks.visual_frames import BallCompositor
+from mctd.visual.models import KINDS as READOUTS, fit_readouts, maze_dir, models_root, read_recipe
+from mctd.visual.training import train_vae
 
 CHECKPOINTS_DIR = Path(__file__).resolve().parent.parent / "checkpoints"
 OPERATIONAL = ("threads", "checkpoint_every", "log_every")  # train keys that do not change the model
@@ -40,10 +44,55 @@ def is_committed(directory: Path) -> bool:
     return Path(directory).resolve().is_relative_to(CHECKPOINTS_DIR.resolve())
 
 
-def preset_dataset(preset: Preset, task: str, dataset_root: Path | None = None, progress: bool = True) -> PlanDataset:
-    """`task`'s dataset as `preset` trains on it (its data section: frame stride, size, seed)."""
+def preset_dataset(preset: Preset, task: str, dataset_root: Path | None = None, progress: bool = True,
+                   checkpoints_root: Path | None = None) -> PlanDataset:
+    """`task`'s dataset as `preset` trains on it (its data section: frame stride, size, seed); a
+    visual task's latents come from the preset's perception models under `checkpoints_root`,
+    trained first if missing outside the committed checkpoints (`get_visual_models`)."""
+    visual = {}
+    if task in VISUAL_TASKS:
+        visual["models_root"] = get_visual_models(preset.visual.recipe, task.removeprefix("visual-pointmaze-"),
+                                                  checkpoints_root, train_if_missing=True,
+                                                  dataset_root=dataset_root, progress=progress)
     return get_dataset(task, frame_stride=preset.data.frame_stride, episodes=preset.data.episodes,
-                       seed=preset.data.dataset_seed, root=dataset_root, progress=progress, size=preset.data.size)
+                       seed=preset.data.dataset_seed, root=dataset_root, progress=progress, size=preset.data.size,
+                       **visual)
+
+
+def get_visual_models(recipe: str, maze: str, root: Path | None = None, train_if_missing: bool = False,
+                      dataset_root: Path | None = None, progress: bool = False) -> Path:
+    """The folder `<root>/visual_<recipe>` (root: CHECKPOINTS_DIR) holding `maze`'s VAE, position
+    estimator and inverse dynamics of params/visual/<recipe>.yaml. With `train_if_missing` the
+    missing ones are made (the VAE trained or resumed, then the readouts fitted on its latents),
+    except under CHECKPOINTS_DIR, whose models are made by `python -m mctd vae ... --export` and
+    `python -m mctd readouts` (`make models`)."""
+    folder = models_root(recipe, root)
+    directory = maze_dir(maze, folder)
+    vae_cfg, train_cfg, readout_cfg, episodes = read_recipe(recipe)
+    vae_done = (directory / "vae" / "config.json").exists() and \
+        json.loads((directory / "vae" / "config.json").read_text())["step"] >= train_cfg.steps
+    if vae_done and all((directory / name / "config.json").exists() for name in READOUTS):
+        return folder
+    if not train_if_missing or is_committed(directory):
+        raise ConfigError(f"the {recipe!r} visual models of pointmaze-{maze} are missing in {directory}; make them "
+                          f"with `python -m mctd vae --maze {maze} --recipe {recipe} --out runs/models/visual_{recipe}/"
+                          f"pointmaze-{maze}/vae --export {directory / 'vae'}`, then `python -m mctd readouts --maze "
+                          f"{maze} --recipe {recipe} --models {directory}`")
+    if not vae_done:
+        rec = pointmaze_data.recipe(maze, episodes=episodes)
+        positions = pointmaze_data.load_or_generate(rec, dataset_root, progress)["observations"][..., :2]
+        train_vae(positions, BallCompositor.for_maze(maze), directory / "vae", vae_cfg, train_cfg, data=rec,
+                  progress=progress)
+    fit_visual_readouts(maze, directory, readout_cfg, episodes, dataset_root, progress)
+    return folder
+
+
+def fit_visual_readouts(maze: str, directory: Path, config, episodes: int | None = None,
+                        dataset_root: Path | None = None, progress: bool = False) -> dict:
+    """Encode the navigate data (train and val) with `directory`/vae and fit the readouts into `directory`."""
+    data = [visual_data.load_or_encode(maze, directory / "vae", split, config.seed, dataset_root, progress, episodes)
+            for split in ("train", "val")]
+    return fit_readouts(*data, directory, weights_id(directory / "vae"), maze, config)
 
 
 def train_checkpoint(preset: Preset, task: str, out_dir: Path, dataset_root: Path | None = None,
@@ -55,7 +104,7 @@ def train_checkpoint(preset: Preset, task: str, out_dir: Path, dataset_root: Pat
     a retraining chain writing each stage under one root reads the previous stage from there.
     `max_steps`, `time_limit`: see `mctd.diffusion.training.train`.
     """
-    dataset = preset_dataset(preset, task, dataset_root, progress)
+    dataset = preset_dataset(preset, task, dataset_root, progress, init_root)
     init_dir = checkpoint_dir(preset.train.init_from, task, init_root) if preset.train.init_from else None
     return train(preset, dataset, out_dir, progress, max_steps, time_limit, init_dir)
 

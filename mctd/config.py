@@ -177,6 +177,21 @@ def performer_recipe_names() -> tuple[str, ...]:
 
 
 @dataclass
+class VisualChoice:
+    recipe: str = "cpu"    # the visual maze's perception models (VAE, position estimator, inverse dynamics) this
+                           # preset's visual plans use: params/visual/<recipe>.yaml (committed: checkpoints/visual_<recipe>/)
+
+    def __post_init__(self):
+        if self.recipe not in (names := visual_recipe_names()):
+            raise choice("visual.recipe", self.recipe, names)
+
+
+def visual_recipe_names() -> tuple[str, ...]:
+    """The visual maze's perception recipes: the stems of params/visual/*.yaml."""
+    return tuple(sorted(p.stem for p in (PARAMS_DIR / "visual").glob("*.yaml")))
+
+
+@dataclass
 class Preset:
     name: str
     denoiser: dict = field(default_factory=dict)   # DenoiserConfig fields except token_dim
@@ -184,10 +199,11 @@ class Preset:
     schedule: ScheduleConfig = field(default_factory=ScheduleConfig)
     train: TrainConfig = field(default_factory=TrainConfig)
     performer: PerformerChoice = field(default_factory=PerformerChoice)
+    visual: VisualChoice = field(default_factory=VisualChoice)
 
 
 SECTIONS = {"denoiser": DenoiserConfig, "data": DataConfig, "schedule": ScheduleConfig, "train": TrainConfig,
-            "performer": PerformerChoice}
+            "performer": PerformerChoice, "visual": VisualChoice}
 NOT_SECTIONS = ("base", "tasks")  # top-level keys of a preset file that `read_preset` does not merge
 TRUE, FALSE = ("true", "yes", "1", "on"), ("false", "no", "0", "off", "")
 
@@ -323,4 +339,5 @@ def load_preset(name: str, overrides: dict | None = None) -> Preset:
                   data=DataConfig(**build(DataConfig, "data", raw.get("data"))),
                   schedule=ScheduleConfig(**build(ScheduleConfig, "schedule", raw.get("schedule"))),
                   train=TrainConfig(**build(TrainConfig, "train", raw.get("train"))),
-                  performer=PerformerChoice(**build(PerformerChoice, "performer", raw.get("performer"))))
+                  performer=PerformerChoice(**build(PerformerChoice, "performer", raw.get("performer"))),
+                  visual=VisualChoice(**build(VisualChoice, "visual", raw.get("visual"))))

@@ -163,3 +163,25 @@ def test_bad_input_names_the_choices(models_root):
     with pytest.raises(ConfigError, match="no visual models"):
         VisualModels.load("large", models_root)
     assert get_task("visual-pointmaze-large").name == "visual-pointmaze-large"
+
+
+def test_small_mode_makes_every_model_and_plays_an_episode_from_frames(tmp_path):
+    """The real path with tiny numbers: perception models (VAE, readouts) of the small recipe, latents,
+    a Diffusion-Forcing model on them, one episode; its key holds the perception models' weights, and
+    a denoiser is refused perception models whose VAE is not the one it learnt."""
+    from mctd.eval.store import EpisodeStore
+    from mctd.eval.sweep import load_model_and_task, run_sweep
+
+    root = tmp_path / "ckpt"
+    store = EpisodeStore(tmp_path / "episodes.jsonl")
+    [record] = run_sweep(store, "small", ["visual-pointmaze-medium"], ["diffusion_forcing"], [1], [0],
+                         checkpoints_root=root, train_if_missing=True, progress=False)
+    assert record["steps"] > 0 and set(record["params"]["perception"].split(",")) >= {"vae:" + checkpoint.weights_id(
+        root / "visual_small" / "pointmaze-medium" / "vae")}
+    model, task = load_model_and_task("small", "visual-pointmaze-medium", root)
+    assert task.models_root == root / "visual_small" and model.config["data"]["recipe"]["points"]["episodes"] == 20
+    vae_dir = root / "visual_small" / "pointmaze-medium" / "vae"
+    torch.manual_seed(1)
+    checkpoint.save(vae_dir, FrameVAE(VAEConfig(channels=(4, 8, 16, 32))), checkpoint.read_config(vae_dir, keys=()))
+    with pytest.raises(ConfigError, match="learnt the latents of VAE"):
+        load_model_and_task("small", "visual-pointmaze-medium", root)

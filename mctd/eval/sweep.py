@@ -8,8 +8,9 @@ import numpy as np
 import torch
 from tqdm import tqdm  # plain text bars: no ipywidgets warning (and its machine path) in notebooks
 
-from mctd.checkpoints import get_checkpoint, has_checkpoint
-from mctd.config import preset_names
+from mctd.checkpoints import get_checkpoint, get_visual_models, has_checkpoint
+from mctd.config import load_preset, preset_names
+from mctd.diffusion.checkpoint import weights_id
 from mctd.diffusion.model import PlanDenoiser
 from mctd.errors import ConfigError, choice
 from mctd.eval.episodes import run_episode
@@ -17,8 +18,9 @@ from mctd.eval.keys import SCHEMA, record_key, setting_hash
 from mctd.eval.store import EpisodeStore
 from mctd.eval.tables import row
 from mctd.planners.registry import LABELS, METHODS, build_planner, model_preset
-from mctd.tasks import CUBE_TASKS, TASKS, get_task
+from mctd.tasks import CUBE_TASKS, TASKS, VISUAL_TASKS, get_task
 from mctd.performer.cube_task import attach_performer, performer_missing
+from mctd.visual.models import maze_dir
 
 # Column overrides that set up the task rather than the planner: cubes' `performer` (the cube count
 # whose play data the performer learnt from; Table 2's parenthetical column uses "single").
@@ -26,11 +28,28 @@ TASK_SETTINGS = ("performer",)
 
 
 def load_model_and_task(preset: str, task_name: str, checkpoints_root=None, train_if_missing=False):
-    """The denoiser `preset` plans `task_name` with (its `tasks:` mapping applied) and the task."""
+    """The denoiser `preset` plans `task_name` with (its `tasks:` mapping applied) and the task; a
+    visual task sees through `preset`'s perception models (`visual.recipe`), whose VAE must be the
+    one whose latents the denoiser learnt."""
     model = PlanDenoiser.load(get_checkpoint(preset, task_name, checkpoints_root, train_if_missing))
     if model.config["task"] != task_name:
         raise ConfigError(f"checkpoint for {model.config['task']!r} cannot plan {task_name!r}")
-    return model, get_task(task_name, frame_stride=model.frame_stride)
+    if task_name not in VISUAL_TASKS:
+        return model, get_task(task_name, frame_stride=model.frame_stride)
+    folder = get_visual_models(load_preset(preset).visual.recipe, task_name.removeprefix("visual-pointmaze-"),
+                               checkpoints_root, train_if_missing)
+    task = get_task(task_name, frame_stride=model.frame_stride, models_root=folder)
+    vae = weights_id(maze_dir(task.maze, folder) / "vae")
+    if model.config["data"]["recipe"]["vae"] != vae:
+        raise ConfigError(f"{preset}/{task_name} learnt the latents of VAE {model.config['data']['recipe']['vae']}, "
+                          f"but {folder} holds VAE {vae}: retrain one of them")
+    return model, task
+
+
+def perception_setting(task) -> dict:
+    """What a visual task's episodes hash besides the planner: its perception models' weights."""
+    directory = task.models.directory
+    return {"perception": ",".join(f"{n}:{weights_id(directory / n)}" for n in ("vae", "estimator", "inverse_dynamics"))}
 
 
 def method_variants(methods: list[str], overrides: dict | None = None) -> list[tuple[str, str, dict]]:
@@ -108,6 +127,8 @@ def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[
             if task_name in CUBE_TASKS:
                 task, performer = attach_performer(task, preset, params_override.get("performer"), checkpoints_root,
                                                    train_if_missing)
+            elif task_name in VISUAL_TASKS:
+                performer = perception_setting(task)
             env = env or task.make_env()
             planner, horizon, params = build_planner(method, model, task, planner_override)
             setting = episode_setting(params, mp, model, performer, planner.revision)

@@ -8,7 +8,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from mctd.diffusion.data import PlanDataset
-from mctd.errors import ConfigError, choice
+from mctd.errors import choice
 from mctd.tasks import cube_data, pointmaze_data, visual_data
 from mctd.tasks.base import Task
 from mctd.tasks.cubes import Cubes
@@ -34,21 +34,21 @@ def get_task(name: str, **kwargs) -> Task:
 
 
 def get_dataset(name: str, frame_stride: int = 1, episodes: int | None = None, seed: int = 0,
-                root: Path | None = None, progress: bool = True, size: str = "paper") -> PlanDataset:
+                root: Path | None = None, progress: bool = True, size: str = "paper",
+                models_root: Path | None = None) -> PlanDataset:
     """Task `name`'s offline dataset (loaded, generated first if missing) as plan windows.
 
     frame_stride: env steps between planned frames; episodes: dataset size (None: the size `size`
     names); seed: the dataset generator's seed; root: dataset cache root (None:
     `mctd.io.cache_dir()`); size: "paper" (the benchmark's) or, for tasks that have one (cubes),
-    "cpu" (`cube_data.CUBES`; point mazes have one size).
+    "cpu" (`cube_data.CUBES`; point mazes have one size); models_root: a visual task's perception
+    models (`VisualPointMaze`; its latents are the VAE's there).
     """
-    task = get_task(name, frame_stride=frame_stride)
+    task = get_task(name, frame_stride=frame_stride, **({"models_root": models_root} if name in VISUAL_TASKS else {}))
     if name in CUBE_TASKS:
         return cube_data.plan_dataset(task, size, episodes, seed, root, progress)
     if size not in cube_data.SIZES:
         raise choice("dataset size", size, cube_data.SIZES)
     if name in VISUAL_TASKS:
-        if episodes is not None:
-            raise ConfigError(f"{name} trains on the whole navigate dataset its latents encode; episodes must be None")
-        return visual_data.plan_dataset(task, seed, root, progress)
+        return visual_data.plan_dataset(task, episodes, seed, root, progress)
     return pointmaze_data.plan_dataset(task, episodes, seed, root, progress)

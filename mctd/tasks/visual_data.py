@@ -26,9 +26,11 @@ from mctd.visual.training import load_vae
 ENCODE_BATCH = 4096  # frames rendered and encoded at once (~50 MB of frames)
 
 
-def latent_recipe(maze: str, vae_dir: Path, split: str = "train", seed: int = 0) -> dict:
-    """What one latent dataset is: the point dataset it renders, the VAE's weights and z's seed."""
-    return dict(points=pointmaze_data.recipe(maze, split=split), vae=weights_id(vae_dir), seed=int(seed))
+def latent_recipe(maze: str, vae_dir: Path, split: str = "train", seed: int = 0, episodes: int | None = None) -> dict:
+    """What one latent dataset is: the point dataset it renders (`episodes` None: OGBench's size), the
+    VAE's weights and z's seed."""
+    return dict(points=pointmaze_data.recipe(maze, episodes=episodes, split=split), vae=weights_id(vae_dir),
+                seed=int(seed))
 
 
 def latents_path(rec: dict, root: Path | None = None) -> Path:
@@ -64,10 +66,10 @@ def encode_episodes(vae, renderer, positions: np.ndarray, seed: int, first_episo
 
 
 def load_or_encode(maze: str, vae_dir: Path, split: str = "train", seed: int = 0, root: Path | None = None,
-                   progress: bool = True) -> dict[str, np.ndarray]:
+                   progress: bool = True, episodes: int | None = None) -> dict[str, np.ndarray]:
     """{"z": (E, T, latent), "positions": (E, T, 2), "actions": (E, T, 2)} of the navigate dataset's
     `split`; the latents are encoded (minutes) and cached on first use, written atomically."""
-    rec = latent_recipe(maze, vae_dir, split, seed)
+    rec = latent_recipe(maze, vae_dir, split, seed, episodes)
     points = pointmaze_data.load_or_generate(rec["points"], root, progress=progress)
     positions, actions = points["observations"][..., :2], points["actions"]
     path = latents_path(rec, root)
@@ -92,10 +94,12 @@ def load_or_encode(maze: str, vae_dir: Path, split: str = "train", seed: int = 0
     return dict(z=z, positions=positions, actions=actions)
 
 
-def plan_dataset(task, seed: int = 0, root: Path | None = None, progress: bool = True) -> PlanWindows:
+def plan_dataset(task, episodes: int | None = None, seed: int = 0, root: Path | None = None,
+                 progress: bool = True) -> PlanWindows:
     """The visual task's training windows: latent plans of its horizon and frame stride, start frame
-    first (`PlanDataset`), of the committed VAE in `task.models_root` (default checkpoints/visual/)."""
+    first (`PlanDataset`), encoded by the VAE in `task.models_root` (default: the committed cpu
+    recipe's); the navigate dataset of `episodes` (None: OGBench's 1000) and `seed`."""
     vae_dir = maze_dir(task.maze, task.models_root) / "vae"
-    data = load_or_encode(task.maze, vae_dir, "train", seed, root, progress)
+    data = load_or_encode(task.maze, vae_dir, "train", seed, root, progress, episodes)
     return PlanWindows(data["z"], task.horizon, task.frame_stride, task=task.name,
-                       recipe=latent_recipe(task.maze, vae_dir, "train", seed))
+                       recipe=latent_recipe(task.maze, vae_dir, "train", seed, episodes))

@@ -1,9 +1,11 @@
-"""The visual maze's perception models of one maze, in one folder, and how they are made.
+"""The visual maze's perception models of one maze, in one folder, and their recipes.
 
-`checkpoints/visual/pointmaze-<maze>/` holds `vae/` (the frame VAE, `training.py`), `estimator/`
-(z -> (x, y)) and `inverse_dynamics/` (the performer), each a `model.safetensors` (float16) and a
-`config.json` that records how it was fitted and what it measured on the held-out split. The
-readouts are fitted on latents of the committed VAE (`latents.py`), the VAE frozen (paper).
+`<root>/visual_<recipe>/pointmaze-<maze>/` (committed: checkpoints/visual_cpu/) holds `vae/` (the
+frame VAE, `training.py`), `estimator/` (z -> (x, y)) and `inverse_dynamics/` (the performer), each
+a `model.safetensors` (float16) and a `config.json` that records how it was fitted and what it
+measured on the held-out split. The readouts are fitted on latents of that VAE
+(`mctd.tasks.visual_data`), the VAE frozen (paper). A recipe, params/visual/<recipe>.yaml, sets
+the three models' configurations and the episodes they learn from (`read_recipe`).
 """
 from __future__ import annotations
 
@@ -14,13 +16,18 @@ from pathlib import Path
 import numpy as np
 import torch
 
+import yaml
+
+from mctd.config import PARAMS_DIR, build, visual_recipe_names
 from mctd.diffusion import checkpoint
 from mctd.errors import ConfigError, choice
 from mctd.visual.readouts import InverseDynamics, PositionEstimator, Standardised, fit
-from mctd.visual.training import load_vae
+from mctd.visual.training import VAETrainConfig, load_vae
+from mctd.visual.vae import VAEConfig
 
-ROOT = Path(__file__).resolve().parents[2] / "checkpoints" / "visual"
+CHECKPOINTS = Path(__file__).resolve().parents[2] / "checkpoints"
 VISUAL_MAZES = ("medium", "large")  # the paper's Table 3
+RECIPE_SECTIONS = ("vae", "vae_train", "readouts", "data")
 KINDS = {"estimator": "position estimator", "inverse_dynamics": "inverse dynamics"}
 
 
@@ -33,10 +40,37 @@ class ReadoutConfig:
     seed: int = 0
 
 
+def models_root(recipe: str = "cpu", root: Path | None = None) -> Path:
+    """The folder of recipe `recipe`'s models of every maze: `<root>/visual_<recipe>` (root: checkpoints/)."""
+    return Path(root or CHECKPOINTS) / f"visual_{recipe}"
+
+
 def maze_dir(maze: str, root: Path | None = None) -> Path:
+    """One maze's models in a recipe's folder `root` (default: the committed cpu recipe's)."""
     if maze not in VISUAL_MAZES:
         raise choice("visual maze", maze, VISUAL_MAZES)
-    return Path(root or ROOT) / f"pointmaze-{maze}"
+    return Path(root or models_root()) / f"pointmaze-{maze}"
+
+
+def read_recipe(name: str) -> tuple[VAEConfig, VAETrainConfig, ReadoutConfig, int | None]:
+    """(VAE, VAE training, readouts, navigate episodes (None: OGBench's)) of params/visual/<name>.yaml."""
+    if name not in visual_recipe_names():
+        raise choice("visual recipe", name, visual_recipe_names())
+    raw = yaml.safe_load((PARAMS_DIR / "visual" / f"{name}.yaml").read_text()) or {}
+    for section in raw:
+        if section not in RECIPE_SECTIONS:
+            raise choice(f"section of visual recipe {name!r}:", section, RECIPE_SECTIONS)
+    data = raw.get("data") or {}
+    for key in data:
+        if key != "episodes":
+            raise choice(f"data key of visual recipe {name!r}:", key, ("episodes",))
+    vae = build(VAEConfig, "vae", raw.get("vae"))
+    readouts = build(ReadoutConfig, "readouts", raw.get("readouts"))
+    for cfg, key in ((vae, "channels"), (readouts, "hidden")):
+        if key in cfg:
+            cfg[key] = tuple(cfg[key])
+    return (VAEConfig(**vae), VAETrainConfig(**build(VAETrainConfig, "vae_train", raw.get("vae_train"))),
+            ReadoutConfig(**readouts), None if data.get("episodes") is None else int(data["episodes"]))
 
 
 def dynamics_pairs(z: np.ndarray, actions: np.ndarray, stride: int) -> tuple[np.ndarray, np.ndarray]:
@@ -131,8 +165,8 @@ class VisualModels:
         directory = maze_dir(maze, root)
         if not (directory / "vae" / "config.json").exists():
             raise ConfigError(f"no visual models for pointmaze-{maze} in {directory}: train them with "
-                              f"`python -m mctd vae --maze {maze} --out DIR --export {directory}` and "
-                              f"`python -m mctd readouts --maze {maze}`")
+                              f"`python -m mctd vae --maze {maze} --out DIR --export {directory / 'vae'}` and "
+                              f"`python -m mctd readouts --maze {maze} --models {directory}`")
         vae, _ = load_vae(directory / "vae")
         estimator, _ = load_readout(directory, "estimator")
         dynamics, dcfg = load_readout(directory, "inverse_dynamics")
