@@ -27,6 +27,7 @@ from mctd.sections.ablations import ABLATIONS
 from mctd.sections.maze import MAZE_TABLES
 from mctd.tasks.cube_data import CUBES
 from mctd.tasks.pointmaze import MAZES
+from mctd.visual.models import VISUAL_MAZES
 
 REPO = Path(__file__).resolve().parent.parent
 FIGURES = REPO / "figures"                # what notebooks publish (tracked)
@@ -63,14 +64,14 @@ _non_negative = _numbers(0, kind="a number")
 DOMAINS = {
     "preset": _presets, "presets": _presets, "other_presets": _presets, "bench_presets": _presets,
     "diffuser_preset": _names(preset_names(), "preset", allow=("",)),
-    "mazes": _point_mazes, "bench_mazes": _point_mazes, "subplan_mazes": _point_mazes,
+    "mazes": _point_mazes, "visual_mazes": _names(VISUAL_MAZES, "visual maze"), "bench_mazes": _point_mazes, "subplan_mazes": _point_mazes,
     "stitch_mazes": _names(tuple(f"{m}-stitch" for m in ("medium", "large")), "stitch maze"),
     "cubes": _names(tuple(CUBES), "cube count"), "tables": _names(tuple(MAZE_TABLES), "maze table"),
     "ablations": _names(ABLATIONS, "ablation"),
     "task_ids": _numbers(min(TASK_IDS), max(TASK_IDS)), "seeds": _seeds, "bench_seeds": _seeds, "gate_seeds": _seeds,
     "max_search": _positive, "max_searches": _positive, "slope_max_searches": _positive,
     "eta1_max_searches": _positive, "diffuser_steps": _positive, "random_search_samples": _positive,
-    "samples": _positive, "performer_trials": _positive, "pyramid_slopes": _positive,
+    "samples": _positive, "performer_trials": _positive, "frame_probes": _positive, "replay_segments": _positive, "pyramid_slopes": _positive,
     "guidance_scale": _non_negative, "diffuser_guidance_scale": _non_negative, "gate_eta": _non_negative,
 }
 

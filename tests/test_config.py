@@ -81,8 +81,9 @@ def test_unknown_task_and_maze():
 
 def write_presets(root, **folders):
     """PARAMS_DIR layout under `root`: folders={"presets": {name: yaml text}, "experiments": {...}},
-    with the real performer recipes (every preset names one)."""
-    shutil.copytree(mctd.config.PARAMS_DIR / "performers", root / "performers", dirs_exist_ok=True)
+    with the real performer and visual recipes (every preset names one of each)."""
+    for recipes in ("performers", "visual"):
+        shutil.copytree(mctd.config.PARAMS_DIR / recipes, root / recipes, dirs_exist_ok=True)
     for folder, files in folders.items():
         (root / folder).mkdir(parents=True, exist_ok=True)
         for name, text in files.items():

@@ -185,3 +185,31 @@ def test_small_mode_makes_every_model_and_plays_an_episode_from_frames(tmp_path)
     checkpoint.save(vae_dir, FrameVAE(VAEConfig(channels=(4, 8, 16, 32))), checkpoint.read_config(vae_dir, keys=()))
     with pytest.raises(ConfigError, match="learnt the latents of VAE"):
         load_model_and_task("small", "visual-pointmaze-medium", root)
+
+
+def test_table3_is_the_papers_columns_with_table1s_mctd_and_the_appendix_guidance_set():
+    from mctd.eval.paper_numbers import TABLE3_VISUAL
+    from mctd.planners.mctd import MCTDSettings
+    from mctd.sections.maze import RELEASE_MCTD
+    from mctd.sections.visual_maze import TABLE3_COLUMNS, VISUAL_GUIDANCE
+
+    assert tuple(MCTDSettings().guidance_scales) == VISUAL_GUIDANCE == (0.0, 0.1, 0.5, 1.0, 2.0)
+    labels = [label for label, _, _ in TABLE3_COLUMNS]
+    assert labels[:5] == list(TABLE3_VISUAL["visual-pointmaze-medium"]) and labels[5] == "Fast-MCTD (tuned)"
+    assert dict(TABLE3_COLUMNS[3][2]) == RELEASE_MCTD and TABLE3_COLUMNS[4][1] == "mctd_replanning"
+
+
+def test_visual_recipes_refuse_unknown_names_and_sections(tmp_path, monkeypatch):
+    import mctd.visual.models as models
+    from mctd.visual.models import read_recipe
+
+    vae, train, readouts, episodes = read_recipe("small")
+    assert vae.channels == (4, 8, 16, 32) and train.steps == 60 and readouts.stride == 5 and episodes == 20
+    with pytest.raises(ConfigError, match="unknown visual recipe 'tiny'; valid choices: cpu, small"):
+        read_recipe("tiny")
+    (tmp_path / "visual").mkdir()
+    (tmp_path / "visual" / "odd.yaml").write_text("vae: {}\nplanner: {}\n")
+    monkeypatch.setattr(models, "PARAMS_DIR", tmp_path)
+    monkeypatch.setattr(models, "visual_recipe_names", lambda: ("odd",))
+    with pytest.raises(ConfigError, match="section of visual recipe 'odd': 'planner'"):
+        read_recipe("odd")

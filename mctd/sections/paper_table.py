@@ -57,7 +57,7 @@ def paper_layout(rows: list[dict]) -> str:
     tasks = list(dict.fromkeys(r["task"] for r in rows))
     methods = list(dict.fromkeys(r["method"] for r in rows if r["source"] == "ours"))
     methods += [m for m in dict.fromkeys(r["method"] for r in rows) if m not in methods]
-    head = [f"{t.partition('-')[2]} ({src})" for t in tasks for src in ("ours", "paper")]
+    head = [f"{t.removeprefix('visual-').partition('-')[2]} ({src})" for t in tasks for src in ("ours", "paper")]
     lines = ["| method | " + " | ".join(head) + " |", "|---" * (len(head) + 1) + "|"]
     for m in methods:
         out = [cell_text(cells.get((t, m, src))) for t in tasks for src in ("ours", "paper")]

@@ -8,9 +8,22 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from mctd.errors import choice
+import numpy as np
+import torch
+
+from mctd.checkpoints import get_visual_models
+from mctd.config import load_preset
+from mctd.diffusion import checkpoint
+from mctd.errors import ConfigError, choice
+from mctd.eval.replay import replay_report
+from mctd.eval.tables import write_table
 from mctd.sections.maze import FAST_MCTD, RELEASE_MCTD
 from mctd.sections.paper_table import run_table
+from mctd.tasks import pointmaze_data, visual_data
+from mctd.tasks.visual_frames import BallCompositor, MujocoFrames, fidelity, probe_positions
+from mctd.tasks.visual_pointmaze import VisualPointMaze
+from mctd.visual.models import VisualModels, position_error, read_recipe
+from mctd.visual.quality import ball_positions, reconstruction_report
 
 VISUAL_GUIDANCE = (0.0, 0.1, 0.5, 1.0, 2.0)  # appendix "Guidance Scales", MCTD and MCTD-Replanning
 TABLE3_COLUMNS = [
@@ -21,13 +34,128 @@ TABLE3_COLUMNS = [
 
 
 def table3(preset: str, mazes: list[str], task_ids: list[int], seeds: list[int], out_dir: Path,
-           methods: list[str] | None = None, checkpoints_root: Path | None = None, train_if_missing: bool = False,
-           progress: bool = True, run_missing: bool = True) -> list[dict]:
-    """Run (resuming) Table 3 on the visual mazes `mazes` ("medium", "large") into `out_dir`."""
+           methods: list[str] | None = None, overrides: dict | None = None, checkpoints_root: Path | None = None,
+           train_if_missing: bool = False, progress: bool = True, run_missing: bool = True) -> list[dict]:
+    """Run (resuming) Table 3 on the visual mazes `mazes` ("medium", "large") into `out_dir`;
+    `overrides` {method: {parameter: value}} go on top of every column of that method."""
     known = [m for _, m, _ in TABLE3_COLUMNS]
     for m in methods or ():
         if m not in known:
             raise choice("Table 3 method", m, known)
-    columns = [c for c in TABLE3_COLUMNS if methods is None or c[1] in methods]
+    columns = [(label, m, dict(o, **(overrides or {}).get(m, {}))) for label, m, o in TABLE3_COLUMNS
+               if methods is None or m in methods]
     return run_table("table3_visual", columns, preset, [f"visual-pointmaze-{m}" for m in mazes], task_ids, seeds,
                      out_dir, checkpoints_root, train_if_missing, progress, run_missing, dict(mazes=mazes))
+
+
+def frames_check(maze: str, probes: int) -> dict:
+    """The composited frames against MuJoCo's at `probes` positions (a third anywhere, a third
+    against a wall, a third in corners): `visual_frames.fidelity`, and frames per second of each."""
+    compositor, reference = BallCompositor.for_maze(maze), MujocoFrames(maze)
+    try:
+        report = fidelity(compositor, reference, probe_positions(reference.env.unwrapped.maze_map, probes))
+    finally:
+        reference.close()
+    return dict(task=f"visual-pointmaze-{maze}", probes=probes, **{k: round(v, 4) for k, v in report.items()})
+
+
+def frames_figure(maze: str, out: Path, positions=((3.0, 4.0), (12.2, 8.4))) -> Path:
+    """The same positions by MuJoCo and by the compositor, side by side, and their difference."""
+    import matplotlib.pyplot as plt
+
+    compositor, reference = BallCompositor.for_maze(maze), MujocoFrames(maze)
+    try:
+        frames = [(reference.render(xy), compositor.render(xy)) for xy in positions]
+    finally:
+        reference.close()
+    fig, axes = plt.subplots(len(frames), 3, figsize=(7.5, 2.6 * len(frames)), squeeze=False)
+    for row, (mujoco, composite) in zip(axes, frames):
+        diff = np.abs(mujoco.astype(int) - composite.astype(int)).max(-1)
+        for ax, image, title in zip(row, (mujoco, composite, diff), ("MuJoCo", "composited", "|difference| (of 255)")):
+            ax.imshow(image, vmin=0, vmax=255 if image.ndim == 2 else None, cmap="magma" if image.ndim == 2 else None)
+            ax.set_title(title, fontsize=9)
+            ax.axis("off")
+    path = Path(out) / f"frames_{maze}.png"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
+def validation_probe(maze: str, episodes: int | None, root: Path | None = None, every: int = 50, at_most: int = 50):
+    """Positions of the navigate validation split, every `every` steps of its first `at_most` episodes."""
+    rec = pointmaze_data.recipe(maze, episodes=episodes, split="val")
+    return pointmaze_data.load_or_generate(rec, root, progress=False)["observations"][:at_most, ::every, :2].reshape(-1, 2)
+
+
+def models_section(preset: str, maze: str, out: Path, checkpoints_root: Path | None = None,
+                   train_if_missing: bool = False, segments: int = 100, dataset_root: Path | None = None) -> list[dict]:
+    """Every perception model of `maze` measured alone, before any planning: the VAE's
+    reconstructions (the ball shown, where), the estimator's held-out error, the inverse dynamics'
+    held-out action error and its replay of held-out trajectories as plans (`eval.replay`); tidy
+    rows, also written to `<out>/visual_models_<maze>.csv`, and a reconstruction grid."""
+    recipe = load_preset(preset).visual.recipe
+    folder = get_visual_models(recipe, maze, checkpoints_root, train_if_missing, dataset_root)
+    models = VisualModels.load(maze, folder)
+    _, _, readout_cfg, episodes = read_recipe(recipe)
+    renderer = BallCompositor.for_maze(maze)
+    recon = reconstruction_report(models.vae, renderer, validation_probe(maze, episodes, dataset_root))
+    val = visual_data.load_or_encode(maze, models.directory / "vae", "val", readout_cfg.seed, dataset_root, False, episodes)
+    est = position_error(models.estimator, val["z"], val["positions"])
+    dyn = checkpoint.read_config(models.directory / "inverse_dynamics", keys=())["held_out"]
+    task = VisualPointMaze(maze, frame_stride=models.stride, models_root=folder)
+    replay = replay_report(task, val, segments=segments)
+    task_name, setting = f"visual-pointmaze-{maze}", f"{recipe} perception models"
+    values = [("VAE", "ball shown in reconstructions (%)", 100 * recon["ball_shown"], recon["frames"]),
+              ("VAE", "reconstructed ball's distance, median (units)", recon["ball_error_median"], recon["frames"]),
+              ("VAE", "reconstructed ball's distance, 95th percentile (units)", recon["ball_error_p95"], recon["frames"]),
+              ("VAE", "pixel error, mean (of 255)", recon["pixel_mae"], recon["frames"]),
+              ("position estimator", "held-out error, mean (units)", est["mean"], val["z"][..., 0].size),
+              ("position estimator", "held-out error, 95th percentile (units)", est["p95"], val["z"][..., 0].size),
+              ("inverse dynamics", "held-out action error, mean (|a| mean %.2f)" % dyn["target_norm"], dyn["mean"], 0),
+              ("inverse dynamics", f"replayed plans reaching their end (%), {replay['horizon']} steps",
+               100 * replay["reached"], replay["segments"]),
+              ("inverse dynamics", "replay's final distance, median (units)", replay["final_distance_median"],
+               replay["segments"])]
+    rows = [dict(task=task_name, method=model, setting=setting, metric=metric, mean=round(float(v), 4), std=0.0, n=int(n),
+                 source="ours") for model, metric, v, n in values]
+    write_table(rows, out, f"visual_models_{maze}")
+    reconstruction_grid(models.vae, renderer, validation_probe(maze, episodes, dataset_root)[:8],
+                        Path(out) / f"reconstructions_{maze}.png")
+    return rows
+
+
+def reconstruction_grid(vae, renderer, positions, path: Path) -> Path:
+    """Frames (top row) and the VAE's reconstructions from z's mean (bottom row), with the ball's
+    true (white circle) and reconstructed (cyan cross) positions drawn over the reconstruction."""
+    import matplotlib.pyplot as plt
+
+    frames = renderer.render_batch(positions)
+    with torch.no_grad():
+        recon = vae.decode_frames(vae.encode(torch.from_numpy(frames))[0]).numpy()
+    found, _ = ball_positions(recon, renderer.arrays["background"], renderer.projection)
+    fig, axes = plt.subplots(2, len(frames), figsize=(1.6 * len(frames), 3.4), squeeze=False)
+    for k in range(len(frames)):
+        for row, image in enumerate((frames[k], recon[k])):
+            axes[row, k].imshow(image)
+            axes[row, k].axis("off")
+        true_px, found_px = renderer.projection.pixel(positions[k]) - 0.5, renderer.projection.pixel(found[k]) - 0.5
+        axes[1, k].plot(*true_px, "o", mfc="none", mec="white", ms=9)
+        if np.isfinite(found_px).all():
+            axes[1, k].plot(*found_px, "x", color="cyan", ms=7)
+    axes[0, 0].set_title("frames", fontsize=9, loc="left")
+    axes[1, 0].set_title("reconstructions", fontsize=9, loc="left")
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return Path(path)
+
+
+def perception_missing(preset: str, maze: str, checkpoints_root: Path | None = None) -> str | None:
+    """None if `preset`'s perception models of `maze` are all there, else what is missing and the
+    commands that make it (nothing is trained)."""
+    try:
+        get_visual_models(load_preset(preset).visual.recipe, maze, checkpoints_root)
+    except ConfigError as e:
+        return str(e)
+    return None
