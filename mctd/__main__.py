@@ -48,16 +48,19 @@ def main(argv=None) -> int:
     va = sub.add_parser("vae", help="train (or resume) the visual maze's frame VAE (mctd.visual) on a navigate dataset")
     va.add_argument("--maze", required=True, help="medium or large")
     va.add_argument("--out", required=True)
-    va.add_argument("--steps", type=int, default=None, help="optimiser steps (default: VAETrainConfig's)")
+    va.add_argument("--recipe", default="cpu", help="params/visual/<recipe>.yaml (default cpu)")
+    va.add_argument("--steps", type=int, default=None, help="optimiser steps (default: the recipe's)")
     va.add_argument("--minutes", type=float, default=None, help="stop (resumably) after this many minutes")
     va.add_argument("--root", default=None, help="dataset cache root (default: $MCTD_CACHE or ~/.cache/mctd)")
     va.add_argument("--export", default=None, metavar="DEST",
-                    help="once trained, write its float16 weights, config and log into DEST (e.g. checkpoints/visual/pointmaze-medium/vae)")
+                    help="once trained, write its float16 weights, config and log into DEST (e.g. checkpoints/visual_cpu/pointmaze-medium/vae)")
     ro = sub.add_parser("readouts", help="encode the navigate data with a maze's VAE and fit its position estimator "
                                          "and inverse dynamics (mctd.visual.models)")
     ro.add_argument("--maze", required=True, help="medium or large")
-    ro.add_argument("--models", default=None, help="folder holding vae/ (default: checkpoints/visual/pointmaze-<maze>)")
-    ro.add_argument("--steps", type=int, default=None, help="Adam steps per MLP (default: ReadoutConfig's)")
+    ro.add_argument("--recipe", default="cpu", help="params/visual/<recipe>.yaml (default cpu)")
+    ro.add_argument("--models", default=None,
+                    help="folder holding vae/ (default: checkpoints/visual_<recipe>/pointmaze-<maze>)")
+    ro.add_argument("--steps", type=int, default=None, help="Adam steps per MLP (default: the recipe's)")
     ro.add_argument("--root", default=None, help="dataset cache root (default: $MCTD_CACHE or ~/.cache/mctd)")
     t = sub.add_parser("train", help="train (or resume) a denoiser from a preset")
     t.add_argument("--preset", required=True)
@@ -188,33 +191,34 @@ def main(argv=None) -> int:
         elif args.command == "vae":
             from mctd.tasks import pointmaze_data
             from mctd.tasks.visual_frames import BallCompositor
-            from mctd.visual.models import VISUAL_MAZES
-            from mctd.visual.training import VAETrainConfig, export_vae, train_vae
+            from mctd.visual.models import VISUAL_MAZES, read_recipe
+            from mctd.visual.training import export_vae, train_vae
 
             if args.maze not in VISUAL_MAZES:
                 raise choice("visual maze", args.maze, VISUAL_MAZES)
             if args.steps is not None and args.steps < 1:
                 raise ConfigError(f"--steps must be >= 1, got {args.steps}")
-            rec = pointmaze_data.recipe(args.maze)
+            vae_cfg, train, _, episodes = read_recipe(args.recipe)
+            if args.steps is not None:
+                train.steps = args.steps
+            rec = pointmaze_data.recipe(args.maze, episodes=episodes)
             positions = pointmaze_data.load_or_generate(rec, args.root)["observations"][..., :2]
-            train = VAETrainConfig(**({} if args.steps is None else {"steps": args.steps}))
-            cfg = train_vae(positions, BallCompositor.for_maze(args.maze), Path(args.out), train=train, data=rec,
+            cfg = train_vae(positions, BallCompositor.for_maze(args.maze), Path(args.out), vae_cfg, train, data=rec,
                             time_limit=args.minutes * 60 if args.minutes else None)
             print(f"step {cfg['step']} of {train.steps}, {cfg['train_seconds']} s trained, in {args.out}")
             if args.export and cfg["step"] >= train.steps:
                 print(f"exported to {export_vae(Path(args.out), Path(args.export))}")
         elif args.command == "readouts":
-            from mctd.diffusion.checkpoint import weights_id
-            from mctd.tasks.visual_data import load_or_encode
-            from mctd.visual.models import ReadoutConfig, fit_readouts, maze_dir
+            from mctd.checkpoints import fit_visual_readouts
+            from mctd.visual.models import maze_dir, models_root, read_recipe
 
             if args.steps is not None and args.steps < 1:
                 raise ConfigError(f"--steps must be >= 1, got {args.steps}")
-            out = Path(args.models) if args.models else maze_dir(args.maze)
-            cfg = ReadoutConfig(**({} if args.steps is None else {"steps": args.steps}))
-            data = [load_or_encode(args.maze, out / "vae", split, cfg.seed, args.root) for split in ("train", "val")]
-            report = fit_readouts(*data, out, weights_id(out / "vae"), args.maze, cfg)
-            print(json.dumps(report, indent=1))
+            _, _, cfg, episodes = read_recipe(args.recipe)
+            if args.steps is not None:
+                cfg.steps = args.steps
+            out = Path(args.models) if args.models else maze_dir(args.maze, models_root(args.recipe))
+            print(json.dumps(fit_visual_readouts(args.maze, out, cfg, episodes, args.root, progress=True), indent=1))
         elif args.command == "train":
             from mctd.checkpoints import train_checkpoint
 

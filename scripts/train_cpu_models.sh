@@ -37,6 +37,16 @@ expert() {  # the ant expert (SAC, OGBench's recipe: ~2.5 h on one core), then i
   python -m mctd expert --out "$out/ant_expert_run" --export "$out/ant_expert"
 }
 
+visual() {  # visual RECIPE MAZE: the visual maze's perception models (params/visual/<recipe>.yaml): the VAE
+  # (~1.3 h on one core for cpu's 20k steps), exported as committed, then the readouts fitted on its latents
+  local recipe=$1 maze=$2 dir="$out/visual_$1/pointmaze-$2"
+  [[ -n "$filter" && "visual_$recipe pointmaze-$maze" != *"$filter"* ]] && return 0
+  echo "== visual_$recipe pointmaze-$maze"
+  python -m mctd vae --maze "$maze" --recipe "$recipe" --out "$out/visual_${recipe}_vae_run/pointmaze-$maze" \
+    --export "$dir/vae"
+  [[ -f "$dir/inverse_dynamics/config.json" ]] || python -m mctd readouts --maze "$maze" --recipe "$recipe" --models "$dir"
+}
+
 # The Diffusion-Forcing transformer (`cpu`): the planning model on medium, large and the stitch sets.
 for task in pointmaze-medium pointmaze-large pointmaze-medium-stitch pointmaze-large-stitch; do
   stage cpu "$task"
@@ -66,6 +76,13 @@ for cubes in single double triple quadruple; do
   stage cube_cpu "cube-$cubes"
   stage diffuser_cube_cpu "cube-$cubes"
   performer cpu "$cubes"
+done
+# The visual point maze (03_visual_maze): each maze's perception models, then its planner (cpu) and
+# Diffuser twin (diffuser_cpu) trained on their latents.
+for maze in medium large; do
+  visual cpu "$maze"
+  stage cpu "visual-pointmaze-$maze"
+  stage diffuser_cpu "visual-pointmaze-$maze"
 done
 # The ant maze's expert (checkpoints/ant_expert/: the source of the ant datasets).
 expert

@@ -11,9 +11,11 @@ SCRIPT = REPO / "scripts" / "train_cpu_models.sh"
 
 
 def stages() -> list[tuple[str, str]]:
-    """(preset, task) of each `stage` (and `performer`: performer_<recipe>, cube-<cubes>) the script
+    """(preset, task) of each `stage` (`performer`: performer_<recipe>, cube-<cubes>; `visual`:
+    visual_<recipe>, pointmaze-<maze>) the script
     runs, in order (loops unrolled as bash would)."""
-    stubs = 'stage() { echo "$1 $2"; }; performer() { echo "performer_$1 cube-$2"; }; expert() { echo "ant_expert -"; }'
+    stubs = ('stage() { echo "$1 $2"; }; performer() { echo "performer_$1 cube-$2"; }; expert() { echo "ant_expert -"; }; '
+             'visual() { echo "visual_$1 pointmaze-$2"; }')
     out = subprocess.run(["bash", "-c", f'{stubs}; source <(sed -n "/^# The Diffusion/,$ p" {SCRIPT})'],
                          capture_output=True, text=True, check=True, cwd=REPO).stdout
     return [tuple(line.split()) for line in out.splitlines() if line and not line.startswith("models in")]
@@ -30,7 +32,7 @@ def test_every_committed_checkpoint_has_a_stage():
 def test_each_stage_starts_from_a_stage_run_before_it():
     done = []
     for preset, task in stages():
-        if preset.startswith("performer_") or preset == "ant_expert":  # trained from scratch, no preset
+        if preset.startswith(("performer_", "visual_")) or preset == "ant_expert":  # trained from scratch, no preset
             done.append((preset, task))
             continue
         source = load_preset(preset).train.init_from
@@ -45,7 +47,7 @@ def test_each_committed_checkpoint_is_its_canonical_presets_whole_recipe():
     assert not re.search(r"^stage .*--", SCRIPT.read_text(), re.M)  # no stage takes extra arguments
     canonical = canonical_preset_names()
     for preset, task in stages():
-        if preset.startswith("performer_") or preset == "ant_expert":
+        if preset.startswith(("performer_", "visual_")) or preset == "ant_expert":
             continue
         assert set(preset_lineage(preset)) <= set(canonical), (preset, preset_lineage(preset))
         config = REPO / "checkpoints" / preset / task / "config.json"
