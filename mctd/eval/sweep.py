@@ -23,8 +23,9 @@ from mctd.performer.cube_task import attach_performer, performer_missing
 from mctd.visual.models import maze_dir
 
 # Column overrides that set up the task rather than the planner: cubes' `performer` (the cube count
-# whose play data the performer learnt from; Table 2's parenthetical column uses "single").
-TASK_SETTINGS = ("performer",)
+# whose play data the performer learnt from; Table 2's parenthetical column uses "single"), the visual
+# maze's `renderer` of its frames ("composite", the default, or "mujoco").
+TASK_SETTINGS = ("performer", "renderer")
 
 
 def load_model_and_task(preset: str, task_name: str, checkpoints_root=None, train_if_missing=False):
@@ -116,6 +117,8 @@ def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[
                 continue
             if "performer" in params_override and task_name not in CUBE_TASKS:
                 raise ConfigError(f"{label}: a performer setting is for cube tasks, not {task_name}")
+            if "renderer" in params_override and task_name not in VISUAL_TASKS:
+                raise ConfigError(f"{label}: a renderer setting is for visual tasks, not {task_name}")
             no_performer = task_name in CUBE_TASKS and performer_missing(task_name, preset, params_override.get(
                 "performer"), checkpoints_root)
             if no_performer and not train_if_missing:
@@ -129,7 +132,11 @@ def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[
                                                    train_if_missing)
             elif task_name in VISUAL_TASKS:
                 performer = perception_setting(task)
-            env = env or task.make_env()
+                if params_override.get("renderer", task.renderer) != task.renderer:  # its own env, its own key
+                    task = get_task(task_name, frame_stride=task.frame_stride, models_root=task.models_root,
+                                    renderer=params_override["renderer"])
+                    performer["renderer"] = task.renderer
+            own_env, env_here = task_name in VISUAL_TASKS and "renderer" in performer, None  # made when an episode runs
             planner, horizon, params = build_planner(method, model, task, planner_override)
             setting = episode_setting(params, mp, model, performer, planner.revision)
             h = setting_hash(task_name, method, setting)
@@ -145,10 +152,14 @@ def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[
                     store.mark_missing(key)  # counted by the notebooks' closing line
                     continue
                 if key not in store:
-                    rec = run_episode(task, planner, task_id, seed, horizon, env=env)
+                    if env_here is None:
+                        env_here = task.make_env() if own_env else (env := env or task.make_env())
+                    rec = run_episode(task, planner, task_id, seed, horizon, env=env_here)
                     store.append(dict(rec, key=key, task=task_name, method=method, param_hash=h, schema=SCHEMA,
                                       task_id=task_id, seed=seed, params=setting))
                 out.append(dict(store.get(key), label=label))
+            if own_env and env_here is not None:
+                env_here.close()
         if env is not None:
             env.close()
     return out

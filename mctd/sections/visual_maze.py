@@ -16,6 +16,8 @@ from mctd.config import load_preset
 from mctd.diffusion import checkpoint
 from mctd.errors import ConfigError, choice
 from mctd.eval.replay import replay_report
+from mctd.eval.store import EpisodeStore
+from mctd.eval.sweep import run_sweep
 from mctd.eval.tables import write_table
 from mctd.sections.maze import FAST_MCTD, RELEASE_MCTD
 from mctd.sections.paper_table import run_table
@@ -31,6 +33,31 @@ TABLE3_COLUMNS = [
     ("Diffusion Forcing", "diffusion_forcing", {}),
     ("MCTD", "mctd", RELEASE_MCTD), ("MCTD-Replanning", "mctd_replanning", RELEASE_MCTD),
     ("Fast-MCTD (tuned)", "parallel_mctd", FAST_MCTD)]
+
+
+# One seed of the MCTD column on frames MuJoCo renders instead of the compositor (issue 37: both ways,
+# outcomes compared per episode); the composited column's episodes are Table 3's.
+RENDERER_COLUMNS = [("MCTD, composited frames", "mctd", RELEASE_MCTD),
+                    ("MCTD, MuJoCo frames", "mctd", dict(RELEASE_MCTD, renderer="mujoco"))]
+
+
+def renderer_check(preset: str, mazes: list[str], task_ids: list[int], seeds: list[int], out_dir: Path,
+                   overrides: dict | None = None, checkpoints_root: Path | None = None, train_if_missing: bool = False,
+                   progress: bool = True, run_missing: bool = True) -> list[dict]:
+    """Run (resuming) MCTD on both renderers' frames (`RENDERER_COLUMNS`) into `out_dir`; return the
+    per-episode outcomes side by side (task, task id, seed, success and steps on each)."""
+    columns = [(label, m, dict(o, **(overrides or {}).get(m, {}))) for label, m, o in RENDERER_COLUMNS]
+    run_table("renderer_check", columns, preset, [f"visual-pointmaze-{m}" for m in mazes], task_ids, seeds, out_dir,
+              checkpoints_root, train_if_missing, progress, run_missing, dict(mazes=mazes))
+    episodes = {}
+    for r in run_sweep(EpisodeStore(Path(out_dir) / "episodes.jsonl"), preset, [f"visual-pointmaze-{m}" for m in mazes],
+                       [], task_ids, seeds, checkpoints_root=checkpoints_root, progress=False, variants=columns,
+                       run_missing=False):  # the episodes just tabulated, each with its column's label
+        renderer = "mujoco" if r["label"] == RENDERER_COLUMNS[1][0] else "composite"
+        episodes.setdefault((r["task"], r["task_id"], r["seed"]), {})[renderer] = r
+    return [dict(task=t, task_id=i, seed=s, **{f"{k}_{field}": e[k][field] for k in ("composite", "mujoco")
+                                               for field in ("success", "steps") if k in e})
+            for (t, i, s), e in sorted(episodes.items())]
 
 
 def table3(preset: str, mazes: list[str], task_ids: list[int], seeds: list[int], out_dir: Path,
