@@ -17,7 +17,9 @@ from mctd.diffusion import checkpoint
 from mctd.errors import ConfigError, choice
 from mctd.eval.replay import replay_report
 from mctd.eval.store import EpisodeStore
-from mctd.eval.sweep import run_sweep
+from mctd.eval.episodes import run_episode
+from mctd.eval.sweep import load_model_and_task, run_sweep
+from mctd.planners.registry import build_planner, model_preset
 from mctd.eval.tables import write_table
 from mctd.sections.maze import FAST_MCTD, RELEASE_MCTD
 from mctd.sections.paper_table import run_table
@@ -186,3 +188,49 @@ def perception_missing(preset: str, maze: str, checkpoints_root: Path | None = N
     except ConfigError as e:
         return str(e)
     return None
+
+
+FIGURE_COLUMNS = ("Diffusion Forcing", "MCTD")  # the Table 3 columns the plan figure shows
+
+
+def plan_figure(preset: str, maze: str, out_dir: Path, task_id: int = 1, seed: int = 0, overrides: dict | None = None,
+                checkpoints_root: Path | None = None, train_if_missing: bool = False, frames_shown: int = 8) -> Path:
+    """The paper's visual-maze figures from one seeded episode per FIGURE_COLUMNS column: each
+    column's first plan decoded to frames (a strip of `frames_shown`), and its positions as the
+    estimator reads them (what guidance and the evaluator see) drawn on the empty maze with the
+    start and goal. Diffusion Forcing's first plan is its one-pass plan (its collapse without
+    replanning, appendix); MCTD's is its search's."""
+    import matplotlib.pyplot as plt
+
+    task_name = f"visual-pointmaze-{maze}"
+    columns = [c for c in TABLE3_COLUMNS if c[0] in FIGURE_COLUMNS]
+    fig, axes = plt.subplots(len(columns), frames_shown + 1, figsize=(1.5 * (frames_shown + 1) + 1.5, 2.0 * len(columns)),
+                             squeeze=False, gridspec_kw=dict(width_ratios=[2.2] + [1] * frames_shown))
+    renderer = BallCompositor.for_maze(maze)
+    for row, (label, method, params_override) in zip(axes, columns):
+        model, task = load_model_and_task(model_preset(method, preset, task_name), task_name, checkpoints_root,
+                                          train_if_missing)
+        planner, horizon, _ = build_planner(method, model, task, dict(params_override, **(overrides or {}).get(method, {})))
+        episode = run_episode(task, planner, task_id, seed, horizon, keep_trajectory=True)
+        first = episode["plans"][0]
+        positions = task.estimate(np.concatenate([first["start"][None], first["plan"]]))
+        pixels = renderer.projection.pixel(positions) - 0.5
+        start_goal = renderer.projection.pixel(task.estimate(np.stack([first["start"], episode["goal"]]))) - 0.5
+        row[0].imshow(renderer.arrays["background"])
+        row[0].plot(*pixels.T, ".", color="gold", ms=3)
+        row[0].plot(*start_goal[0], "o", color="white", mec="black", ms=7)
+        row[0].plot(*start_goal[1], "*", color="red", mec="black", ms=11)
+        row[0].set_title(f"{label}: {'success' if episode['success'] else 'failure'}", fontsize=9)
+        with torch.no_grad():
+            picks = np.unique(np.linspace(0, len(first["plan"]) - 1, frames_shown).round().astype(int))
+            decoded = task.models.vae.decode_frames(torch.as_tensor(first["plan"][picks], dtype=torch.float32)).numpy()
+        for ax, image, k in zip(row[1:], decoded, picks):
+            ax.imshow(image)
+            ax.set_title(f"frame {k}", fontsize=7)
+        for ax in row:
+            ax.axis("off")
+    path = Path(out_dir) / f"plans_{maze}.png"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return path
