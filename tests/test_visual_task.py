@@ -180,6 +180,13 @@ def test_small_mode_makes_every_model_and_plays_an_episode_from_frames(tmp_path)
         root / "visual_small" / "pointmaze-medium" / "vae")}
     model, task = load_model_and_task("small", "visual-pointmaze-medium", root)
     assert task.models_root == root / "visual_small" and model.config["data"]["recipe"]["points"]["episodes"] == 20
+    from mctd.sections.visual_maze import models_section
+
+    rows = {r["metric"]: r for r in models_section("small", "medium", tmp_path / "out", root, segments=2)}
+    replay = next(r for m, r in rows.items() if m.startswith("replayed plans"))
+    assert replay["n"] == 2 and replay["mean"] in (0.0, 50.0, 100.0)
+    assert rows["held-out error, mean (units)"]["n"] == 2 * 1001 and rows["held-out error, mean (units)"]["mean"] > 0
+    assert (tmp_path / "out" / "reconstructions_medium.png").exists() and (tmp_path / "out" / "visual_models_medium.csv").exists()
     vae_dir = root / "visual_small" / "pointmaze-medium" / "vae"
     torch.manual_seed(1)
     checkpoint.save(vae_dir, FrameVAE(VAEConfig(channels=(4, 8, 16, 32))), checkpoint.read_config(vae_dir, keys=()))
