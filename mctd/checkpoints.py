@@ -19,7 +19,7 @@ from mctd.errors import ConfigError
 from mctd.diffusion.checkpoint import weights_id
 from mctd.tasks import VISUAL_TASKS, get_dataset, pointmaze_data, visual_data
 from mctd.tasks.visual_frames import BallCompositor
-from mctd.visual.models import KINDS as READOUTS, fit_readouts, maze_dir, models_root, read_recipe
+from mctd.visual.models import fit_readouts, maze_dir, models_root, read_recipe, readouts_stale
 from mctd.visual.training import train_vae
 
 CHECKPOINTS_DIR = Path(__file__).resolve().parent.parent / "checkpoints"
@@ -71,10 +71,11 @@ def get_visual_models(recipe: str, maze: str, root: Path | None = None, train_if
     vae_cfg, train_cfg, readout_cfg, episodes = read_recipe(recipe)
     vae_done = (directory / "vae" / "config.json").exists() and \
         json.loads((directory / "vae" / "config.json").read_text())["step"] >= train_cfg.steps
-    if vae_done and all((directory / name / "config.json").exists() for name in READOUTS):
+    stale = readouts_stale(directory) if vae_done else "no finished VAE"
+    if not stale:
         return folder
     if not train_if_missing or is_committed(directory):
-        raise ConfigError(f"the {recipe!r} visual models of pointmaze-{maze} are missing in {directory}; make them "
+        raise ConfigError(f"the {recipe!r} visual models of pointmaze-{maze} in {directory} are not ready ({stale}); make them "
                           f"with `python -m mctd vae --maze {maze} --recipe {recipe} --out runs/models/visual_{recipe}/"
                           f"pointmaze-{maze}/vae --export {directory / 'vae'}`, then `python -m mctd readouts --maze "
                           f"{maze} --recipe {recipe} --models {directory}`")

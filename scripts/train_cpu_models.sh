@@ -44,7 +44,9 @@ visual() {  # visual RECIPE MAZE: the visual maze's perception models (params/vi
   echo "== visual_$recipe pointmaze-$maze"
   python -m mctd vae --maze "$maze" --recipe "$recipe" --out "$out/visual_${recipe}_vae_run/pointmaze-$maze" \
     --export "$dir/vae"
-  [[ -f "$dir/inverse_dynamics/config.json" ]] || python -m mctd readouts --maze "$maze" --recipe "$recipe" --models "$dir"
+  python -c "import sys; from mctd.visual.models import readouts_stale; sys.exit(0 if readouts_stale('$dir') else 1)" \
+    && python -m mctd readouts --maze "$maze" --recipe "$recipe" --models "$dir"
+  true
 }
 
 # The Diffusion-Forcing transformer (`cpu`): the planning model on medium, large and the stitch sets.

@@ -37,7 +37,7 @@ def models_root(tmp_path_factory):
     out = maze_dir("medium", root)
     torch.manual_seed(0)
     checkpoint.save(out / "vae", FrameVAE(TINY), dict(kind=KIND, vae=TINY.to_dict(), step=0))
-    fit_readouts(synthetic_data(40, 60, 0), synthetic_data(8, 60, 1), out, "test", "medium",
+    fit_readouts(synthetic_data(40, 60, 0), synthetic_data(8, 60, 1), out, checkpoint.weights_id(out / "vae"), "medium",
                  ReadoutConfig(steps=800, samples=10_000))
     return root
 
@@ -124,16 +124,51 @@ def test_the_planner_is_handed_frames_and_latents_never_the_true_state(task):
     env.close()
 
 
-def test_one_frame_is_one_latent_and_the_action_is_held_for_the_stride(task):
+def test_latents_are_seeded_by_the_episode_and_differ_between_frames(task):
     env = task.make_env()
     frame, goal = task.reset(env, 2, seed=3)
-    assert np.array_equal(task.planned_state(frame), task.planned_state(frame.copy()))
-    plan = np.random.default_rng(0).normal(size=(20, TINY.latent))
-    first = task.act(frame, plan, 0)
-    moved, *_ = env.step(first)
-    assert np.array_equal(task.act(moved, plan, 1), first)           # held until t = stride
-    assert not np.array_equal(task.act(moved, plan, task.frame_stride), first)
-    assert np.all(np.abs(first) <= 1)
+    z = task.planned_state(frame)
+    moved = env.place([12.0, 8.4])
+    z_moved = task.planned_state(moved)
+    frame_again, goal_again = task.reset(env, 2, seed=3)   # the same episode again: the same noise
+    assert np.array_equal(frame_again, frame) and np.array_equal(goal_again, goal)
+    assert np.array_equal(task.planned_state(frame_again), z) and not np.array_equal(z, z_moved)
+    task.reset(env, 2, seed=4)
+    assert not np.array_equal(task.planned_state(frame), z)  # another seed samples another z for the frame
+    env.close()
+
+
+class RecordingDynamics:
+    """Stands in for the inverse dynamics: records (z_{t-s}, z_t, target) and returns a fixed action."""
+
+    def __init__(self):
+        self.calls = []
+
+    def act(self, previous, current, following):
+        self.calls.append((previous, current, following))
+        return np.array([0.3, -0.2])
+
+
+def test_the_performer_targets_plan_frame_t_over_s_and_holds_its_action(task, monkeypatch):
+    env = task.make_env()
+    frame, _ = task.reset(env, 2, seed=3)
+    recorder = RecordingDynamics()
+    monkeypatch.setattr(task.models, "dynamics", recorder)
+    plan = np.random.default_rng(0).normal(size=(3, TINY.latent))
+    s, seen = task.frame_stride, []
+    for t in range(4 * s + 2):  # past the plan's end
+        seen.append(task.planned_state(frame))
+        action = task.act(frame, plan, t)
+        assert action.tolist() == [0.3, -0.2]
+        frame, *_ = env.step(action)
+    assert len(recorder.calls) == 5  # once every s steps, held in between
+    for k, (previous, current, target) in enumerate(recorder.calls):
+        assert np.array_equal(current, seen[k * s])
+        assert np.array_equal(previous, seen[max(k - 1, 0) * s])   # z_{t-s}; z_{-s} = z_0
+        assert np.array_equal(target, plan[min(k, len(plan) - 1)])  # plan frame t // s, then its last
+    task.reset(env, 2, seed=3)                                       # a new episode forgets z_{t-s}
+    task.act(frame, plan, 0)
+    assert np.array_equal(recorder.calls[-1][0], recorder.calls[-1][1])
     env.close()
 
 
@@ -145,10 +180,26 @@ def test_guidance_and_evaluator_read_estimated_positions(task):
     assert task.goal_step(np.repeat(start[None], 20, 0), start, goal) is None
     assert task.warps(np.stack([start, goal]), start)  # 17 units in one planned frame
     x0 = torch.tensor(toward[None], dtype=torch.float32, requires_grad=True)
-    j = task.guidance_objective(x0, torch.tensor(start[None]).float(), torch.tensor(goal[None]).float())
+    s_t, g_t = torch.tensor(start[None]).float(), torch.tensor(goal[None]).float()
+    j = task.guidance_objective(x0, s_t, g_t)
     j.sum().backward()
-    assert x0.grad.abs().sum() > 0 and all(p.grad is None for p in task.models.vae.parameters())
-    assert all(not p.requires_grad for p in est.parameters())
+    assert x0.grad.abs().sum() > 0 and all(not p.requires_grad for p in est.parameters())
+    # the planners hand J normalised plans; for this task goal_guidance un-normalises them first
+    from mctd.planners.guidance import goal_guidance
+
+    class Normaliser:
+        mean, std = torch.full((TINY.latent,), 0.5), torch.full((TINY.latent,), 2.0)
+        normalise = lambda self, x: (x - self.mean) / self.std  # noqa: E731
+        unnormalise = lambda self, x: x * self.std + self.mean  # noqa: E731
+
+    model = Normaliser()
+    guided = goal_guidance(task, model, s_t, g_t)(model.normalise(x0.detach()), torch.tensor([0]))
+    assert guided.item() == pytest.approx(j.item(), rel=1e-5)
+    stay = np.repeat(start[None, None], 20, 1)
+    arrive = stay.copy()
+    arrive[0, task.start_frames:] = goal  # J pulls the first start_frames frames to the start, the rest to the goal
+    j_stay, j_arrive = (task.guidance_objective(torch.tensor(x).float(), s_t, g_t).item() for x in (stay, arrive))
+    assert j_arrive < 0.5 * j_stay
 
 
 def test_bad_input_names_the_choices(models_root):
@@ -190,7 +241,7 @@ def test_small_mode_makes_every_model_and_plays_an_episode_from_frames(tmp_path)
     vae_dir = root / "visual_small" / "pointmaze-medium" / "vae"
     torch.manual_seed(1)
     checkpoint.save(vae_dir, FrameVAE(VAEConfig(channels=(4, 8, 16, 32))), checkpoint.read_config(vae_dir, keys=()))
-    with pytest.raises(ConfigError, match="learnt the latents of VAE"):
+    with pytest.raises(ConfigError, match="fitted on the latents of VAE"):  # readouts and denoiser both stale
         load_model_and_task("small", "visual-pointmaze-medium", root)
 
 

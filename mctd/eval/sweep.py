@@ -20,6 +20,7 @@ from mctd.eval.tables import row
 from mctd.planners.registry import LABELS, METHODS, build_planner, model_preset
 from mctd.tasks import CUBE_TASKS, TASKS, VISUAL_TASKS, get_task
 from mctd.performer.cube_task import attach_performer, performer_missing
+from mctd.tasks.visual_frames import sprites_id
 from mctd.visual.models import maze_dir
 
 # Column overrides that set up the task rather than the planner: cubes' `performer` (the cube count
@@ -48,9 +49,14 @@ def load_model_and_task(preset: str, task_name: str, checkpoints_root=None, trai
 
 
 def perception_setting(task) -> dict:
-    """What a visual task's episodes hash besides the planner: its perception models' weights."""
+    """What a visual task's episodes hash besides the planner: its perception models' weights, the
+    renderer of its frames and, composited, the sprites' file."""
     directory = task.models.directory
-    return {"perception": ",".join(f"{n}:{weights_id(directory / n)}" for n in ("vae", "estimator", "inverse_dynamics"))}
+    out = {"perception": ",".join(f"{n}:{weights_id(directory / n)}" for n in ("vae", "estimator", "inverse_dynamics")),
+           "renderer": task.renderer}
+    if task.renderer == "composite":
+        out["sprites"] = sprites_id(task.maze)
+    return out
 
 
 def method_variants(methods: list[str], overrides: dict | None = None) -> list[tuple[str, str, dict]]:
@@ -125,19 +131,23 @@ def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[
                 print(f"no {no_performer} checkpoint for {task_name}: {label} skipped")
                 continue
             model, task = load_model_and_task(mp, task_name, checkpoints_root, train_if_missing)
+            own_env = False
             planner_override = {k: v for k, v in params_override.items() if k not in TASK_SETTINGS}
             performer = {}
             if task_name in CUBE_TASKS:
                 task, performer = attach_performer(task, preset, params_override.get("performer"), checkpoints_root,
                                                    train_if_missing)
             elif task_name in VISUAL_TASKS:
-                performer = perception_setting(task)
-                if params_override.get("renderer", task.renderer) != task.renderer:  # its own env, its own key
+                own_env = params_override.get("renderer", task.renderer) != task.renderer  # its own env
+                if own_env:
                     task = get_task(task_name, frame_stride=task.frame_stride, models_root=task.models_root,
                                     renderer=params_override["renderer"])
-                    performer["renderer"] = task.renderer
-            own_env, env_here = task_name in VISUAL_TASKS and "renderer" in performer, None  # made when an episode runs
+                performer = perception_setting(task)
+            env_here = None  # made when an episode runs
             planner, horizon, params = build_planner(method, model, task, planner_override)
+            if task_name in VISUAL_TASKS and horizon % task.frame_stride:
+                raise ConfigError(f"{label}: open_loop_horizon {horizon} is not a multiple of {task_name}'s frame "
+                                  f"stride {task.frame_stride} (its inverse dynamics acts every stride steps)")
             setting = episode_setting(params, mp, model, performer, planner.revision)
             h = setting_hash(task_name, method, setting)
             # Seed-major order: a sweep stopped early leaves whole seeds (all tasks), so its

@@ -193,14 +193,19 @@ class BallCompositor:
         _, phases, half = arrays["settings"]
         return cls(maze, arrays, Projection((lx, ly), distance, fovy, height), int(phases), int(half))
 
+    @staticmethod
+    def sprites_path(maze: str, root: Path | None = None) -> Path:
+        """Where `for_maze` finds (or puts) `maze`'s sprites: the committed file, else the cache's."""
+        name = f"pointmaze-{maze}.npz"
+        if root is None and (SPRITES / name).exists():
+            return SPRITES / name
+        return Path(root or cache_dir()) / "sprites" / name
+
     @classmethod
     def for_maze(cls, maze: str, root: Path | None = None, progress: bool = True) -> "BallCompositor":
         """The compositor of `maze`: its committed sprites (SPRITES, `python -m mctd sprites`), else
         those in the dataset cache, else built there on first use (minutes; written atomically)."""
-        name = f"pointmaze-{maze}.npz"
-        if root is None and (SPRITES / name).exists():
-            return cls.load(maze, SPRITES / name)
-        path = Path(root or cache_dir()) / "sprites" / name
+        path = cls.sprites_path(maze, root)
         if path.exists():
             return cls.load(maze, path)
         out = cls.build(maze, progress=progress)
@@ -339,6 +344,13 @@ def _pad(values: np.ndarray, r0: int, c0: int, w: int, fill: float, size: int = 
     out = np.full((w, w) + values.shape[2:], fill, dtype=np.float32)
     out[max(r0, 0) - r0: min(r0 + w, size) - r0, max(c0, 0) - c0: min(c0 + w, size) - c0] = values
     return out
+
+
+def sprites_id(maze: str) -> str:
+    """The identity of `maze`'s sprites (first 12 hex digits of their file's SHA-256; episode keys hold it)."""
+    import hashlib
+
+    return hashlib.sha256(BallCompositor.sprites_path(maze).read_bytes()).hexdigest()[:12]
 
 
 def frame_renderer(maze: str, renderer: str = "composite", **kwargs):

@@ -45,6 +45,11 @@ class FrameObservation:
         _, reward, terminated, truncated, info = self.env.step(action)
         return self._frame(), reward, terminated, truncated, info
 
+    def close(self) -> None:
+        self.env.close()
+        if hasattr(self.renderer, "close"):
+            self.renderer.close()
+
     def place(self, xy) -> np.ndarray:
         """Move the ball to `xy` (a replay's start) and return its frame."""
         self.env.unwrapped.set_xy(np.asarray(xy, dtype=np.float64))
@@ -58,8 +63,8 @@ class VisualPointMaze(PositionPlans, Task):
         maze: "medium" or "large" (the paper's Table 3).
         frame_stride: env steps between planned frames; must be the inverse dynamics' stride.
         renderer: "composite" (the ball composited onto the maze, default) or "mujoco".
-        models_root: the folder holding pointmaze-<maze>/ (default: the committed
-            checkpoints/visual/); the VAE, estimator and inverse dynamics load on first use.
+        models_root: the folder holding pointmaze-<maze>/ (default: the cpu recipe's,
+            checkpoints/visual_cpu/); the VAE, estimator and inverse dynamics load on first use.
         warp_threshold, goal_radius, guidance_start_weight, guidance_tanh_scale, start_frames: the
             point maze's evaluator and J (`PositionPlans`), on estimated positions.
     """

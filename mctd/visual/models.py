@@ -168,6 +168,23 @@ class VisualModels:
                               f"`python -m mctd vae --maze {maze} --out DIR --export {directory / 'vae'}` and "
                               f"`python -m mctd readouts --maze {maze} --models {directory}`")
         vae, _ = load_vae(directory / "vae")
-        estimator, _ = load_readout(directory, "estimator")
+        estimator, ecfg = load_readout(directory, "estimator")
         dynamics, dcfg = load_readout(directory, "inverse_dynamics")
+        stale = readouts_stale(directory)
+        if stale:
+            raise ConfigError(f"{directory}: {stale}; refit them (`python -m mctd readouts --maze {maze} --models {directory}`)")
         return cls(vae, estimator, dynamics, int(dcfg["readout"]["stride"]), directory)
+
+
+def readouts_stale(directory: Path) -> str | None:
+    """Why the readouts in `directory` do not belong to its VAE (fitted on another VAE's latents, or
+    missing), else None."""
+    vae = checkpoint.weights_id(Path(directory) / "vae")
+    for name in KINDS:
+        path = Path(directory) / name / "config.json"
+        if not path.exists():
+            return f"no {name} fitted"
+        fitted_on = checkpoint.read_config(Path(directory) / name, keys=()).get("vae")
+        if fitted_on != vae:
+            return f"the {name} was fitted on the latents of VAE {fitted_on}, not of its VAE {vae}"
+    return None

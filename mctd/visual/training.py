@@ -88,7 +88,7 @@ def export_vae(source: Path, dest: Path) -> Path:
     source, dest = Path(source), Path(dest)
     load_vae(source)  # a ConfigError unless `source` holds a trained VAE
     dest.mkdir(parents=True, exist_ok=True)
-    for name in ("config.json", "train_log.jsonl", "model.safetensors"):
+    for name in ("model.safetensors", "train_log.jsonl", "config.json"):  # the config (its step) last
         if (source / name).exists():
             tmp = atomic_path(dest / name)
             try:
