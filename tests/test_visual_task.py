@@ -234,9 +234,10 @@ def test_small_mode_makes_every_model_and_plays_an_episode_from_frames(tmp_path)
     from mctd.sections.visual_maze import models_section
 
     rows = {r["metric"]: r for r in models_section("small", "medium", tmp_path / "out", root, segments=2)}
-    replay = next(r for m, r in rows.items() if m.startswith("replayed plans"))
-    assert replay["n"] == 2 and replay["mean"] in (0.0, 50.0, 100.0)
-    assert rows["held-out error, mean (units)"]["n"] == 2 * 1001 and rows["held-out error, mean (units)"]["mean"] > 0
+    replay = rows["replayed plans reaching their end (%)"]
+    assert replay["setting"] == "small perception models; 2 validation segments of 500 steps"
+    assert rows["error, mean (units)"]["setting"].endswith("; 2002 validation latents")  # 2 episodes of 1001
+    assert rows["error, mean (units)"]["mean"] > 0 and rows["ball shown in reconstructions (%)"]["mean"] <= 100
     assert (tmp_path / "out" / "reconstructions_medium.png").exists() and (tmp_path / "out" / "visual_models_medium.csv").exists()
     vae_dir = root / "visual_small" / "pointmaze-medium" / "vae"
     torch.manual_seed(1)

@@ -134,20 +134,23 @@ def models_section(preset: str, maze: str, out: Path, checkpoints_root: Path | N
     dyn = checkpoint.read_config(models.directory / "inverse_dynamics", keys=())["held_out"]
     task = VisualPointMaze(maze, frame_stride=models.stride, models_root=folder)
     replay = replay_report(task, val, segments=segments)
-    task_name, setting = f"visual-pointmaze-{maze}", f"{recipe} perception models"
-    values = [("VAE", "ball shown in reconstructions (%)", 100 * recon["ball_shown"], recon["frames"]),
-              ("VAE", "reconstructed ball's distance, median (units)", recon["ball_error_median"], recon["frames"]),
-              ("VAE", "reconstructed ball's distance, 95th percentile (units)", recon["ball_error_p95"], recon["frames"]),
-              ("VAE", "pixel error, mean (of 255)", recon["pixel_mae"], recon["frames"]),
-              ("position estimator", "held-out error, mean (units)", est["mean"], val["z"][..., 0].size),
-              ("position estimator", "held-out error, 95th percentile (units)", est["p95"], val["z"][..., 0].size),
-              ("inverse dynamics", "held-out action error, mean (|a| mean %.2f)" % dyn["target_norm"], dyn["mean"], 0),
-              ("inverse dynamics", f"replayed plans reaching their end (%), {replay['horizon']} steps",
-               100 * replay["reached"], replay["segments"]),
-              ("inverse dynamics", "replay's final distance, median (units)", replay["final_distance_median"],
-               replay["segments"])]
-    rows = [dict(task=task_name, method=model, setting=setting, metric=metric, mean=round(float(v), 4), std=0.0, n=int(n),
-                 source="ours") for model, metric, v, n in values]
+    task_name = f"visual-pointmaze-{maze}"
+    frames, latents, pairs = f"{recon['frames']} validation frames", f"{val['z'][..., 0].size} validation latents", \
+        f"{val['z'][:, models.stride:, 0].size} validation triples"
+    replays = f"{replay['segments']} validation segments of {replay['horizon']} steps"
+    values = [("VAE", "ball shown in reconstructions (%)", 100 * recon["ball_shown"], frames),
+              ("VAE", "reconstructed ball's distance, median (units)", recon["ball_error_median"], frames),
+              ("VAE", "reconstructed ball's distance, 95th percentile (units)", recon["ball_error_p95"], frames),
+              ("VAE", "pixel error, mean (of 255)", recon["pixel_mae"], frames),
+              ("position estimator", "error, mean (units)", est["mean"], latents),
+              ("position estimator", "error, 95th percentile (units)", est["p95"], latents),
+              ("inverse dynamics", "action error, mean", dyn["mean"], pairs),
+              ("inverse dynamics", "action size, mean (for scale)", dyn["target_norm"], pairs),
+              ("inverse dynamics", "replayed plans reaching their end (%)", 100 * replay["reached"], replays),
+              ("inverse dynamics", "replay's final distance, median (units)", replay["final_distance_median"], replays)]
+    # one measurement each (n = 1); what it was measured on is in the setting column
+    rows = [dict(task=task_name, method=model, setting=f"{recipe} perception models; {on}", metric=metric,
+                 mean=round(float(v), 4), std=0.0, n=1, source="ours") for model, metric, v, on in values]
     write_table(rows, out, f"visual_models_{maze}")
     reconstruction_grid(models.vae, renderer, validation_probe(maze, episodes, dataset_root)[:8],
                         Path(out) / f"reconstructions_{maze}.png")
@@ -155,8 +158,8 @@ def models_section(preset: str, maze: str, out: Path, checkpoints_root: Path | N
 
 
 def reconstruction_grid(vae, renderer, positions, path: Path) -> Path:
-    """Frames (top row) and the VAE's reconstructions from z's mean (bottom row), with the ball's
-    true (white circle) and reconstructed (cyan cross) positions drawn over the reconstruction."""
+    """Frames (top row) and the VAE's reconstructions from z's mean (bottom row), a white ring around
+    the ball's true position and a cyan mark just above where the reconstruction's ball was found."""
     import matplotlib.pyplot as plt
 
     frames = renderer.render_batch(positions)
@@ -169,9 +172,9 @@ def reconstruction_grid(vae, renderer, positions, path: Path) -> Path:
             axes[row, k].imshow(image)
             axes[row, k].axis("off")
         true_px, found_px = renderer.projection.pixel(positions[k]) - 0.5, renderer.projection.pixel(found[k]) - 0.5
-        axes[1, k].plot(*true_px, "o", mfc="none", mec="white", ms=9)
+        axes[1, k].plot(*true_px, "o", mfc="none", mec="white", mew=0.8, ms=16)  # around the ball, not on it
         if np.isfinite(found_px).all():
-            axes[1, k].plot(*found_px, "x", color="cyan", ms=7)
+            axes[1, k].plot(found_px[0], found_px[1] - 5, "v", color="cyan", ms=4)  # just above where it was found
     axes[0, 0].set_title("frames", fontsize=9, loc="left")
     axes[1, 0].set_title("reconstructions", fontsize=9, loc="left")
     Path(path).parent.mkdir(parents=True, exist_ok=True)
