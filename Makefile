@@ -2,7 +2,7 @@
 #   make figures   rebuild every table and figure from the committed episode stores into runs/ and
 #                  compare each table with the committed figures/ (one line per table); writes
 #                  nothing tracked. FULL=true also runs the episodes the tables lack (hours, resumable)
-#   make test      run the unit tests and every notebook in small mode (what CI runs)
+#   make test      run the unit tests and every notebook at its defaults (what CI runs)
 #   make publish   rebuild into the tracked figures/ (with executed copies figures/<notebook>.ipynb)
 VENV ?= .venv
 PY := $(VENV)/bin/python
