@@ -1,0 +1,26 @@
+"""Notebook 03 in small mode: the whole visual-maze path (perception models, planners on latents,
+Table 3, the figures) with tiny numbers, as `papermill ... -p small true` runs it (issue 37: < 3 minutes)."""
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parent.parent
+
+
+def test_notebook_03_runs_in_small_mode(tmp_path):
+    out = tmp_path / "03_small.ipynb"
+    t0 = time.perf_counter()
+    subprocess.run([sys.executable, "-m", "papermill", "--cwd", "notebooks", "notebooks/03_visual_maze.ipynb", str(out),
+                    "-p", "small", "true", "-p", "out_dir", str(tmp_path / "figures"), "--log-level", "WARNING"],
+                   cwd=REPO, check=True, env=dict(os.environ, MUJOCO_GL=os.environ.get("MUJOCO_GL", "egl")))
+    assert time.perf_counter() - t0 < 180
+    rows = (tmp_path / "figures" / "table3_visual.csv").read_text().splitlines()
+    ours = [r for r in rows if r.endswith(",ours") and ",success," in r]
+    assert len(ours) == 6  # every Table 3 column played its one small episode
+    for name in ("visual_models_medium.csv", "reconstructions_medium.png", "plans_medium.png", "frames_medium.png"):
+        assert (tmp_path / "figures" / name).exists(), name
+    cells = json.loads(out.read_text())["cells"]
+    assert not any(o.get("output_type") == "error" for c in cells for o in c.get("outputs", []))
