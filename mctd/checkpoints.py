@@ -75,6 +75,7 @@ def get_visual_models(recipe: str, maze: str, root: Path | None = None, train_if
     if not stale:
         return folder
     if not train_if_missing or is_committed(directory):
+        directory = directory.relative_to(CHECKPOINTS_DIR.parent) if is_committed(directory) else directory  # no machine path
         raise ConfigError(f"the {recipe!r} visual models of pointmaze-{maze} in {directory} are not ready ({stale}); make them "
                           f"with `python -m mctd vae --maze {maze} --recipe {recipe} --out runs/models/visual_{recipe}/"
                           f"pointmaze-{maze}/vae --export {directory / 'vae'}`, then `python -m mctd readouts --maze "

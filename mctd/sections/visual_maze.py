@@ -18,6 +18,7 @@ from mctd.errors import ConfigError, choice
 from mctd.eval.replay import replay_report
 from mctd.eval.store import EpisodeStore
 from mctd.eval.episodes import run_episode
+from mctd.eval.plots import save_figure
 from mctd.eval.sweep import load_model_and_task, run_sweep
 from mctd.planners.registry import build_planner, model_preset
 from mctd.eval.tables import write_table
@@ -105,9 +106,7 @@ def frames_figure(maze: str, out: Path, positions=((3.0, 4.0), (12.2, 8.4))) -> 
             ax.set_title(title, fontsize=9)
             ax.axis("off")
     path = Path(out) / f"frames_{maze}.png"
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110, bbox_inches="tight")
-    plt.close(fig)
+    save_figure(fig, path)
     return path
 
 
@@ -177,9 +176,7 @@ def reconstruction_grid(vae, renderer, positions, path: Path) -> Path:
             axes[1, k].plot(found_px[0], found_px[1] - 5, "v", color="cyan", ms=4)  # just above where it was found
     axes[0, 0].set_title("frames", fontsize=9, loc="left")
     axes[1, 0].set_title("reconstructions", fontsize=9, loc="left")
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110, bbox_inches="tight")
-    plt.close(fig)
+    save_figure(fig, path)
     return Path(path)
 
 
@@ -233,7 +230,5 @@ def plan_figure(preset: str, maze: str, out_dir: Path, task_id: int = 1, seed: i
         for ax in row:
             ax.axis("off")
     path = Path(out_dir) / f"plans_{maze}.png"
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110, bbox_inches="tight")
-    plt.close(fig)
+    save_figure(fig, path)
     return path
