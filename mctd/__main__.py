@@ -30,6 +30,10 @@ def _method_overrides(pairs) -> dict:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m mctd", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
+    on_device = argparse.ArgumentParser(add_help=False)  # the commands that train or plan with a denoiser
+    on_device.add_argument("--device", default="cpu",
+                           help="torch device of the denoiser, its guidance and the tree's batches: cpu (default), "
+                                "cuda, cuda:N, mps (mctd.devices)")
     g = sub.add_parser("generate", help="generate offline OGBench datasets (resumable)")
     g.add_argument("mazes", nargs="+", metavar="NAME",
                    help="point mazes (medium, large, giant), ant mazes (antmaze-medium ... antmaze-giant: give "
@@ -62,7 +66,7 @@ def main(argv=None) -> int:
                     help="folder holding vae/ (default: checkpoints/visual_<recipe>/pointmaze-<maze>)")
     ro.add_argument("--steps", type=int, default=None, help="Adam steps per MLP (default: the recipe's)")
     ro.add_argument("--root", default=None, help="dataset cache root (default: $MCTD_CACHE or ~/.cache/mctd)")
-    t = sub.add_parser("train", help="train (or resume) a denoiser from a preset")
+    t = sub.add_parser("train", help="train (or resume) a denoiser from a preset", parents=[on_device])
     t.add_argument("--preset", required=True)
     t.add_argument("--task", required=True)
     t.add_argument("--out", required=True)
@@ -93,7 +97,7 @@ def main(argv=None) -> int:
                          "on each ant maze's 5 tasks) into DIR/quality.json")
     ex.add_argument("--export", default=None, metavar="DEST",
                     help="write the trained expert's actor (float16), config and log into DEST (to commit)")
-    q = sub.add_parser("quality", help="sample-quality gate of a checkpoint")
+    q = sub.add_parser("quality", help="sample-quality gate of a checkpoint", parents=[on_device])
     q.add_argument("checkpoint")
     q.add_argument("--samples", type=int, default=100)
     q.add_argument("--guidance-scale", type=float, default=1.0)
@@ -108,7 +112,8 @@ def main(argv=None) -> int:
     q.add_argument("--seed", type=int, default=0, help="seed of the sampling noise (starts are the tasks')")
     q.add_argument("--threads", type=int, default=1,
                    help="torch CPU threads (1: batch-50 sampling gains little from more beside other jobs)")
-    ga = sub.add_parser("gate", help="the foundation gate: each maze's shipped checkpoint against its target")
+    ga = sub.add_parser("gate", help="the foundation gate: each maze's shipped checkpoint against its target",
+                        parents=[on_device])
     ga.add_argument("--mazes", nargs="+", default=["medium", "large", "giant"])
     ga.add_argument("--samples", type=int, default=100)
     ga.add_argument("--eta", type=float, default=1.0, help="DDIM eta (1: where every gate checkpoint does best)")
@@ -118,7 +123,7 @@ def main(argv=None) -> int:
                     help="sampling seeds pooled per maze (default: mctd.sections.gate.GATE_SEEDS, 0-9)")
     ga.add_argument("--cache", default=None,
                     help="per-seed measurements kept here (default: <cache dir>/gate); runs sharing it resume")
-    w = sub.add_parser("sweep", help="run (resuming) evaluation episodes into an episode store")
+    w = sub.add_parser("sweep", help="run (resuming) evaluation episodes into an episode store", parents=[on_device])
     w.add_argument("--preset", required=True)
     w.add_argument("--tasks", nargs="+", required=True, help="e.g. pointmaze-medium")
     w.add_argument("--methods", nargs="+", required=True)
@@ -131,7 +136,8 @@ def main(argv=None) -> int:
                         "fast, algorithm1), under any --set")
     w.add_argument("--checkpoints", default=None,
                    help="checkpoint root holding <preset>/<task>/ (default: the committed checkpoints/)")
-    fa = sub.add_parser("failures", help="classify Table 1's failed MCTD episodes, both MCTD columns (re-run with plans kept)")
+    fa = sub.add_parser("failures", help="classify Table 1's failed MCTD episodes, both MCTD columns (re-run with plans kept)",
+                        parents=[on_device])
     fa.add_argument("--preset", required=True)
     fa.add_argument("--mazes", nargs="+", default=["medium", "large", "giant"])
     fa.add_argument("--task-ids", nargs="+", type=int, default=[1, 2, 3, 4, 5])
@@ -144,6 +150,10 @@ def main(argv=None) -> int:
     c.add_argument("--dtype", default="float16", help="float16 (half the size) or float32")
     args = parser.parse_args(argv)
     try:  # each command imports what it needs (torch, environments) only when it runs
+        if getattr(args, "device", None):
+            from mctd import devices
+
+            devices.use(args.device)  # an unknown or absent device exits 2 before any work
 
         if args.command == "generate":
             from mctd.tasks import antmaze_data, cube_data, pointmaze_data
@@ -227,7 +237,8 @@ def main(argv=None) -> int:
                 raise ConfigError(f"--stop-at must be a step >= 1, got {args.stop_at}")
             seconds = args.minutes * 60 if args.minutes else None
             cfg = train_checkpoint(preset, args.task, Path(args.out), args.root, max_steps=args.stop_at,
-                                   time_limit=seconds, init_root=Path(args.init_root) if args.init_root else None)
+                                   time_limit=seconds, init_root=Path(args.init_root) if args.init_root else None,
+                                   device=args.device)
             print(f"step {cfg['step']} of {preset.train.last_step(args.task)}, {cfg['train_seconds']} s trained, in {args.out}")
         elif args.command == "performer":
             from mctd.performer.training import train_performer

@@ -99,16 +99,16 @@ def fit_visual_readouts(maze: str, directory: Path, config, episodes: int | None
 
 def train_checkpoint(preset: Preset, task: str, out_dir: Path, dataset_root: Path | None = None,
                      progress: bool = True, max_steps: int | None = None, time_limit: float | None = None,
-                     init_root: Path | None = None) -> dict:
+                     init_root: Path | None = None, device=None) -> dict:
     """Train (or resume) `preset`'s denoiser on `task`'s dataset into `out_dir`; return its config.
 
     `train.init_from` is read from `<init_root>/<init_from>/<task>` (init_root: CHECKPOINTS_DIR), so
     a retraining chain writing each stage under one root reads the previous stage from there.
-    `max_steps`, `time_limit`: see `mctd.diffusion.training.train`.
+    `max_steps`, `time_limit`, `device`: see `mctd.diffusion.training.train`.
     """
     dataset = preset_dataset(preset, task, dataset_root, progress, init_root)
     init_dir = checkpoint_dir(preset.train.init_from, task, init_root) if preset.train.init_from else None
-    return train(preset, dataset, out_dir, progress, max_steps, time_limit, init_dir)
+    return train(preset, dataset, out_dir, progress, max_steps, time_limit, init_dir, device)
 
 
 def get_checkpoint(preset: str, task: str, root: Path | None = None, train_if_missing: bool = False,

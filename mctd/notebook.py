@@ -17,6 +17,7 @@ from __future__ import annotations
 import ast
 from pathlib import Path
 
+from mctd import devices
 from mctd.config import parse_value, preset_names
 from mctd.errors import ConfigError, choice
 from mctd.eval.compare import COMMITTED_MARK
@@ -73,6 +74,7 @@ DOMAINS = {
     "eta1_max_searches": _positive, "diffuser_steps": _positive, "random_search_samples": _positive,
     "samples": _positive, "performer_trials": _positive, "frame_probes": _positive, "replay_segments": _positive, "pyramid_slopes": _positive,
     "guidance_scale": _non_negative, "diffuser_guidance_scale": _non_negative, "gate_eta": _non_negative,
+    "device": lambda name, values: [devices.check_device(v) for v in values],
 }
 
 
@@ -108,12 +110,16 @@ def parameters(given: dict, types: dict, notebook: str | None = None, injected: 
 
     Every name papermill injected (`injected`, default `injected_names()`) must be one of `types`;
     with `notebook` the provenance of what this run writes records the notebook and its parameters.
+    A `device` becomes this process's (`mctd.devices.use`): every model the notebook loads or trains
+    goes there.
     """
     for name in list(given) + (injected_names() if injected is None else injected):
         if name not in types:
             raise choice("notebook parameter", name, types)
     out = {name: parse_value(name, value, types[name]) for name, value in given.items()}
     check_domains(out)
+    if out.get("device"):
+        devices.use(out["device"])
     if notebook:
         set_command(f"notebooks/{notebook}.ipynb " + " ".join(f"-p {k} {v!r}" for k, v in out.items()))
     return out

@@ -22,7 +22,7 @@ WEIGHT_DTYPES = {"float32": torch.float32, "float16": torch.float16}
 
 def save(directory: Path, model: torch.nn.Module, config: dict) -> None:
     directory = Path(directory)
-    _write_weights(directory, {k: v.detach() for k, v in model.state_dict().items()})
+    _write_weights(directory, {k: v.detach().cpu() for k, v in model.state_dict().items()})
     write_json(directory / "config.json", config)
 
 

@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from mctd import devices
 from mctd.config import ScheduleConfig
 from mctd.diffusion import checkpoint
 from mctd.diffusion.networks import build_network
@@ -32,6 +33,16 @@ class PlanDenoiser:
     stabilization_step: int = 10  # clean (context) tokens are labelled with this diffusion step (release)
     config: dict | None = None
     nfe: int = 0                # network evaluations so far (each batched call counts once per sample)
+
+    @property
+    def device(self) -> torch.device:
+        return self.mean.device
+
+    def to(self, device) -> "PlanDenoiser":
+        """Move the network, schedule and normalisation to `device` (in place, as `Module.to`); returns self."""
+        self.net, self.schedule = self.net.to(device), self.schedule.to(device)
+        self.mean, self.std = self.mean.to(device), self.std.to(device)
+        return self
 
     @property
     def state_dim(self) -> int:
@@ -75,8 +86,8 @@ class PlanDenoiser:
         return x * self.std + self.mean
 
     def start_token(self, start: torch.Tensor) -> torch.Tensor:
-        """Real-unit start states (B, D) -> normalised context tokens (B, 1, K)."""
-        return context_token(self.normalise(start.float()), self.frame_stack)
+        """Real-unit start states (B, D) -> normalised context tokens (B, 1, K), on the model's device."""
+        return context_token(self.normalise(start.float().to(self.device)), self.frame_stack)
 
     def tokens_to_plan(self, tokens: torch.Tensor) -> torch.Tensor:
         """Normalised plan tokens (B, T, K) (no context) -> real-unit frames (B, T * stack, D)."""
@@ -87,7 +98,7 @@ class PlanDenoiser:
         return to_frames(tokens, self.state_dim)
 
     def plan_to_tokens(self, plan: torch.Tensor) -> torch.Tensor:
-        return to_tokens(self.normalise(plan.float()), self.frame_stack)
+        return to_tokens(self.normalise(plan.float().to(self.device)), self.frame_stack)
 
     def predict_x0(self, tokens: torch.Tensor, index: torch.Tensor) -> torch.Tensor:
         """x0 estimate for tokens (B, T, K) at sampling indices (B, T) (0 = clean, K = noise)."""
@@ -102,11 +113,12 @@ class PlanDenoiser:
         if not 1 <= int(sampling_steps) <= self.schedule.timesteps:
             raise ConfigError(f"sampling_steps must be in 1..{self.schedule.timesteps} (the training "
                               f"timesteps), got {sampling_steps!r}")
-        sched = NoiseSchedule(self.schedule.kind, self.schedule.timesteps, int(sampling_steps))
+        sched = NoiseSchedule(self.schedule.kind, self.schedule.timesteps, int(sampling_steps)).to(self.device)
         return replace(self, schedule=sched, nfe=0)
 
     @classmethod
-    def load(cls, directory: Path) -> "PlanDenoiser":
+    def load(cls, directory: Path, device=None) -> "PlanDenoiser":
+        """The checkpoint in `directory` on `device` (None: this process's, `mctd.devices.current`)."""
         cfg = dict(checkpoint.read_config(directory), weights_id=checkpoint.weights_id(directory))
         net = build_network(cfg["denoiser"])
         checkpoint.load_weights(directory, net)
@@ -116,4 +128,4 @@ class PlanDenoiser:
                    frame_stack=data["frame_stack"], frame_stride=data["frame_stride"], horizon=data["horizon"],
                    mean=torch.tensor(np.array(cfg["normalisation"]["mean"]), dtype=torch.float32),
                    std=torch.tensor(np.array(cfg["normalisation"]["std"]), dtype=torch.float32),
-                   stabilization_step=sched["stabilization_step"], config=cfg)
+                   stabilization_step=sched["stabilization_step"], config=cfg).to(devices.resolve(device))

@@ -76,10 +76,11 @@ def denoise(model: PlanDenoiser, tokens: torch.Tensor, context: torch.Tensor, ma
     check_guidance_gradient(guidance_gradient)
     if row_stride < 1 or gradient_every < 1:
         raise ValueError(f"row_stride and gradient_every must be >= 1, got {row_stride}, {gradient_every}")
-    b = tokens.shape[0]
-    scale = torch.as_tensor(guidance_scale, dtype=torch.float32).expand(b).reshape(b)
-    m = torch.as_tensor(row_from, dtype=torch.long).expand(b).clone()
-    to = torch.as_tensor(row_to, dtype=torch.long).expand(b)
+    b, dev = tokens.shape[0], tokens.device  # every tensor of the loop on the tokens' device
+    scale = torch.as_tensor(guidance_scale, dtype=torch.float32).to(dev).expand(b).reshape(b)
+    m = torch.as_tensor(row_from, dtype=torch.long).to(dev).expand(b).clone()
+    to = torch.as_tensor(row_to, dtype=torch.long).to(dev).expand(b)
+    matrix, context = matrix.to(dev), context.to(dev)
     sched = model.schedule
     x = tokens.clone()
 
@@ -96,7 +97,7 @@ def denoise(model: PlanDenoiser, tokens: torch.Tensor, context: torch.Tensor, ma
         nxt = torch.minimum(m[idx] + row_stride, to[idx])
         lv_from, lv_to = matrix[m[idx]], matrix[nxt]
         step_from, step_to = sched.step_of(lv_from), sched.step_of(lv_to)
-        index = torch.cat([torch.zeros(len(idx), 1, dtype=torch.long), lv_from], dim=1)
+        index = torch.cat([torch.zeros(len(idx), 1, dtype=torch.long, device=dev), lv_from], dim=1)
         sc = scale[idx]
         guided = guidance is not None and bool((sc != 0).any())
         fresh = step % gradient_every == 0  # else reuse each sample's last gradient
@@ -130,8 +131,9 @@ def denoise(model: PlanDenoiser, tokens: torch.Tensor, context: torch.Tensor, ma
 
 
 def initial_noise(model: PlanDenoiser, batch: int, generator: torch.Generator | None = None) -> torch.Tensor:
-    """Pure-noise plan tokens (B, T, K)."""
-    return torch.randn(batch, model.plan_tokens, model.frame_stack * model.state_dim, generator=generator)
+    """Pure-noise plan tokens (B, T, K) on the model's device, drawn on the CPU (`mctd.devices`)."""
+    shape = (batch, model.plan_tokens, model.frame_stack * model.state_dim)
+    return torch.randn(shape, generator=generator).to(model.device)
 
 
 def sample_plans(model: PlanDenoiser, start: torch.Tensor, guidance: Guidance | None = None,
@@ -147,7 +149,7 @@ def sample_plans(model: PlanDenoiser, start: torch.Tensor, guidance: Guidance | 
     pyramid_slope = model.pyramid_slope if pyramid_slope is None else pyramid_slope
     matrix = scheduling_matrix(schedule, model.plan_tokens, model.schedule.sampling_steps, pyramid_slope)
     x = initial_noise(model, start.shape[0], generator)
-    goal = model.normalise(inpaint_goal.float()) if inpaint_goal is not None else None
+    goal = model.normalise(inpaint_goal.float().to(model.device)) if inpaint_goal is not None else None
     x = denoise(model, x, model.start_token(start), matrix, 0, matrix.shape[0] - 1, guidance,
                 guidance_scale, row_stride, eta, generator, inpaint_last=goal, guidance_gradient=guidance_gradient)
     return model.tokens_to_plan(x)

@@ -41,6 +41,11 @@ class NoiseSchedule:
         self._abar = torch.cat([torch.ones(1, dtype=torch.float64), abar]).float()
         self.index_to_step = torch.linspace(-1, self.timesteps - 1, self.sampling_steps + 1).round().long()
 
+    def to(self, device) -> "NoiseSchedule":
+        """This schedule with its lookup tables on `device` (in place; returns self)."""
+        self._abar, self.index_to_step = self._abar.to(device), self.index_to_step.to(device)
+        return self
+
     def alpha_bar(self, step: torch.Tensor) -> torch.Tensor:
         """alpha_bar at diffusion steps `step` (any shape; -1 = clean -> 1)."""
         return self._abar.to(step.device)[step.long() + 1]
@@ -76,8 +81,8 @@ class NoiseSchedule:
         sigma = eta * ((1 - a_s) / (1 - a_t).clamp(min=1e-12) * (1 - a_t / a_s)).clamp(min=0).sqrt()
         direction = (1 - a_s - sigma**2).clamp(min=0).sqrt() * eps
         x_s = a_s.sqrt() * x0 + direction
-        if eta > 0:
-            noise = torch.randn(x_t.shape, generator=generator, dtype=x_t.dtype, device=x_t.device)
+        if eta > 0:  # drawn on the CPU from the seeded generator on every device (`mctd.devices`)
+            noise = torch.randn(x_t.shape, generator=generator, dtype=x_t.dtype).to(x_t.device)
             x_s = x_s + sigma * noise
         same = (step_from == step_to)[..., None]
         return torch.where(same, x_t, x_s)

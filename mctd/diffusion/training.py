@@ -23,6 +23,7 @@ import numpy as np
 import torch
 from tqdm import tqdm  # plain text bars: no ipywidgets warning (and its machine path) in notebooks
 
+from mctd import devices
 from mctd.config import Preset, TrainConfig
 from mctd.errors import ConfigError
 from mctd.diffusion import checkpoint
@@ -79,10 +80,24 @@ def diffusion_forcing_loss(net, schedule: NoiseSchedule, x0: torch.Tensor, cfg, 
     if cfg.loss_weighting == "min_snr":
         weight = weight * schedule.snr(step.clamp(min=0)).clamp(max=cfg.snr_clip)
     noise = torch.randn(x0.shape, generator=generator)
+    # Levels, weights and noise are drawn on the CPU from the run's generator on every device (a
+    # seed names one run); then they join x0 on its device.
+    step, weight, noise = step.to(x0.device), weight.to(x0.device), noise.to(x0.device)
     # Clean tokens (step -1) enter exactly clean, labelled like the sampler labels them.
     label = torch.where(step < 0, torch.full_like(step, stabilization_step), step)
     pred = net(schedule.q_sample(x0, step, noise), label)
     return (weight * ((pred - x0) ** 2).mean(-1)).mean()
+
+
+def _cpu(state):
+    """A (nested) state dict with every tensor copied to the CPU: resume states load on any device."""
+    if isinstance(state, torch.Tensor):
+        return state.cpu()
+    if isinstance(state, dict):
+        return {k: _cpu(v) for k, v in state.items()}
+    if isinstance(state, (list, tuple)):
+        return type(state)(_cpu(v) for v in state)
+    return state
 
 
 def learning_rate(cfg, step: int) -> float:
@@ -139,7 +154,7 @@ def initial_state(cfg: TrainConfig, init_dir: Path | None) -> dict | None:
                           f"{needed}, which is missing{instead} or train that checkpoint first "
                           f"(python -m mctd train --preset {cfg.init_from} --out {init_dir} ...)")
     if cfg.init_mode == "resume":
-        return torch.load(needed, weights_only=False)
+        return torch.load(needed, weights_only=False, map_location="cpu")
     weights, config = checkpoint.read_weights(init_dir), checkpoint.read_config(init_dir)
     return dict(net=weights, ema=weights, opt=None, step=config["step"], elapsed=config.get("train_seconds", 0.0),
                 config=config)
@@ -154,22 +169,25 @@ def copy_log(source: Path, out_dir: Path) -> None:
 
 
 def train(preset: Preset, dataset: PlanDataset, out_dir: Path, progress: bool = True, max_steps: int | None = None,
-          time_limit: float | None = None, init_dir: Path | None = None) -> dict:
+          time_limit: float | None = None, init_dir: Path | None = None, device=None) -> dict:
     """Train (or resume) the preset's denoiser on `dataset` into `out_dir`; return the config.
 
     The run ends at `train.last_step(task)`. `max_steps` stops it earlier (a kill at a known point; the
     CLI's --stop-at) and `time_limit`
     after that many seconds of this call (training spread over sessions); both save a checkpoint
     and leave the run resumable. `init_dir`: the `train.init_from` checkpoint's directory (see
-    `initial_state`); used only when `out_dir` holds no resume state of its own.
+    `initial_state`); used only when `out_dir` holds no resume state of its own. `device`: where the
+    network, optimiser and batches live (None: this process's, `mctd.devices.current`); checkpoints
+    are written from CPU copies, so a run may resume on another device.
     """
     cfg = preset.train
     out_dir = Path(out_dir)
     torch.set_num_threads(cfg.threads)
     den_cfg, config = prepare(preset, dataset)
     schedule = NoiseSchedule(preset.schedule.beta_schedule, preset.schedule.timesteps, preset.schedule.sampling_steps)
+    device = devices.resolve(device)
     torch.manual_seed(cfg.seed)
-    net = build_network(den_cfg.to_dict())
+    net = build_network(den_cfg.to_dict()).to(device)
     ema = copy.deepcopy(net).requires_grad_(False) if cfg.ema_decay > 0 else None
     opt = torch.optim.AdamW(net.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
     gen = torch.Generator().manual_seed(cfg.seed)
@@ -177,7 +195,7 @@ def train(preset: Preset, dataset: PlanDataset, out_dir: Path, progress: bool = 
     step, elapsed = 0, 0.0
     state_path = out_dir / "train_state.pt"
     resuming = state_path.exists()
-    state = torch.load(state_path, weights_only=False) if resuming else initial_state(cfg, init_dir)
+    state = torch.load(state_path, weights_only=False, map_location="cpu") if resuming else initial_state(cfg, init_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     if state is not None:
         source = state_path if resuming else f"train.init_from {cfg.init_from!r} ({init_dir})"
@@ -205,7 +223,7 @@ def train(preset: Preset, dataset: PlanDataset, out_dir: Path, progress: bool = 
         config.update(step=step, train_seconds=round(elapsed, 1))
         checkpoint.save(out_dir, ema if ema is not None else net, config)
         tmp = atomic_path(state_path)
-        torch.save(dict(net=net.state_dict(), opt=opt.state_dict(), ema=ema.state_dict() if ema else None,
+        torch.save(dict(net=_cpu(net.state_dict()), opt=_cpu(opt.state_dict()), ema=_cpu(ema.state_dict()) if ema else None,
                         torch_rng=gen.get_state(), numpy_rng=rng.bit_generator.state, step=step,
                         elapsed=elapsed, config=config), tmp)
         commit(tmp, state_path)
@@ -216,7 +234,7 @@ def train(preset: Preset, dataset: PlanDataset, out_dir: Path, progress: bool = 
     net.train()
     while step < stop:
         t0 = time.perf_counter()
-        batch = torch.from_numpy(dataset.sample(rng, cfg.batch_size))
+        batch = torch.from_numpy(dataset.sample(rng, cfg.batch_size)).to(device)
         x0 = to_tokens(batch[:, 1:], preset.data.frame_stack)
         context = batch[:, :1].repeat(1, 1, preset.data.frame_stack)
         for group in opt.param_groups:

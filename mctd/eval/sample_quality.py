@@ -91,7 +91,7 @@ def measure(task: Task, model: PlanDenoiser, samples: int = 100, guidance_scale:
             guide = goal_guidance(task, model, s, g) if scale else None
             out.append(sample_plans(model, s, guide, scale, model.native_schedule, eta=eta, generator=gen,
                                     pyramid_slope=pyramid_slope))
-        plans[name] = torch.cat(out).numpy()
+        plans[name] = torch.cat(out).cpu().numpy()
     st = plans["start"]
     u, gd = plans["unguided"], plans["guided"]
     valid = [task.plan_is_valid(p, s) for p, s in zip(u, st)]

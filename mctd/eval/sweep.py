@@ -29,15 +29,15 @@ from mctd.visual.models import maze_dir
 TASK_SETTINGS = ("performer", "renderer")
 
 
-def load_model_and_task(preset: str, task_name: str, checkpoints_root=None, train_if_missing=False):
-    """The denoiser `preset` plans `task_name` with (its `tasks:` mapping applied) and the task; a
-    visual task sees through `preset`'s perception models (`visual.recipe`), whose VAE must be the
-    one whose latents the denoiser learnt."""
-    model = PlanDenoiser.load(get_checkpoint(preset, task_name, checkpoints_root, train_if_missing))
+def load_model_and_task(preset: str, task_name: str, checkpoints_root=None, train_if_missing=False, device=None):
+    """The denoiser `preset` plans `task_name` with (its `tasks:` mapping applied) and the task, both
+    on `device` (None: this process's, `mctd.devices.current`); a visual task sees through `preset`'s
+    perception models (`visual.recipe`), whose VAE must be the one whose latents the denoiser learnt."""
+    model = PlanDenoiser.load(get_checkpoint(preset, task_name, checkpoints_root, train_if_missing), device)
     if model.config["task"] != task_name:
         raise ConfigError(f"checkpoint for {model.config['task']!r} cannot plan {task_name!r}")
     if task_name not in VISUAL_TASKS:
-        return model, get_task(task_name, frame_stride=model.frame_stride)
+        return model, get_task(task_name, frame_stride=model.frame_stride).to(model.device)
     folder = get_visual_models(load_preset(preset).visual.recipe, task_name.removeprefix("visual-pointmaze-"),
                                checkpoints_root, train_if_missing)
     task = get_task(task_name, frame_stride=model.frame_stride, models_root=folder)
@@ -45,7 +45,7 @@ def load_model_and_task(preset: str, task_name: str, checkpoints_root=None, trai
     if model.config["data"]["recipe"]["vae"] != vae:
         raise ConfigError(f"{preset}/{task_name} learnt the latents of VAE {model.config['data']['recipe']['vae']}, "
                           f"but {folder} holds VAE {vae}: retrain one of them")
-    return model, task
+    return model, task.to(model.device)
 
 
 def perception_setting(task) -> dict:
@@ -96,7 +96,8 @@ def episode_setting(params: dict, preset: str, model, performer: dict | None = N
 def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[str], task_ids: list[int],
               seeds: list[int], overrides: dict | None = None, checkpoints_root: Path | None = None,
               train_if_missing: bool = False, progress: bool = True, threads: int = 1,
-              variants: list[tuple[str, str, dict]] | None = None, run_missing: bool = True) -> list[dict]:
+              variants: list[tuple[str, str, dict]] | None = None, run_missing: bool = True,
+              device=None) -> list[dict]:
     """Run every missing episode; return all records of this sweep (old and new).
 
     `run_missing=False` only collects the stored records (tables from a partial sweep). A method
@@ -108,7 +109,8 @@ def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[
     `variants` [(label, method, overrides)] replaces `methods`/`overrides` when one method appears
     with several settings (ablations). `threads`: torch CPU threads while planning; batch-1
     denoiser calls gain nothing from more on our 2-core machines and lose a lot when other jobs
-    share the cores (measured, README).
+    share the cores (measured, README). `device`: where the denoiser plans (None: this process's,
+    `mctd.devices`); an episode planned off the CPU records its device (its key does not hold it).
     """
     variants = variants or method_variants(methods, overrides)
     check_sweep(preset, tasks, [method for _, method, _ in variants], seeds, task_ids)
@@ -130,7 +132,7 @@ def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[
             if no_performer and not train_if_missing:
                 print(f"no {no_performer} checkpoint for {task_name}: {label} skipped")
                 continue
-            model, task = load_model_and_task(mp, task_name, checkpoints_root, train_if_missing)
+            model, task = load_model_and_task(mp, task_name, checkpoints_root, train_if_missing, device)
             own_env = False
             planner_override = {k: v for k, v in params_override.items() if k not in TASK_SETTINGS}
             performer = {}
@@ -141,7 +143,7 @@ def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[
                 own_env = params_override.get("renderer", task.renderer) != task.renderer  # its own env
                 if own_env:
                     task = get_task(task_name, frame_stride=task.frame_stride, models_root=task.models_root,
-                                    renderer=params_override["renderer"])
+                                    renderer=params_override["renderer"]).to(model.device)
                 performer = perception_setting(task)
             env_here = None  # made when an episode runs
             planner, horizon, params = build_planner(method, model, task, planner_override)
@@ -165,6 +167,8 @@ def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[
                     if env_here is None:
                         env_here = task.make_env() if own_env else (env := env or task.make_env())
                     rec = run_episode(task, planner, task_id, seed, horizon, env=env_here)
+                    if model.device.type != "cpu":
+                        rec["device"] = str(model.device)
                     store.append(dict(rec, key=key, task=task_name, method=method, param_hash=h, schema=SCHEMA,
                                       task_id=task_id, seed=seed, params=setting))
                 out.append(dict(store.get(key), label=label))

@@ -55,7 +55,7 @@ class Diffuser(Planner):
                                       sc, "full_sequence", eta=self.eta, generator=generator,
                                       inpaint_goal=goal if self.goal_inpainting else None,
                                       guidance_gradient=self.guidance_gradient))
-        plans = torch.cat(plans).numpy()
+        plans = torch.cat(plans).cpu().numpy()
         s, g = start[0].numpy(), goal[0].numpy()
         values = [task.evaluate_plan(p, s, g) for p in plans]
         best = max(range(len(plans)), key=lambda k: (values[k], -k))

@@ -31,4 +31,4 @@ class DiffusionForcing(Planner):
         guide = goal_guidance(task, self.model, start, goal) if self.guidance_scale else None
         plan = sample_plans(self.model, start, guide, self.guidance_scale, self.schedule, eta=self.eta,
                             generator=generator, guidance_gradient=self.guidance_gradient, pyramid_slope=self.pyramid_slope)
-        return dict(plan=plan[0].numpy())
+        return dict(plan=plan[0].cpu().numpy())

@@ -53,7 +53,7 @@ class GreedySearch(Planner):
                 scale = self.guidance_scales[c % len(self.guidance_scales)]
                 x = step(tokens if tokens is not None else initial_noise(self.model, 1, generator), lo, hi, scale, 1)
                 clean = x if hi >= r.last_row else step(x, hi, r.last_row, scale, self.jumpy_interval)
-                plan = self.model.tokens_to_plan(clean)[0].numpy()
+                plan = self.model.tokens_to_plan(clean)[0].cpu().numpy()
                 scored.append((task.evaluate_plan(plan, start_np, goal_np), c, x, plan))
                 searches += 1
             _, _, tokens, best_plan = max(scored, key=lambda s: (s[0], -s[1]))

@@ -250,7 +250,7 @@ class MCTD(Planner):
                               self.last_row, search, actions, self.jumpy_interval, generator)
         rewards = []
         for i, child in enumerate(children):
-            child.simulated = search.finish(self.model.tokens_to_plan(clean[i:i + 1])[0].numpy(), child.action)
+            child.simulated = search.finish(self.model.tokens_to_plan(clean[i:i + 1])[0].cpu().numpy(), child.action)
             rewards.append(search.reward(child.simulated, child.action))
         return rewards
 

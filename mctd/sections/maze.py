@@ -159,6 +159,6 @@ def figures_section(preset: str, maze: str, out_dir: Path, task_id: int = 1, see
         if method == "mctd":
             first = episodes[label]["plans"][0]
             plot_tree(task, first["tree"], first["chosen"], params["guidance_scales"], out_dir / f"tree_{maze}.png",
-                      decode=lambda t: model.tokens_to_plan(t)[0].numpy())
+                      decode=lambda t: model.tokens_to_plan(t)[0].cpu().numpy())
     plot_plans_vs_rollouts(task, episodes, out_dir / f"plans_vs_rollouts_{maze}.png")
     return {k: v["success"] for k, v in episodes.items()}

@@ -87,6 +87,11 @@ class Task(ABC):
             setattr(out, key, value)
         return out
 
+    def to(self, device) -> "Task":
+        """Put what `guidance_objective` computes with on `device` (`mctd.devices`; in place, returns
+        self). Most tasks hold no tensors: J is arithmetic on the plan it is handed."""
+        return self
+
     @abstractmethod
     def act(self, observation, plan: np.ndarray, t: int) -> np.ndarray:
         """The performer: the action that follows plan frame `t` from `observation`."""

@@ -138,10 +138,17 @@ class VisualPointMaze(PositionPlans, Task):
         return self.encode(observation)
 
     # ----- planning: the point maze's J and evaluator on estimated positions -------------------
+    def to(self, device) -> "VisualPointMaze":
+        """The position estimator (J's) on `device`; the VAE and inverse dynamics see one frame a step on the CPU."""
+        self.models.estimator.to(device)
+        return self
+
     def estimate(self, z) -> np.ndarray:
         """Estimated (x, y) of latents (..., latent), numpy."""
+        est = self.models.estimator
         with torch.no_grad():
-            return self.models.estimator(torch.as_tensor(np.asarray(z), dtype=torch.float32)).numpy().astype(np.float64)
+            z = torch.as_tensor(np.asarray(z), dtype=torch.float32, device=est.y_mean.device)
+            return est(z).cpu().numpy().astype(np.float64)
 
     def guidance_objective(self, x0, start, goal):
         """The point maze's J on the estimator's positions of real-unit latents (B, T, latent),
