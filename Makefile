@@ -1,12 +1,18 @@
 # Two commands do all set-up on a fresh machine (README "Quick start"):
 #   make figures   rebuild every table and figure from the committed episode stores into runs/ and
 #                  compare each table with the committed figures/ (one line per table); writes
-#                  nothing tracked. FULL=true also runs the episodes the tables lack (hours, resumable)
+#                  nothing tracked. FULL=true also runs the episodes the tables lack (hours, resumable);
+#                  EXECUTOR=ray plays them on Ray workers (WORKERS=N, RAY_ADDRESS=host:port; README)
 #   make test      run the unit tests and every notebook at its defaults (what CI runs)
 #   make publish   rebuild into the tracked figures/ (with executed copies figures/<notebook>.ipynb)
 VENV ?= .venv
 PY := $(VENV)/bin/python
 FULL ?= false
+EXECUTOR ?= sequential
+WORKERS ?=
+RAY_ADDRESS ?=
+# the notebook parameters of the executor, for notebooks that run sweeps (01-05)
+SWEEP_FLAGS = -p executor $(EXECUTOR) $(if $(WORKERS),-p workers $(WORKERS)) $(if $(RAY_ADDRESS),-p ray_address $(RAY_ADDRESS))
 # CPU-only machines on plain PyPI: `make setup TORCH_INDEX=<PyTorch's CPU wheel index URL>` installs
 # torch's CPU build instead of the default CUDA build and its ~17 nvidia/triton packages.
 TORCH_INDEX ?=
@@ -24,12 +30,13 @@ $(VENV)/.installed: environment.lock pyproject.toml
 setup: $(VENV)/.installed
 
 figures: setup
-	$(PY) scripts/verify_figures.py $(if $(filter true,$(FULL)),--run-missing)
+	$(PY) scripts/verify_figures.py $(if $(filter true,$(FULL)),--run-missing) -- $(SWEEP_FLAGS)
 
 publish: setup
 	@for nb in $(NOTEBOOKS); do \
 	  name=$$(basename $$nb .ipynb); echo "== $$nb"; \
-	  $(VENV)/bin/papermill --cwd notebooks $$nb figures/$$name.ipynb -p publish true -p run_missing $(FULL) || exit 1; \
+	  flags=$$(grep -q '"executor = ' $$nb && echo "$(SWEEP_FLAGS)"); \
+	  $(VENV)/bin/papermill --cwd notebooks $$nb figures/$$name.ipynb -p publish true -p run_missing $(FULL) $$flags || exit 1; \
 	done
 	@echo "tables and figures: figures/<notebook>/ (*.md, *.csv, *.png); executed notebooks: figures/<notebook>.ipynb"
 	@ls figures/*/*.md

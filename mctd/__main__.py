@@ -136,6 +136,12 @@ def main(argv=None) -> int:
                         "fast, algorithm1), under any --set")
     w.add_argument("--checkpoints", default=None,
                    help="checkpoint root holding <preset>/<task>/ (default: the committed checkpoints/)")
+    w.add_argument("--executor", default="sequential",
+                   help="sequential (default: here, in order) or ray (Ray workers, mctd.eval.ray_pool)")
+    w.add_argument("--address", default=None,
+                   help="ray: the cluster to join (auto, HOST:6379, ray://HOST:10001; default: a local Ray instance)")
+    w.add_argument("--workers", type=int, default=None,
+                   help="ray: episode workers, one CPU each (default: every CPU of the cluster)")
     fa = sub.add_parser("failures", help="classify Table 1's failed MCTD episodes, both MCTD columns (re-run with plans kept)",
                         parents=[on_device])
     fa.add_argument("--preset", required=True)
@@ -276,11 +282,14 @@ def main(argv=None) -> int:
 
             from mctd.planners.registry import setting_overrides
 
+            from mctd.eval.executor import Executor
+
             check_sweep(args.preset, args.tasks, args.methods, args.seeds, args.task_ids)  # before the store is opened
+            executor = Executor(args.executor, args.address, args.workers)
             overrides = setting_overrides(args.setting, args.methods, _method_overrides(args.set))
             root = Path(args.checkpoints) if args.checkpoints else None
             records = run_sweep(EpisodeStore(Path(args.store)), args.preset, args.tasks, args.methods,
-                                args.task_ids, args.seeds, overrides, checkpoints_root=root)
+                                args.task_ids, args.seeds, overrides, checkpoints_root=root, executor=executor)
             done = sum(r["success"] for r in records)
             print(f"{len(records)} episodes, {done:.0f} successes, in {args.store}")
             if missing := missing_models(args.preset, args.tasks, args.methods, root):

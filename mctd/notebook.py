@@ -21,6 +21,7 @@ from mctd import devices
 from mctd.config import parse_value, preset_names
 from mctd.errors import ConfigError, choice
 from mctd.eval.compare import COMMITTED_MARK
+from mctd.eval.executor import EXECUTORS, use as use_executor
 from mctd.eval.provenance import set_command
 from mctd.eval.store import EpisodeStore, missing_episodes
 from mctd.eval.sweep import MAX_SEED, TASK_IDS
@@ -75,6 +76,7 @@ DOMAINS = {
     "samples": _positive, "performer_trials": _positive, "frame_probes": _positive, "replay_segments": _positive, "pyramid_slopes": _positive,
     "guidance_scale": _non_negative, "diffuser_guidance_scale": _non_negative, "gate_eta": _non_negative,
     "device": lambda name, values: [devices.check_device(v) for v in values],
+    "executor": _names(EXECUTORS, "executor"), "workers": _positive,
 }
 
 
@@ -111,7 +113,8 @@ def parameters(given: dict, types: dict, notebook: str | None = None, injected: 
     Every name papermill injected (`injected`, default `injected_names()`) must be one of `types`;
     with `notebook` the provenance of what this run writes records the notebook and its parameters.
     A `device` becomes this process's (`mctd.devices.use`): every model the notebook loads or trains
-    goes there.
+    goes there; `executor` (with `workers`, `ray_address`) becomes the one its sweeps play their
+    missing episodes with (`mctd.eval.executor.use`).
     """
     for name in list(given) + (injected_names() if injected is None else injected):
         if name not in types:
@@ -120,6 +123,8 @@ def parameters(given: dict, types: dict, notebook: str | None = None, injected: 
     check_domains(out)
     if out.get("device"):
         devices.use(out["device"])
+    if out.get("executor"):
+        use_executor(out["executor"], out.get("ray_address"), out.get("workers"))
     if notebook:
         set_command(f"notebooks/{notebook}.ipynb " + " ".join(f"-p {k} {v!r}" for k, v in out.items()))
     return out

@@ -25,7 +25,7 @@ import mctd.planners.mctd as mctd_module
 from mctd.errors import ConfigError
 from mctd.sections.benchmark import (BENCHMARK_METHODS, BENCHMARK_VARIANTS, planning_benchmark, table1_variants,
                                      twin_variants)
-from mctd.eval.sweep import load_model_and_task
+from mctd.eval.cells import load_model_and_task
 from mctd.planners.registry import build_planner
 
 

@@ -22,7 +22,7 @@ from pathlib import Path
 import torch
 
 from mctd.eval.profile import PHASES, forward_efficiency, profile_plans
-from mctd.eval.sweep import load_model_and_task
+from mctd.eval.cells import load_model_and_task
 from mctd.io import write_json
 from mctd.planners.registry import build_planner, model_preset
 from mctd.sections.benchmark import planning_benchmark

@@ -5,7 +5,9 @@ whose episode stores are seeded from the committed ones, so nothing tracked is w
 status` stays clean. Then one line per table: "identical", or the cells that differ (old -> new),
 and the machine that rebuilt them. Publishing into figures/ is `make publish`.
 
-    python scripts/verify_figures.py [NOTEBOOK ...] [--run-missing]   (default: every notebook)
+    python scripts/verify_figures.py [NOTEBOOK ...] [--run-missing] [-- -p executor ray ...]
+(default: every notebook; papermill parameters after `--` go to the notebooks that run sweeps, those
+with an `executor` parameter)
 Exit status 1 when some table differs (the report says which), 2 for an unknown notebook.
 """
 from __future__ import annotations
@@ -27,7 +29,9 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("notebooks", nargs="*", default=NOTEBOOKS, metavar="NOTEBOOK")
     ap.add_argument("--run-missing", action="store_true", help="also run the episodes the tables lack (hours)")
-    a = ap.parse_args()
+    argv = sys.argv[1:]
+    cut = argv.index("--") if "--" in argv else len(argv)
+    a, sweep_flags = ap.parse_args(argv[:cut]), argv[cut + 1:]
     for name in a.notebooks:
         if name not in NOTEBOOKS:
             print(f"error: unknown notebook {name!r}; valid choices: {', '.join(NOTEBOOKS)}", file=sys.stderr)
@@ -39,6 +43,8 @@ def main() -> int:
         shutil.rmtree(out, ignore_errors=True)  # a stale earlier run must not pass for this one
         cmd = [sys.executable, "-m", "papermill", "--cwd", "notebooks", f"notebooks/{name}.ipynb",
                f"runs/{name}.ipynb", "-p", "run_missing", str(a.run_missing).lower(), "--log-level", "WARNING"]
+        if '"executor = ' in (ROOT / "notebooks" / f"{name}.ipynb").read_text():
+            cmd += sweep_flags
         print(f"== {name}", flush=True)
         done = subprocess.run(cmd, cwd=ROOT)
         if done.returncode:

@@ -84,7 +84,8 @@ def test_checkpoints_follow_a_presets_task_mapping(tmp_path, small_ckpt, monkeyp
     import mctd.config
     from mctd.checkpoints import has_checkpoint, split_available
     from mctd.eval.store import EpisodeStore
-    from mctd.eval.sweep import load_model_and_task, missing_models, run_sweep
+    from mctd.eval.cells import load_model_and_task
+    from mctd.eval.sweep import missing_models, run_sweep
     from mctd.planners.registry import model_preset
 
     (tmp_path / "presets").mkdir()

@@ -228,7 +228,7 @@ def test_horizon_not_a_multiple_of_the_frame_stack_is_refused(data_root):
 def test_checkpoint_for_another_maze_is_refused(small_ckpt, tmp_path):
     import shutil
 
-    from mctd.eval.sweep import load_model_and_task
+    from mctd.eval.cells import load_model_and_task
 
     other = tmp_path / "small" / "pointmaze-large"
     shutil.copytree(small_ckpt, other)

@@ -188,6 +188,7 @@ def test_guidance_and_evaluator_read_estimated_positions(task):
     from mctd.planners.guidance import goal_guidance
 
     class Normaliser:
+        device = torch.device("cpu")
         mean, std = torch.full((TINY.latent,), 0.5), torch.full((TINY.latent,), 2.0)
         normalise = lambda self, x: (x - self.mean) / self.std  # noqa: E731
         unnormalise = lambda self, x: x * self.std + self.mean  # noqa: E731
@@ -221,7 +222,8 @@ def test_small_mode_makes_every_model_and_plays_an_episode_from_frames(tmp_path)
     a Diffusion-Forcing model on them, one episode; its key holds the perception models' weights, and
     a denoiser is refused perception models whose VAE is not the one it learnt."""
     from mctd.eval.store import EpisodeStore
-    from mctd.eval.sweep import load_model_and_task, run_sweep
+    from mctd.eval.cells import load_model_and_task
+    from mctd.eval.sweep import run_sweep
 
     root = tmp_path / "ckpt"
     store = EpisodeStore(tmp_path / "episodes.jsonl")

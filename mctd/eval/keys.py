@@ -12,7 +12,7 @@ with one value of it (the one that leaves the old behaviour unchanged), which `I
 per method. `tests/test_keys.py` fails while some parameter that `build_planner` resolves is
 neither stored in every committed record nor listed there, so adding a parameter cannot orphan
 committed episodes silently. A change of a planner's code that alters its episodes at unchanged
-parameters bumps its `revision`, which joins the setting past 1 (`eval.sweep.episode_setting`).
+parameters bumps its `revision`, which joins the setting past 1 (`eval.cells.episode_setting`).
 Stores of schema 1 (keys over the parameters that differed from a
 hand-kept list of neutral values) were rewritten once by scripts/migrate_stores.py.
 """

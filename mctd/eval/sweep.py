@@ -8,55 +8,19 @@ import numpy as np
 import torch
 from tqdm import tqdm  # plain text bars: no ipywidgets warning (and its machine path) in notebooks
 
-from mctd.checkpoints import get_checkpoint, get_visual_models, has_checkpoint
-from mctd.config import load_preset, preset_names
-from mctd.diffusion.checkpoint import weights_id
-from mctd.diffusion.model import PlanDenoiser
+from mctd.checkpoints import has_checkpoint
+from mctd.config import preset_names
 from mctd.errors import ConfigError, choice
+from mctd.eval.cells import episode_record, prepare_cell
 from mctd.eval.episodes import run_episode
-from mctd.eval.keys import SCHEMA, record_key, setting_hash
+from mctd.eval.executor import Executor, current as current_executor
+from mctd.eval.keys import record_key
+from mctd.eval.ray_pool import run_on_ray
 from mctd.eval.store import EpisodeStore
 from mctd.eval.tables import row
-from mctd.planners.registry import LABELS, METHODS, build_planner, model_preset
-from mctd.tasks import CUBE_TASKS, TASKS, VISUAL_TASKS, get_task
-from mctd.performer.cube_task import attach_performer, performer_missing
-from mctd.tasks.visual_frames import sprites_id
-from mctd.visual.models import maze_dir
-
-# Column overrides that set up the task rather than the planner: cubes' `performer` (the cube count
-# whose play data the performer learnt from; Table 2's parenthetical column uses "single"), the visual
-# maze's `renderer` of its frames ("composite", the default, or "mujoco").
-TASK_SETTINGS = ("performer", "renderer")
-
-
-def load_model_and_task(preset: str, task_name: str, checkpoints_root=None, train_if_missing=False, device=None):
-    """The denoiser `preset` plans `task_name` with (its `tasks:` mapping applied) and the task, both
-    on `device` (None: this process's, `mctd.devices.current`); a visual task sees through `preset`'s
-    perception models (`visual.recipe`), whose VAE must be the one whose latents the denoiser learnt."""
-    model = PlanDenoiser.load(get_checkpoint(preset, task_name, checkpoints_root, train_if_missing), device)
-    if model.config["task"] != task_name:
-        raise ConfigError(f"checkpoint for {model.config['task']!r} cannot plan {task_name!r}")
-    if task_name not in VISUAL_TASKS:
-        return model, get_task(task_name, frame_stride=model.frame_stride).to(model.device)
-    folder = get_visual_models(load_preset(preset).visual.recipe, task_name.removeprefix("visual-pointmaze-"),
-                               checkpoints_root, train_if_missing)
-    task = get_task(task_name, frame_stride=model.frame_stride, models_root=folder)
-    vae = weights_id(maze_dir(task.maze, folder) / "vae")
-    if model.config["data"]["recipe"]["vae"] != vae:
-        raise ConfigError(f"{preset}/{task_name} learnt the latents of VAE {model.config['data']['recipe']['vae']}, "
-                          f"but {folder} holds VAE {vae}: retrain one of them")
-    return model, task.to(model.device)
-
-
-def perception_setting(task) -> dict:
-    """What a visual task's episodes hash besides the planner: its perception models' weights, the
-    renderer of its frames and, composited, the sprites' file."""
-    directory = task.models.directory
-    out = {"perception": ",".join(f"{n}:{weights_id(directory / n)}" for n in ("vae", "estimator", "inverse_dynamics")),
-           "renderer": task.renderer}
-    if task.renderer == "composite":
-        out["sprites"] = sprites_id(task.maze)
-    return out
+from mctd.planners.registry import LABELS, METHODS, model_preset
+from mctd.tasks import CUBE_TASKS, TASKS
+from mctd.performer.cube_task import performer_missing
 
 
 def method_variants(methods: list[str], overrides: dict | None = None) -> list[tuple[str, str, dict]]:
@@ -85,19 +49,11 @@ def check_sweep(preset: str, tasks: list[str], methods: list[str], seeds: list[i
             raise ConfigError(f"seeds must be whole numbers in 0..{MAX_SEED}, got {seed!r}")
 
 
-def episode_setting(params: dict, preset: str, model, performer: dict | None = None, revision: int = 1) -> dict:
-    """What an episode's key hashes besides task and method (`mctd.eval.keys`): the resolved planner
-    parameters, the planner's code revision past 1 (`Planner.revision`), the planning model's preset,
-    step and weights, and the cube performer's identity."""
-    return dict(params, preset=preset, checkpoint_step=model.config["step"], weights=model.config["weights_id"],
-                **({"revision": revision} if revision > 1 else {}), **(performer or {}))
-
-
 def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[str], task_ids: list[int],
               seeds: list[int], overrides: dict | None = None, checkpoints_root: Path | None = None,
               train_if_missing: bool = False, progress: bool = True, threads: int = 1,
               variants: list[tuple[str, str, dict]] | None = None, run_missing: bool = True,
-              device=None) -> list[dict]:
+              device=None, executor: Executor | None = None) -> list[dict]:
     """Run every missing episode; return all records of this sweep (old and new).
 
     `run_missing=False` only collects the stored records (tables from a partial sweep). A method
@@ -110,73 +66,52 @@ def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[
     with several settings (ablations). `threads`: torch CPU threads while planning; batch-1
     denoiser calls gain nothing from more on our 2-core machines and lose a lot when other jobs
     share the cores (measured, README). `device`: where the denoiser plans (None: this process's,
-    `mctd.devices`); an episode planned off the CPU records its device (its key does not hold it).
+    `mctd.devices`). `executor` (None: this process's, `mctd.eval.executor.current`): "sequential"
+    plays the episodes here, in order; "ray" hands the missing ones to Ray workers
+    (`mctd.eval.ray_pool`) and appends their records here as they come back.
     """
     variants = variants or method_variants(methods, overrides)
     check_sweep(preset, tasks, [method for _, method, _ in variants], seeds, task_ids)
+    executor = executor or current_executor()
     torch.set_num_threads(threads)
-    out = []
+    wanted, remote = [], []  # (key, label) of every episode of the sweep; the episodes left to Ray
     for task_name in tasks:
-        env = None
+        env, loaded = None, {}
         for label, method, params_override in variants:
-            mp = model_preset(method, preset, task_name)
-            if not train_if_missing and not has_checkpoint(mp, task_name, checkpoints_root):
-                print(f"no {mp!r} checkpoint for {task_name}: {label} skipped")
+            cell = prepare_cell(preset, task_name, label, method, params_override, checkpoints_root, train_if_missing,
+                                device, loaded)
+            if cell is None:
                 continue
-            if "performer" in params_override and task_name not in CUBE_TASKS:
-                raise ConfigError(f"{label}: a performer setting is for cube tasks, not {task_name}")
-            if "renderer" in params_override and task_name not in VISUAL_TASKS:
-                raise ConfigError(f"{label}: a renderer setting is for visual tasks, not {task_name}")
-            no_performer = task_name in CUBE_TASKS and performer_missing(task_name, preset, params_override.get(
-                "performer"), checkpoints_root)
-            if no_performer and not train_if_missing:
-                print(f"no {no_performer} checkpoint for {task_name}: {label} skipped")
-                continue
-            model, task = load_model_and_task(mp, task_name, checkpoints_root, train_if_missing, device)
-            own_env = False
-            planner_override = {k: v for k, v in params_override.items() if k not in TASK_SETTINGS}
-            performer = {}
-            if task_name in CUBE_TASKS:
-                task, performer = attach_performer(task, preset, params_override.get("performer"), checkpoints_root,
-                                                   train_if_missing)
-            elif task_name in VISUAL_TASKS:
-                own_env = params_override.get("renderer", task.renderer) != task.renderer  # its own env
-                if own_env:
-                    task = get_task(task_name, frame_stride=task.frame_stride, models_root=task.models_root,
-                                    renderer=params_override["renderer"]).to(model.device)
-                performer = perception_setting(task)
             env_here = None  # made when an episode runs
-            planner, horizon, params = build_planner(method, model, task, planner_override)
-            if task_name in VISUAL_TASKS and horizon % task.frame_stride:
-                raise ConfigError(f"{label}: open_loop_horizon {horizon} is not a multiple of {task_name}'s frame "
-                                  f"stride {task.frame_stride} (its inverse dynamics acts every stride steps)")
-            setting = episode_setting(params, mp, model, performer, planner.revision)
-            h = setting_hash(task_name, method, setting)
             # Seed-major order: a sweep stopped early leaves whole seeds (all tasks), so its
             # per-seed success rates stay unbiased.
             jobs = [(i, s) for s in seeds for i in task_ids]
-            to_run = sum(record_key(task_name, method, h, i, s) not in store for i, s in jobs) if run_missing else 0
+            keys = {job: record_key(task_name, method, cell.param_hash, *job) for job in jobs}
+            to_run = [job for job in jobs if keys[job] not in store]
+            for job in to_run if not run_missing else ():
+                store.mark_missing(keys[job])  # counted by the notebooks' closing line
+            wanted += [(keys[job], label) for job in jobs]
+            if not run_missing or not to_run:
+                continue
+            if executor.kind == "ray":
+                remote += [(dict(preset=preset, task_name=task_name, label=label, method=method,
+                                 params_override=params_override, checkpoints_root=checkpoints_root,
+                                 train_if_missing=train_if_missing, param_hash=cell.param_hash), job) for job in to_run]
+                continue
             # a bar only for episodes that run: a table built from stored ones prints nothing per sweep
-            for task_id, seed in tqdm(jobs, desc=f"{task_name} {label}: {to_run} episodes to run",
-                                      disable=not progress or to_run == 0):
-                key = record_key(task_name, method, h, task_id, seed)
-                if key not in store and not run_missing:
-                    store.mark_missing(key)  # counted by the notebooks' closing line
-                    continue
-                if key not in store:
-                    if env_here is None:
-                        env_here = task.make_env() if own_env else (env := env or task.make_env())
-                    rec = run_episode(task, planner, task_id, seed, horizon, env=env_here)
-                    if model.device.type != "cpu":
-                        rec["device"] = str(model.device)
-                    store.append(dict(rec, key=key, task=task_name, method=method, param_hash=h, schema=SCHEMA,
-                                      task_id=task_id, seed=seed, params=setting))
-                out.append(dict(store.get(key), label=label))
-            if own_env and env_here is not None:
+            for task_id, seed in tqdm(to_run, desc=f"{task_name} {label}: {len(to_run)} episodes to run",
+                                      disable=not progress):
+                if env_here is None:
+                    env_here = cell.task.make_env() if cell.own_env else (env := env or cell.task.make_env())
+                rec = run_episode(cell.task, cell.planner, task_id, seed, cell.horizon, env=env_here)
+                store.append(episode_record(cell, task_id, seed, rec))
+            if cell.own_env and env_here is not None:
                 env_here.close()
         if env is not None:
             env.close()
-    return out
+    if remote:
+        run_on_ray(store, remote, executor, device, progress)
+    return [dict(store.get(key), label=label) for key, label in wanted if key in store]
 
 
 def missing_models(preset: str, tasks: list[str], methods: list[str], root: Path | None = None) -> list[str]:

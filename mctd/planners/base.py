@@ -33,7 +33,7 @@ class Planner(ABC):
 
     name: str
     # Bumped when a change alters the episodes this planner plays for unchanged parameters; past 1 it
-    # joins the episodes' keys (`mctd.eval.sweep.episode_setting`), so episodes of older code are
+    # joins the episodes' keys (`mctd.eval.cells.episode_setting`), so episodes of older code are
     # not taken for new ones.
     revision: int = 1
 

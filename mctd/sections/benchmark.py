@@ -23,7 +23,7 @@ from mctd.config import key_values
 from mctd.errors import ConfigError
 from mctd.eval.episodes import run_episode
 from mctd.eval.provenance import write_provenance
-from mctd.eval.sweep import load_model_and_task
+from mctd.eval.cells import load_model_and_task
 from mctd.eval.tables import row, write_table
 from mctd.io import write_json
 from mctd.planners.registry import LABELS, build_planner, model_preset

@@ -9,7 +9,7 @@ import torch
 
 from mctd.errors import choice
 from mctd.eval.cube_figures import plot_cube_plans
-from mctd.eval.sweep import load_model_and_task
+from mctd.eval.cells import load_model_and_task
 from mctd.eval.tables import read_table, write_table
 from mctd.io import write_json
 from mctd.performer.evaluation import subgoal_trials

@@ -8,7 +8,7 @@ import torch
 from mctd.eval.episodes import run_episode
 from mctd.eval.maze_figures import plot_plans_vs_rollouts, plot_tree
 from mctd.errors import choice
-from mctd.eval.sweep import load_model_and_task
+from mctd.eval.cells import load_model_and_task
 from mctd.eval.tables import cell_text, write_text
 from mctd.planners.registry import MCTD_SETTINGS, build_planner, model_preset
 from mctd.sections.paper_table import paper_layout, run_table

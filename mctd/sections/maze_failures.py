@@ -11,7 +11,8 @@ from mctd.eval.episodes import run_episode
 from mctd.eval.failures import FAILURE_CLASSES, classify_failure, failure_counts
 from mctd.eval.provenance import write_provenance
 from mctd.eval.store import EpisodeStore
-from mctd.eval.sweep import load_model_and_task, run_sweep
+from mctd.eval.cells import load_model_and_task
+from mctd.eval.sweep import run_sweep
 from mctd.eval.tables import row, write_table
 from mctd.planners.registry import build_planner, model_preset
 from mctd.sections.maze import table_columns

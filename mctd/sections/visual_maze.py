@@ -19,7 +19,8 @@ from mctd.eval.replay import replay_report
 from mctd.eval.store import EpisodeStore
 from mctd.eval.episodes import run_episode
 from mctd.eval.plots import save_figure
-from mctd.eval.sweep import load_model_and_task, run_sweep
+from mctd.eval.cells import load_model_and_task
+from mctd.eval.sweep import run_sweep
 from mctd.planners.registry import build_planner, model_preset
 from mctd.eval.tables import write_table
 from mctd.sections.maze import FAST_MCTD, RELEASE_MCTD
