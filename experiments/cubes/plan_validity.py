@@ -16,7 +16,7 @@ import numpy as np
 import torch
 
 from mctd.diffusion.sampling import sample_plans
-from mctd.eval.sweep import load_model_and_task
+from mctd.eval.cells import load_model_and_task
 from mctd.planners.guidance import goal_guidance
 
 torch.set_num_threads(1)

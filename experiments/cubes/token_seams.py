@@ -13,7 +13,7 @@ import numpy as np
 import torch
 
 from mctd.diffusion.sampling import sample_plans
-from mctd.eval.sweep import load_model_and_task
+from mctd.eval.cells import load_model_and_task
 from mctd.tasks.cube_data import plan_dataset
 
 torch.set_num_threads(1)

@@ -12,7 +12,7 @@ import numpy as np
 import torch
 
 from mctd.eval.episodes import run_episode
-from mctd.eval.sweep import load_model_and_task
+from mctd.eval.cells import load_model_and_task
 from mctd.planners.registry import build_planner, model_preset
 from mctd.performer.cube_task import attach_performer, plan_moves
 

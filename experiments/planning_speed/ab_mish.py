@@ -1,7 +1,7 @@
 """A/B in one run: the giant U-Net forward with torch.nn.Mish against ours (issue 40). python experiments/planning_speed/ab_mish.py"""
 import torch
 from torch import nn
-from mctd.eval.sweep import load_model_and_task
+from mctd.eval.cells import load_model_and_task
 from mctd.eval.profile import forward_efficiency
 import mctd.diffusion.unet as unet
 torch.set_num_threads(1)

@@ -3,7 +3,7 @@ object-wise with held objects and legal moves), pickled: run before and after a 
 compare (plans, NFE, searches, values). python experiments/planning_speed/regress_plans.py OUT.pkl"""
 import sys, pickle, numpy as np, torch
 torch.set_num_threads(1)
-from mctd.eval.sweep import load_model_and_task
+from mctd.eval.cells import load_model_and_task
 from mctd.planners.registry import build_planner
 from mctd.performer.cube_task import attach_performer
 out = {}

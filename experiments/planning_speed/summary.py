@@ -26,7 +26,8 @@ import numpy as np
 from mctd.checkpoints import has_checkpoint
 from mctd.eval.store import EpisodeStore
 from mctd.eval.keys import setting_hash
-from mctd.eval.sweep import episode_setting, load_model_and_task, seed_success
+from mctd.eval.cells import episode_setting, load_model_and_task
+from mctd.eval.sweep import seed_success
 from mctd.planners.registry import build_planner
 from mctd.sections.maze import table_columns
 

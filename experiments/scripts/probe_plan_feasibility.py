@@ -16,7 +16,7 @@ import numpy as np
 import torch
 
 from mctd.eval.episodes import run_episode
-from mctd.eval.sweep import load_model_and_task
+from mctd.eval.cells import load_model_and_task
 from mctd.io import write_json
 from mctd.planners.registry import build_planner
 

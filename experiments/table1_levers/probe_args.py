@@ -3,7 +3,7 @@
 import sys
 
 from mctd.eval.episodes import run_episode
-from mctd.eval.sweep import load_model_and_task
+from mctd.eval.cells import load_model_and_task
 from mctd.planners.registry import build_planner, model_preset
 
 
