@@ -78,9 +78,13 @@ def main(argv=None) -> int:
                    help="root holding <init_from preset>/<task>/, the checkpoint train.init_from starts from "
                         "(default: the committed checkpoints/)")
     t.add_argument("--root", default=None, help="dataset cache root (default: $MCTD_CACHE or ~/.cache/mctd)")
-    pf = sub.add_parser("performer", help="train (or resume) the cube performer (a DQL policy) on play data")
+    pf = sub.add_parser("performer", help="train (or resume) a DQL performer: the cubes' on play data, the ant's on "
+                                          "navigate data")
     pf.add_argument("--recipe", default="cpu", help="a recipe of params/performers/ (paper, cpu, small)")
-    pf.add_argument("--cubes", required=True, help="the play data it learns from: single, double, triple, quadruple")
+    pf.add_argument("--cubes", default=None, help="the play data it learns from: single, double, triple, quadruple")
+    pf.add_argument("--ant", default=None, metavar="MAZE",
+                    help="instead: the ant performer, on this maze's navigate data (medium, large, giant; give --expert)")
+    pf.add_argument("--expert", default=None, metavar="DIR", help="--ant: the ant expert whose data it learns from")
     pf.add_argument("--out", required=True)
     pf.add_argument("--episodes", type=int, default=None,
                     help="play-data episodes (default: the recipe's size; e.g. 1000, OGBench's single-cube size)")
@@ -247,10 +251,25 @@ def main(argv=None) -> int:
                                    device=args.device)
             print(f"step {cfg['step']} of {preset.train.last_step(args.task)}, {cfg['train_seconds']} s trained, in {args.out}")
         elif args.command == "performer":
-            from mctd.performer.training import train_performer
+            from mctd.performer.training import train_ant_performer, train_performer
 
-            cfg = train_performer(args.recipe, args.cubes, Path(args.out), args.root, episodes=args.episodes,
-                                  time_limit=args.minutes * 60 if args.minutes else None)
+            seconds = args.minutes * 60 if args.minutes else None
+            if (args.cubes is None) == (args.ant is None):
+                raise ConfigError("give --cubes COUNT (the cube performer) or --ant MAZE (the ant performer), one of them")
+            if args.ant is not None:
+                from mctd.expert.evaluation import expert_policy
+                from mctd.tasks.antmaze_data import ANT_MAZES
+
+                if args.ant not in ANT_MAZES:
+                    raise choice("ant maze", args.ant, ANT_MAZES)
+                if not args.expert or not (Path(args.expert) / "actor.safetensors").exists():
+                    raise ConfigError(f"--ant needs --expert DIR holding a trained expert's actor.safetensors; "
+                                      f"got {args.expert!r}")
+                cfg = train_ant_performer(args.recipe, args.ant, expert_policy(Path(args.expert)), Path(args.out),
+                                          args.root, episodes=args.episodes, time_limit=seconds)
+            else:
+                cfg = train_performer(args.recipe, args.cubes, Path(args.out), args.root, episodes=args.episodes,
+                                      time_limit=seconds)
             print(f"step {cfg['step']} of {cfg['train']['steps']}, {cfg['train_seconds']} s trained, in {args.out}")
         elif args.command == "expert":
             from mctd.expert.sac import recipe_with

@@ -31,6 +31,18 @@ def features(observation: np.ndarray, cube, goal: np.ndarray) -> np.ndarray:
     return np.concatenate([obs[..., :PROPRIO_DIMS], own, np.asarray(goal, dtype=np.float32)], axis=-1)
 
 
+def relabel(rng: np.random.Generator, batch: int, episodes: int, length: int, geometric_p: float = 0.2,
+            edge_margin: int = 10) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(episode, step t, goal step) of a batch (the authors' relabelling): t uniform in the episode but
+    its last `edge_margin` + 1 steps, goal step t + k with k uniform in [0, 10 G) for one
+    G ~ Geometric(`geometric_p`) per batch, clamped into (t, the episode's end]."""
+    ep = rng.integers(0, episodes, batch)
+    t = rng.integers(0, length - edge_margin - 1, batch)
+    scale = 10 * rng.geometric(geometric_p)
+    goal_t = np.maximum(np.minimum(t + rng.integers(0, scale, batch), length - 1), t + 1)
+    return ep, t, goal_t
+
+
 class GoalTransitions:
     """Relabelled (state, action, reward, next state, done) batches from episode arrays.
 
@@ -49,12 +61,10 @@ class GoalTransitions:
         self.edge_margin = edge_margin
         self.positions = np.stack([observations[..., cube_slice(i)][..., :3] for i in range(self.n_cubes)], axis=2)
 
+    state_dim, action_dim = FEATURE_DIM, ACTION_DIM
+
     def sample(self, rng: np.random.Generator, batch: int) -> dict[str, np.ndarray]:
-        ep = rng.integers(0, self.episodes, batch)
-        t = rng.integers(0, self.length - self.edge_margin - 1, batch)
-        scale = 10 * rng.geometric(self.geometric_p)
-        goal_t = np.minimum(t + rng.integers(0, scale, batch), self.length - 1)
-        goal_t = np.maximum(goal_t, t + 1)
+        ep, t, goal_t = relabel(rng, batch, self.episodes, self.length, self.geometric_p, self.edge_margin)
         moved = np.linalg.norm(self.positions[ep, goal_t] - self.positions[ep, t], axis=-1)      # (B, n)
         cube = np.where(moved.max(axis=1) > self.still, moved.argmax(axis=1), rng.integers(0, self.n_cubes, batch))
         goal = self.positions[ep, goal_t, cube]

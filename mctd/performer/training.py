@@ -1,4 +1,5 @@
-"""Train (or resume) the cube performer on a play dataset; save and load its checkpoint.
+"""Train (or resume) a DQL performer, the cubes' on play data or the ant's on navigate data; save
+and load its checkpoint.
 
 A checkpoint directory holds `model.safetensors` (actor and target critics, what acting uses),
 `config.json` (`kind`, the DQL config, the data recipe, the training settings, step) and, while
@@ -8,7 +9,7 @@ from __future__ import annotations
 
 import copy
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -20,10 +21,12 @@ from mctd.diffusion import checkpoint
 from mctd.errors import ConfigError, choice
 from mctd.io import StepCadence, trim_log
 from mctd.performer.dql import DQLConfig, DQLPolicy
+from mctd.performer.ant_goals import AntGoalTransitions
 from mctd.performer.goal_data import GoalTransitions
-from mctd.tasks import cube_data
+from mctd.tasks import antmaze_data, cube_data
 
 KIND = "cube performer"
+ANT_KIND = "ant performer"
 
 
 @dataclass
@@ -65,7 +68,7 @@ def read_recipe(name: str) -> tuple[DQLConfig, PerformerTrainConfig, str, int | 
 def train_performer(recipe_name: str, cubes: str, out_dir: Path, dataset_root: Path | None = None,
                     episodes: int | None = None, max_steps: int | None = None, time_limit: float | None = None,
                     progress: bool = True, episode_length: int = cube_data.EPISODE_LENGTH) -> dict:
-    """Train (or resume) the `recipe_name` performer on `cubes`' play data into `out_dir`.
+    """Train (or resume) the `recipe_name` cube performer on `cubes`' play data into `out_dir`.
 
     episodes / episode_length: another dataset size than the recipe's; max_steps / time_limit stop
     early (resumably: the run goes on exactly where it stopped)."""
@@ -73,7 +76,30 @@ def train_performer(recipe_name: str, cubes: str, out_dir: Path, dataset_root: P
     rec = cube_data.recipe(cubes, size, episodes=episodes if episodes is not None else recipe_episodes,
                            episode_length=episode_length)
     data = cube_data.load_or_generate(rec, dataset_root, progress=progress)
-    samples = GoalTransitions(data["observations"], data["actions"])
+    return train_dql(GoalTransitions(data["observations"], data["actions"]), dql_cfg, cfg, out_dir,
+                     dict(kind=KIND, recipe=recipe_name, data=rec), max_steps, time_limit, progress)
+
+
+def train_ant_performer(recipe_name: str, maze: str, expert, out_dir: Path, dataset_root: Path | None = None,
+                        episodes: int | None = None, max_steps: int | None = None, time_limit: float | None = None,
+                        progress: bool = True, episode_length: int | None = None) -> dict:
+    """Train (or resume) the `recipe_name` ant performer on `maze`'s navigate data into `out_dir`;
+    `expert` (policy, weights id) (`mctd.expert.evaluation.expert_policy`) generates that data first
+    if it is missing. episodes / episode_length: another size than the recipe's (None: OGBench's)."""
+    dql_cfg, cfg, _, recipe_episodes = read_recipe(recipe_name)
+    policy, weights = expert
+    rec = antmaze_data.recipe(maze, weights, episodes if episodes is not None else recipe_episodes, episode_length)
+    data = antmaze_data.load(antmaze_data.generate(rec, policy, dataset_root, progress=progress), rec)
+    return train_dql(AntGoalTransitions(data["observations"], data["actions"]), dql_cfg, cfg, out_dir,
+                     dict(kind=ANT_KIND, recipe=recipe_name, data=rec), max_steps, time_limit, progress)
+
+
+def train_dql(samples, dql_cfg: DQLConfig, cfg: PerformerTrainConfig, out_dir: Path, config: dict,
+              max_steps: int | None = None, time_limit: float | None = None, progress: bool = True) -> dict:
+    """Train (or resume) a DQL performer on `samples` (a relabelled-transition sampler with
+    `state_dim`, `action_dim` and `sample(rng, batch)`) into `out_dir`; `config` (kind, recipe, data)
+    is written with the checkpoint, and a resume state of another DQL config or data is refused."""
+    dql_cfg = replace(dql_cfg, state_dim=samples.state_dim, action_dim=samples.action_dim)  # the data's sizes
     torch.set_num_threads(cfg.threads)
     torch.manual_seed(cfg.seed)
     policy = DQLPolicy(dql_cfg)
@@ -82,7 +108,7 @@ def train_performer(recipe_name: str, cubes: str, out_dir: Path, dataset_root: P
     opt_critic = torch.optim.Adam(policy.critics.parameters(), lr=cfg.lr)
     gen = torch.Generator().manual_seed(cfg.seed)
     rng = np.random.default_rng(cfg.seed)
-    config = dict(kind=KIND, recipe=recipe_name, dql=dql_cfg.to_dict(), train=asdict(cfg), data=rec, step=0)
+    config = dict(config, dql=dql_cfg.to_dict(), train=asdict(cfg), step=0)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     state_path, step, elapsed = out_dir / "train_state.pt", 0, 0.0
@@ -129,11 +155,12 @@ def train_performer(recipe_name: str, cubes: str, out_dir: Path, dataset_root: P
     return config
 
 
-def load_performer(directory: Path) -> tuple[DQLPolicy, dict]:
-    """A trained performer and its config; a ConfigError for a checkpoint of anything else."""
+def load_performer(directory: Path, kind: str = KIND) -> tuple[DQLPolicy, dict]:
+    """A trained performer of `kind` (KIND, ANT_KIND) and its config; a ConfigError for a checkpoint
+    of anything else."""
     config = checkpoint.read_config(directory, keys=())
-    if config.get("kind") != KIND:
-        raise ConfigError(f"{directory} is not a {KIND} checkpoint (kind {config.get('kind')!r}; "
+    if config.get("kind") != kind:
+        raise ConfigError(f"{directory} is not a {kind} checkpoint (kind {config.get('kind')!r}; "
                           f"a planner's denoiser? train one with `python -m mctd performer`)")
     policy = DQLPolicy(DQLConfig(**config["dql"]))
     policy.load_state_dict({k: v.float() for k, v in checkpoint.read_weights(directory).items()})
