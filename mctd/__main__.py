@@ -155,6 +155,8 @@ def main(argv=None) -> int:
     fa.add_argument("--out", required=True, help="the folder whose episodes.jsonl holds the table's episodes")
     fa.add_argument("--set", action="append", metavar="METHOD.KEY=VALUE",
                     help="planner overrides on top of the columns' own (e.g. mctd.max_search=100)")
+    fa.add_argument("--baselines", action="store_true",
+                    help="the Diffuser, Diffuser-Replanning and Diffusion Forcing columns instead (table baseline_failures)")
     c = sub.add_parser("convert", help="rewrite a checkpoint's weights at another precision (to commit it)")
     c.add_argument("checkpoint")
     c.add_argument("--dtype", default="float16", help="float16 (half the size) or float32")
@@ -315,10 +317,12 @@ def main(argv=None) -> int:
                 print(f"error: skipped for want of a checkpoint: {', '.join(missing)}", file=sys.stderr)
                 return 1
         elif args.command == "failures":
-            from mctd.sections.maze_failures import failure_section
+            from mctd.sections.maze_failures import baseline_columns, failure_section
 
-            for r in failure_section(args.preset, args.mazes, args.task_ids, args.seeds, Path(args.out),
-                                     _method_overrides(args.set)):
+            overrides = _method_overrides(args.set)
+            baselines = dict(columns=baseline_columns(overrides), table="baseline_failures") if args.baselines else {}
+            for r in failure_section(args.preset, args.mazes, args.task_ids, args.seeds, Path(args.out), overrides,
+                                     **baselines):
                 print(f"{r['task']} {r['method']}: {r['metric']} {r['mean']:.0%} of {r['n']} failures")
         elif args.command == "convert":
             from mctd.diffusion.checkpoint import convert_weights

@@ -88,3 +88,21 @@ def test_a_search_that_spent_its_whole_budget_under_the_simulation_stop_found_no
     assert not exhausted_without_plan(dict(base, success=1.0))
     assert not exhausted_without_plan(dict(base, params=dict(base["params"], stop_on="terminal")))  # may still hold one
     assert not exhausted_without_plan(dict(base, params=dict(base["params"], early_stop=False)))
+
+
+def test_the_baselines_failures_are_table_1s_diffuser_and_df_columns_in_their_own_table(small_ckpt, tmp_path):
+    from mctd.eval.store import EpisodeStore
+    from mctd.eval.sweep import run_sweep
+    from mctd.sections.maze_failures import FAILURES, baseline_columns, failure_section
+
+    assert [c[0] for c in baseline_columns()] == ["Diffuser", "Diffuser-Replanning", "Diffusion Forcing",
+                                                  "Diffusion Forcing (tuned)"]
+    root, columns = small_ckpt.parent.parent, [c for c in baseline_columns() if c[0] == "Diffusion Forcing"]
+    records = run_sweep(EpisodeStore(tmp_path / "episodes.jsonl"), "small", ["pointmaze-medium"], [], [1, 2], [0],
+                        checkpoints_root=root, progress=False, variants=columns)
+    failed = [r for r in records if not r["success"]]
+    assert failed, "the tiny model is expected to fail these episodes"
+    rows = failure_section("small", ["medium"], [1, 2], [0], tmp_path, None, root, columns, table="baseline_failures")
+    assert (tmp_path / "baseline_failures.csv").exists() and not (tmp_path / "mctd_failures.csv").exists()
+    assert sorted(EpisodeStore(tmp_path / FAILURES).records) == sorted(r["key"] for r in failed)
+    assert {r["method"] for r in rows} == {"Diffusion Forcing"} and sum(r["mean"] for r in rows) == pytest.approx(1.0)

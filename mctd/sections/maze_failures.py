@@ -1,5 +1,7 @@
-"""Where Table 1's failed MCTD episodes go: each one re-run with its plan and rollout kept, classified
-(`mctd.eval.failures`), one table per maze and MCTD column."""
+"""Where Table 1's failed episodes go: each one re-run with its plan and rollout kept, classified
+(`mctd.eval.failures`), one table per maze and column: the MCTD columns (`mctd_failures`) and the
+baselines' (`baseline_failures`: Diffuser, Diffuser-Replanning, Diffusion Forcing; a replanning
+episode is classified by its first plan)."""
 from __future__ import annotations
 
 import time
@@ -19,6 +21,7 @@ from mctd.sections.maze import table_columns
 from mctd.sections.paper_table import column_setting
 
 FAILURES = "failures.jsonl"  # one classified failure per line, keyed as the episode it re-ran
+BASELINES = ("diffuser", "diffuser_replanning", "diffusion_forcing")  # the baseline_failures table's methods
 
 
 def exhausted_without_plan(record: dict) -> bool:
@@ -35,12 +38,17 @@ def mctd_columns(overrides: dict | None = None) -> list[tuple]:
     return [c for c in table_columns("table1_pointmaze", overrides=overrides) if c[1] == "mctd"]
 
 
+def baseline_columns(overrides: dict | None = None) -> list[tuple]:
+    """Table 1's Diffuser, Diffuser-Replanning and Diffusion Forcing columns, `overrides` applied."""
+    return [c for c in table_columns("table1_pointmaze", overrides=overrides) if c[1] in BASELINES]
+
+
 def failure_section(preset: str, mazes: list[str], task_ids: list[int], seeds: list[int], out_dir: Path,
                     overrides: dict | None = None, checkpoints_root: Path | None = None,
                     columns: list[tuple] | None = None, run_missing: bool = True, progress: bool = False,
-                    threads: int = 1) -> list[dict]:
+                    threads: int = 1, table: str = "mctd_failures") -> list[dict]:
     """Classify every failed episode of `columns` [(label, method, planner overrides)] (default: Table
-    1's MCTD columns with `overrides`) in the store in `out_dir`; write `mctd_failures` (per maze and
+    1's MCTD columns with `overrides`) in the store in `out_dir`; write `table` (per maze and
     column: the fraction of failures in each class, n = reproduced failures classified) and
     provenance. Classifications are kept in `failures.jsonl`; with `run_missing=False` only those are
     tabulated (nothing re-runs). A re-run that does not fail as the stored episode did is kept with
@@ -78,8 +86,8 @@ def failure_section(preset: str, mazes: list[str], task_ids: list[int], seeds: l
                 share = [float(c["failure"] == name) for c in classified if c["reproduced"]]
                 if share:
                     rows.append(row(task_name, label, setting, name, share))
-    write_table(rows, out_dir, "mctd_failures", percent=FAILURE_CLASSES)
-    write_provenance(out_dir / "mctd_failures.provenance.json",
+    write_table(rows, out_dir, table, percent=FAILURE_CLASSES)
+    write_provenance(out_dir / f"{table}.provenance.json",
                      dict(preset=preset, mazes=mazes, task_ids=task_ids, seeds=seeds,
                           columns=[list(c) for c in columns], run_missing=run_missing),
                      time.perf_counter() - t0, counts=counts)
