@@ -59,25 +59,26 @@ def test_ray_plays_the_sequential_records(root, sequential, local_ray, tmp_path)
     assert [r["key"] for r in again] == [r["key"] for r in records] and len(stored_keys(path)) == len(sequential)
 
 
-def playing_worker() -> int | None:
-    """The pid of a Ray worker inside an episode (Ray titles it after the method it runs)."""
-    for pid in os.listdir("/proc"):
+def playing(pids: set[int]) -> int | None:
+    """The one of `pids` (our pool's workers) inside an episode (Ray titles a worker by its method)."""
+    for pid in pids:
         try:
-            title = Path(f"/proc/{pid}/cmdline").read_bytes()
-        except (OSError, ValueError):
+            if Path(f"/proc/{pid}/cmdline").read_bytes().startswith(b"ray::EpisodeWorker.play"):
+                return pid
+        except OSError:
             continue
-        if title.startswith(b"ray::EpisodeWorker.play"):
-            return int(pid)
     return None
 
 
 def test_a_killed_worker_costs_only_its_episode(root, sequential, local_ray, tmp_path, capsys):
     path, killed = tmp_path / "episodes.jsonl", []
+    pool = ray_pool.worker_pool(local_ray, "cpu")
+    pids = {int(who.rpartition(":")[2]) for who in ray.get([w.ready.remote() for w in pool])}
 
     def kill_one_mid_episode():
         deadline = time.time() + 300
         while not killed and time.time() < deadline:
-            pid = playing_worker() if path.exists() and path.read_text().count("\n") >= 1 else None
+            pid = playing(pids) if path.exists() and path.read_text().count("\n") >= 1 else None
             if pid:
                 os.kill(pid, signal.SIGKILL)
                 killed.append(pid)
@@ -88,11 +89,12 @@ def test_a_killed_worker_costs_only_its_episode(root, sequential, local_ray, tmp
     records = sweep(path, root, local_ray)
     killer.join(timeout=1)
     assert killed, "no worker was caught inside an episode"
-    keys = stored_keys(path)
-    assert len(keys) == len(set(keys)) == len(sequential)  # every episode once: none lost, none twice
+    assert sorted(stored_keys(path)) == sorted(sequential)
     for r in records:
         assert {k: r[k] for k in SAME} == {k: sequential[r["key"]][k] for k in SAME}
-    assert "1 handed out again after a worker died; 0 missing" in capsys.readouterr().out
+    # 12 episodes played to the end, each once; the killed one handed out again
+    assert f"ray: {len(sequential)} episodes on 2 workers" in (out := capsys.readouterr().out)
+    assert "1 handed out again after a worker died; 0 missing" in out
 
 
 def test_executor_settings_are_checked(tmp_path, capsys):

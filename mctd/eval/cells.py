@@ -6,6 +6,7 @@ here, so both key and record an episode the same way.
 """
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -108,7 +109,8 @@ def prepare_cell(preset: str, task_name: str, label: str, method: str, params_ov
     planner_override = {k: v for k, v in params_override.items() if k not in TASK_SETTINGS}
     performer = {}
     if task_name in CUBE_TASKS:
-        task, performer = attach_performer(task, preset, params_override.get("performer"), checkpoints_root,
+        # a copy: the cached task is shared by every column of this task (a worker keeps them all)
+        task, performer = attach_performer(copy.copy(task), preset, params_override.get("performer"), checkpoints_root,
                                            train_if_missing)
     elif task_name in VISUAL_TASKS:
         own_env = params_override.get("renderer", task.renderer) != task.renderer  # its own env

@@ -31,6 +31,7 @@ from mctd.eval.store import EpisodeStore
 
 _POOLS: dict[tuple, list] = {}  # (executor, device) -> worker handles, kept for the process's later sweeps
 REVIVE_SECONDS = 300.0          # how long a dead worker may take to come back (Ray restarts it) before it is dropped
+PING_SECONDS = 5.0              # how often the driver looks at workers that have not answered since they died
 
 
 class EpisodeWorker:
@@ -47,8 +48,8 @@ class EpisodeWorker:
 
     def play(self, spec: dict, task_id: int, seed: int) -> tuple[dict, str]:
         """One episode of the column `spec` (run_sweep's): its store record and who played it."""
-        name = json.dumps([spec["task_name"], spec["label"], spec["method"], spec["params_override"]], sort_keys=True,
-                          default=str)
+        name = json.dumps([spec[k] for k in ("preset", "checkpoints_root", "task_name", "label", "method",
+                                              "params_override")], sort_keys=True, default=str)
         if name not in self.cells:
             cell = prepare_cell(spec["preset"], spec["task_name"], spec["label"], spec["method"],
                                 spec["params_override"], spec["checkpoints_root"], spec["train_if_missing"],
@@ -79,16 +80,30 @@ def start_ray(address: str | None = None, cpus: int | None = None) -> None:
 
 
 def worker_pool(executor: Executor, device: str = "cpu") -> list:
-    """This process's Ray workers for `executor` on `device` (started, with Ray itself, on first use)."""
+    """This process's Ray workers for `executor` on `device`, started (with Ray itself) on first use
+    and each checked alive; one pool at a time (a new one ends the last, whose CPUs it needs). A
+    worker that cannot start is an error naming why."""
     import ray
+    from ray.exceptions import RayActorError
 
     if not ray.is_initialized():
         start_ray(executor.address, executor.workers)
     key = (executor, device)
     if key not in _POOLS:
+        for old in _POOLS.values():
+            for worker in old:
+                ray.kill(worker)
+        _POOLS.clear()
         n = executor.workers or max(1, int(ray.cluster_resources().get("CPU", 1)))
         remote = ray.remote(num_cpus=1, max_restarts=-1)(EpisodeWorker)
-        _POOLS[key] = [remote.remote(device) for _ in range(n)]
+        pool = [remote.remote(device) for _ in range(n)]
+        try:
+            ray.get([w.ready.remote() for w in pool])
+        except RayActorError as e:
+            for worker in pool:
+                ray.kill(worker)
+            raise RuntimeError(f"a Ray episode worker on {device} could not start: {e}") from None
+        _POOLS[key] = pool
     return _POOLS[key]
 
 
@@ -111,8 +126,8 @@ def run_on_ray(store: EpisodeStore, jobs: list[tuple[dict, tuple[int, int]]], ex
     t0 = time.perf_counter()
     pool = worker_pool(executor, str(devices.resolve(device)))  # the driver's device unless told
     queue, busy, idle = deque(range(len(jobs))), {}, list(pool)  # jobs by index
-    reviving, lost = {}, []  # ping -> (worker, when it died): a dead worker takes work once it answers again
-    tries, by_worker, missing = Counter(), Counter(), []
+    reviving = {}  # ping -> (worker, when it died): a dead worker takes work again once it answers
+    tries, by_worker, missing, lost = Counter(), Counter(), [], []
     bar = tqdm(total=len(jobs), desc=f"{len(jobs)} episodes on {len(pool)} Ray workers", disable=not progress)
 
     def give_up(job):
@@ -121,23 +136,35 @@ def run_on_ray(store: EpisodeStore, jobs: list[tuple[dict, tuple[int, int]]], ex
         store.mark_missing(record_key(spec["task_name"], spec["method"], spec["param_hash"], task_id, seed))
         bar.update(1)
 
+    def drop(worker):  # never came back: the pool goes on without it, this sweep and later ones
+        lost.append(worker)
+        pool.remove(worker)
+        ray.kill(worker)
+
     while queue and (idle or reviving) or busy:
         while queue and idle:
             worker, job = idle.pop(), queue.popleft()
             spec, (task_id, seed) = jobs[job]
             busy[worker.play.remote(spec, task_id, seed)] = (worker, job)
-        (ref,), _ = ray.wait(list(busy) + list(reviving), num_returns=1)
+        ready, _ = ray.wait(list(busy) + list(reviving), num_returns=1, timeout=PING_SECONDS if reviving else None)
+        if not ready:  # only pings outstanding and none answered: drop the workers down too long
+            for ref, (worker, died) in list(reviving.items()):
+                if time.perf_counter() - died > REVIVE_SECONDS:
+                    del reviving[ref]
+                    drop(worker)
+            continue
+        ref = ready[0]
         if ref in reviving:  # a restarted worker answering, or still down
             worker, died = reviving.pop(ref)
             try:
                 ray.get(ref)
                 idle.append(worker)
             except RayActorError:
-                if time.perf_counter() - died < REVIVE_SECONDS:
-                    time.sleep(0.5)
+                if time.perf_counter() - died > REVIVE_SECONDS:
+                    drop(worker)
+                else:  # ask again (a call to a restarting actor may fail at once)
+                    time.sleep(PING_SECONDS / 10)
                     reviving[worker.ready.remote()] = (worker, died)
-                else:
-                    lost.append(worker)  # never came back: the pool goes on without it
             continue
         worker, job = busy.pop(ref)
         try:

@@ -74,7 +74,7 @@ def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[
     check_sweep(preset, tasks, [method for _, method, _ in variants], seeds, task_ids)
     executor = executor or current_executor()
     torch.set_num_threads(threads)
-    wanted, remote = [], []  # (key, label) of every episode of the sweep; the episodes left to Ray
+    wanted, remote, queued = [], [], set()  # (key, label) of every episode; the episodes left to Ray, their keys
     for task_name in tasks:
         env, loaded = None, {}
         for label, method, params_override in variants:
@@ -85,7 +85,7 @@ def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[
             env_here = None  # made when an episode runs
             # Seed-major order: a sweep stopped early leaves whole seeds (all tasks), so its
             # per-seed success rates stay unbiased.
-            jobs = [(i, s) for s in seeds for i in task_ids]
+            jobs = list(dict.fromkeys((i, s) for s in seeds for i in task_ids))  # a repeated seed plays once
             keys = {job: record_key(task_name, method, cell.param_hash, *job) for job in jobs}
             to_run = [job for job in jobs if keys[job] not in store]
             for job in to_run if not run_missing else ():
@@ -94,9 +94,12 @@ def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[
             if not run_missing or not to_run:
                 continue
             if executor.kind == "ray":
-                remote += [(dict(preset=preset, task_name=task_name, label=label, method=method,
-                                 params_override=params_override, checkpoints_root=checkpoints_root,
-                                 train_if_missing=train_if_missing, param_hash=cell.param_hash), job) for job in to_run]
+                spec = dict(preset=preset, task_name=task_name, label=label, method=method,
+                            params_override=params_override, train_if_missing=train_if_missing, param_hash=cell.param_hash,
+                            checkpoints_root=None if checkpoints_root is None else str(Path(checkpoints_root).resolve()))
+                fresh = [job for job in to_run if keys[job] not in queued]  # two columns of one setting: once
+                queued.update(keys[job] for job in fresh)
+                remote += [(spec, job) for job in fresh]
                 continue
             # a bar only for episodes that run: a table built from stored ones prints nothing per sweep
             for task_id, seed in tqdm(to_run, desc=f"{task_name} {label}: {len(to_run)} episodes to run",
