@@ -17,7 +17,8 @@ from mctd.diffusion.data import PlanDataset
 from mctd.diffusion.training import train
 from mctd.errors import ConfigError
 from mctd.diffusion.checkpoint import weights_id
-from mctd.tasks import VISUAL_TASKS, get_dataset, pointmaze_data, visual_data
+from mctd.expert.evaluation import expert_policy
+from mctd.tasks import ANT_TASKS, VISUAL_TASKS, get_dataset, pointmaze_data, visual_data
 from mctd.tasks.visual_frames import BallCompositor
 from mctd.visual.models import fit_readouts, maze_dir, models_root, read_recipe, readouts_stale
 from mctd.visual.training import train_vae
@@ -54,6 +55,8 @@ def preset_dataset(preset: Preset, task: str, dataset_root: Path | None = None, 
         visual["models_root"] = get_visual_models(preset.visual.recipe, task.removeprefix("visual-pointmaze-"),
                                                   checkpoints_root, train_if_missing=True,
                                                   dataset_root=dataset_root, progress=progress)
+    if task in ANT_TASKS:  # the ant's navigate data: the committed expert's
+        visual["expert"] = expert_policy(CHECKPOINTS_DIR / "ant_expert")
     return get_dataset(task, frame_stride=preset.data.frame_stride, episodes=preset.data.episodes,
                        seed=preset.data.dataset_seed, root=dataset_root, progress=progress, size=preset.data.size,
                        **visual)

@@ -30,15 +30,21 @@ EPISODE_STEPS = 1000        # OGBench evaluation episode cap, every maze size
 ENV_STEP_SCALE = 0.2        # the point env moves qpos += 0.2 * action
 
 
-def make_ogbench_env(maze: str, *, noise: bool, max_episode_steps: int, terminate_at_goal: bool, **kwargs):
-    """Build OGBench's `pointmaze-<maze>-v0`; `noise=False` removes start/goal noise (paper);
+AGENTS = ("point", "ant")  # OGBench's locomotion mazes share their maps and tasks: <agent>maze-<maze>-v0
+
+
+def make_ogbench_env(maze: str, *, noise: bool, max_episode_steps: int, terminate_at_goal: bool, agent: str = "point",
+                     **kwargs):
+    """Build OGBench's `<agent>maze-<maze>-v0`; `noise=False` removes start/goal noise (paper);
     `kwargs` go to the env (e.g. ob_type="pixels", width=64, height=64)."""
     import gymnasium
     import ogbench  # noqa: F401  (registers the OGBench environments)
 
     if maze not in MAZES:
         raise choice("maze", maze, MAZES)
-    env = gymnasium.make(f"pointmaze-{maze}-v0", terminate_at_goal=terminate_at_goal,
+    if agent not in AGENTS:
+        raise choice("maze agent", agent, AGENTS)
+    env = gymnasium.make(f"{agent}maze-{maze}-v0", terminate_at_goal=terminate_at_goal,
                          max_episode_steps=max_episode_steps, add_noise_to_goal=noise, **kwargs)
     if not noise:
         env.unwrapped._noise = 0.0
@@ -86,6 +92,7 @@ class PointMaze(PositionPlans, Task):
     state_dim = 2
     task_ids = (1, 2, 3, 4, 5)
     episode_steps = EPISODE_STEPS
+    agent = "point"
     evaluator_settings = ("warp_threshold", "goal_radius")
 
     def __init__(self, maze: str = "medium", dataset: str = "navigate", frame_stride: int = 1,
@@ -113,7 +120,7 @@ class PointMaze(PositionPlans, Task):
 
     @cached_property
     def geometry(self) -> MazeGeometry:
-        env = make_ogbench_env(self.maze, noise=False, max_episode_steps=10, terminate_at_goal=False)
+        env = make_ogbench_env(self.maze, noise=False, max_episode_steps=10, terminate_at_goal=False, agent=self.agent)
         geometry = MazeGeometry(np.array(env.unwrapped.maze_map, dtype=int),
                                 unit=float(env.unwrapped._maze_unit), offset=float(env.unwrapped._offset_x))
         self._task_infos = [dict(init_ij=t["init_ij"], goal_ij=t["goal_ij"]) for t in env.unwrapped.task_infos]
