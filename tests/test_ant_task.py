@@ -71,3 +71,16 @@ def test_ant_datasets_are_their_experts_xy_windows(tmp_path):
     data = get_dataset("antmaze-medium", frame_stride=5, episodes=2, root=tmp_path, progress=False,
                        expert=(lambda x: np.zeros(8), "stub"))
     assert data.state_dim == 2 and data.recipe["expert"] == "stub" and data.task == "antmaze-medium"
+
+
+def test_an_ant_column_without_its_performer_is_skipped_and_named(tmp_path, capsys):
+    from mctd.eval.cells import prepare_cell
+    from mctd.eval.sweep import missing_models
+    from mctd.performer.ant_task import ant_performer_missing
+
+    assert ant_performer_missing("antmaze-large", "cpu", tmp_path) == "performer_cpu/antmaze-large"
+    (tmp_path / "cpu" / "antmaze-large").mkdir(parents=True)
+    (tmp_path / "cpu" / "antmaze-large" / "config.json").write_text("{}")  # a planner, no performer
+    assert prepare_cell("cpu", "antmaze-large", "MCTD", "mctd", {}, tmp_path) is None
+    assert "no performer_cpu/antmaze-large checkpoint for antmaze-large: MCTD skipped" in capsys.readouterr().out
+    assert "performer_cpu/antmaze-large" in missing_models("cpu", ["antmaze-large"], ["mctd"], tmp_path)

@@ -17,7 +17,8 @@ from mctd.diffusion.model import PlanDenoiser
 from mctd.errors import ConfigError
 from mctd.eval.keys import SCHEMA, record_key, setting_hash
 from mctd.planners.registry import build_planner, model_preset
-from mctd.tasks import CUBE_TASKS, VISUAL_TASKS, get_task
+from mctd.tasks import ANT_TASKS, CUBE_TASKS, VISUAL_TASKS, get_task
+from mctd.performer.ant_task import ant_performer_missing, attach_ant_performer
 from mctd.performer.cube_task import attach_performer, performer_missing
 from mctd.tasks.visual_frames import sprites_id
 from mctd.visual.models import maze_dir
@@ -98,8 +99,9 @@ def prepare_cell(preset: str, task_name: str, label: str, method: str, params_ov
         raise ConfigError(f"{label}: a renderer setting is for visual tasks, not {task_name}")
     no_performer = task_name in CUBE_TASKS and performer_missing(task_name, preset, params_override.get(
         "performer"), checkpoints_root)
-    if no_performer and not train_if_missing:
-        print(f"no {no_performer} checkpoint for {task_name}: {label} skipped")
+    no_ant_performer = task_name in ANT_TASKS and ant_performer_missing(task_name, preset, checkpoints_root)
+    if no_performer and not train_if_missing or no_ant_performer:  # an ant performer is trained by hand
+        print(f"no {no_performer or no_ant_performer} checkpoint for {task_name}: {label} skipped")
         return None
     loaded = {} if loaded is None else loaded
     if (mp, task_name) not in loaded:
@@ -112,6 +114,8 @@ def prepare_cell(preset: str, task_name: str, label: str, method: str, params_ov
         # a copy: the cached task is shared by every column of this task (a worker keeps them all)
         task, performer = attach_performer(copy.copy(task), preset, params_override.get("performer"), checkpoints_root,
                                            train_if_missing)
+    elif task_name in ANT_TASKS:  # a copy, as for cubes
+        task, performer = attach_ant_performer(copy.copy(task), preset, checkpoints_root)
     elif task_name in VISUAL_TASKS:
         own_env = params_override.get("renderer", task.renderer) != task.renderer  # its own env
         if own_env:

@@ -19,7 +19,8 @@ from mctd.eval.ray_pool import run_on_ray
 from mctd.eval.store import EpisodeStore
 from mctd.eval.tables import row
 from mctd.planners.registry import LABELS, METHODS, model_preset
-from mctd.tasks import CUBE_TASKS, TASKS
+from mctd.tasks import ANT_TASKS, CUBE_TASKS, TASKS
+from mctd.performer.ant_task import ant_performer_missing
 from mctd.performer.cube_task import performer_missing
 
 
@@ -120,7 +121,8 @@ def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[
 def missing_models(preset: str, tasks: list[str], methods: list[str], root: Path | None = None) -> list[str]:
     """'<model preset>/<task>' for each (task, method) that has no checkpoint to plan with."""
     need = sorted({(model_preset(m, preset, t), t) for t in tasks for m in methods})
-    performers = sorted({performer_missing(t, preset, None, root) for t in tasks if t in CUBE_TASKS} - {None})
+    performers = sorted(({performer_missing(t, preset, None, root) for t in tasks if t in CUBE_TASKS}
+                         | {ant_performer_missing(t, preset, root) for t in tasks if t in ANT_TASKS}) - {None})
     return [f"{p}/{t}" for p, t in need if not has_checkpoint(p, t, root)] + performers
 
 

@@ -13,7 +13,8 @@ import numpy as np
 import torch
 
 from mctd.performer.ant_goals import ant_features
-from mctd.performer.training import ANT_KIND, load_performer
+from mctd.performer.cube_task import performer_recipe
+from mctd.performer.training import ANT_KIND, ant_performer_dir, load_performer
 from mctd.tasks.antmaze import AntMaze
 
 
@@ -48,8 +49,15 @@ class AntPerformer:
         return self.policy.act(torch.from_numpy(state), self.generator).numpy().astype(np.float64)
 
 
-def attach_ant_performer(task: AntMaze, directory) -> tuple[AntMaze, dict]:
-    """(task with the ant performer of checkpoint `directory`, the setting it adds to an episode's key)."""
-    policy, config = load_performer(directory, ANT_KIND)
+def ant_performer_missing(task_name: str, preset: str, root=None) -> str | None:
+    """'performer_<recipe>/antmaze-<maze>' when the performer an ant task would run with has no checkpoint."""
+    directory = ant_performer_dir(performer_recipe(preset), task_name.removeprefix("antmaze-"), root)
+    return None if (directory / "config.json").exists() else f"{directory.parent.name}/{directory.name}"
+
+
+def attach_ant_performer(task: AntMaze, preset: str, root=None) -> tuple[AntMaze, dict]:
+    """(task with the ant performer of `preset`'s recipe, the setting it adds to an episode's key)."""
+    recipe = performer_recipe(preset)
+    policy, config = load_performer(ant_performer_dir(recipe, task.maze, root), ANT_KIND)
     task.performer = AntPerformer(policy, task.frame_stride)
-    return task, dict(performer=f"{config['recipe']}/antmaze-{config['data']['maze']}", performer_step=config["step"])
+    return task, dict(performer=f"{recipe}/antmaze-{task.maze}", performer_step=config["step"])

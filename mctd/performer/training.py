@@ -175,6 +175,11 @@ def performer_dir(recipe_name: str, cubes: str, root: Path | None = None) -> Pat
     return Path(root or PERFORMERS_DIR) / f"performer_{recipe_name}" / f"cube-{cubes}"
 
 
+def ant_performer_dir(recipe_name: str, maze: str, root: Path | None = None) -> Path:
+    """`<root>/performer_<recipe>/antmaze-<maze>` (root: the committed checkpoints/)."""
+    return Path(root or PERFORMERS_DIR) / f"performer_{recipe_name}" / f"antmaze-{maze}"
+
+
 def has_performer(recipe_name: str, cubes: str, root: Path | None = None) -> bool:
     return (performer_dir(recipe_name, cubes, root) / "config.json").exists()
 
