@@ -37,6 +37,14 @@ expert() {  # the ant expert (SAC, OGBench's recipe: ~2.5 h on one core), then i
   python -m mctd expert --out "$out/ant_expert_run" --export "$out/ant_expert"
 }
 
+ant_performer() {  # ant_performer RECIPE MAZE: the ant performer on that maze's navigate data (the expert's)
+  local recipe=$1 maze=$2
+  [[ -n "$filter" && "performer_$recipe antmaze-$maze" != *"$filter"* ]] && return 0
+  echo "== performer_$recipe antmaze-$maze"
+  python -m mctd performer --recipe "$recipe" --ant "$maze" --expert checkpoints/ant_expert \
+    --out "$out/performer_$recipe/antmaze-$maze"
+}
+
 visual() {  # visual RECIPE MAZE: the visual maze's perception models (params/visual/<recipe>.yaml): the VAE
   # (~1.3 h on one core for cpu's 20k steps), exported as committed, then the readouts fitted on its latents
   local recipe=$1 maze=$2 dir="$out/visual_$1/pointmaze-$2"
@@ -86,6 +94,12 @@ for maze in medium large; do
   stage cpu "visual-pointmaze-$maze"
   stage diffuser_cpu "visual-pointmaze-$maze"
 done
-# The ant maze's expert (checkpoints/ant_expert/: the source of the ant datasets).
+# The ant maze's expert (checkpoints/ant_expert/: the source of the ant datasets), then per maze its
+# performer and planners on the committed expert's navigate data (generated on first use, ~1 CPU-hour a maze).
 expert
+for maze in medium large giant; do
+  ant_performer cpu "$maze"
+  stage cpu "antmaze-$maze"
+  stage diffuser_cpu "antmaze-$maze"
+done
 echo "models in $out/"
