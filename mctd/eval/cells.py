@@ -80,7 +80,6 @@ class Cell:
     setting: dict
     param_hash: str
     own_env: bool = False
-    device: str = "cpu"
 
 
 def prepare_cell(preset: str, task_name: str, label: str, method: str, params_override: dict,
@@ -127,14 +126,14 @@ def prepare_cell(preset: str, task_name: str, label: str, method: str, params_ov
         raise ConfigError(f"{label}: open_loop_horizon {horizon} is not a multiple of {task_name}'s frame "
                           f"stride {task.frame_stride} (its inverse dynamics acts every stride steps)")
     setting = episode_setting(params, mp, model, performer, planner.revision)
-    return Cell(task_name, method, task, planner, horizon, setting, setting_hash(task_name, method, setting), own_env,
-                str(model.device))
+    return Cell(task_name, method, task, planner, horizon, setting, setting_hash(task_name, method, setting), own_env)
 
 
 def episode_record(cell: Cell, task_id: int, seed: int, outcome: dict) -> dict:
     """What the store keeps of one played episode: its outcome (`run_episode`), key and setting; an
     episode planned off the CPU records its device (its key does not hold it)."""
-    extra = {"device": cell.device} if cell.device != "cpu" else {}
+    device = cell.planner.model.device
+    extra = {"device": str(device)} if device.type != "cpu" else {}
     return dict(outcome, **extra, key=record_key(cell.task_name, cell.method, cell.param_hash, task_id, seed),
                 task=cell.task_name, method=cell.method, param_hash=cell.param_hash, schema=SCHEMA, task_id=task_id,
                 seed=seed, params=cell.setting)
