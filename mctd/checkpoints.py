@@ -95,7 +95,8 @@ def get_visual_models(recipe: str, maze: str, root: Path | None = None, train_if
 def fit_visual_readouts(maze: str, directory: Path, config, episodes: int | None = None,
                         dataset_root: Path | None = None, progress: bool = False) -> dict:
     """Encode the navigate data (train and val) with `directory`/vae and fit the readouts into `directory`."""
-    data = [visual_data.load_or_encode(maze, directory / "vae", split, config.seed, dataset_root, progress, episodes)
+    data = [visual_data.load_or_encode(maze, directory / "vae", split, config.seed, dataset_root, progress, episodes,
+                                       config.encoding)
             for split in ("train", "val")]
     return fit_readouts(*data, directory, weights_id(directory / "vae"), maze, config)
 

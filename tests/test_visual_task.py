@@ -13,7 +13,8 @@ from mctd.planners.base import PlanResult
 from mctd.tasks import get_task
 from mctd.tasks import visual_data
 from mctd.tasks.visual_frames import BallCompositor
-from mctd.tasks.visual_pointmaze import VisualPointMaze
+from mctd.eval.cells import perception_setting
+from mctd.tasks.visual_pointmaze import WARP_SMOOTHING, WARP_THRESHOLD, VisualPointMaze, running_median
 from mctd.visual.models import ReadoutConfig, VisualModels, dynamics_pairs, fit_readouts, maze_dir
 from mctd.visual.training import KIND
 from mctd.visual.vae import FrameVAE, VAEConfig
@@ -78,6 +79,37 @@ def test_latents_do_not_depend_on_batching(monkeypatch):
     np.testing.assert_array_equal(visual_data.encode_episodes(vae, renderer, positions[1:], seed=4, first_episode=1),
                                   whole[1:])
     assert not np.array_equal(visual_data.encode_episodes(vae, renderer, positions, seed=5), whole)
+
+
+def test_mean_encoding_stores_and_plans_mu_under_its_own_recipe(task, tmp_path):
+    vae = FrameVAE(TINY).eval()
+    renderer = BallCompositor.for_maze("medium")
+    positions = np.random.default_rng(0).uniform(2, 18, (2, 4, 2))
+    means = visual_data.encode_episodes(vae, renderer, positions, seed=4, encoding="mean")
+    with torch.no_grad():
+        mu = vae.encode(torch.from_numpy(renderer.render_batch(positions.reshape(-1, 2))))[0].numpy()
+    np.testing.assert_allclose(means.reshape(-1, TINY.latent), mu, atol=1e-6)
+    np.testing.assert_array_equal(visual_data.encode_episodes(vae, renderer, positions, seed=5, encoding="mean"), means)
+    vae_dir = task.models.directory / "vae"
+    sampled, mean = (visual_data.latent_recipe("medium", vae_dir, encoding=e) for e in ("sample", "mean"))
+    assert "encoding" not in sampled and mean == dict(sampled, encoding="mean")  # sampled recipes keep their form
+    assert visual_data.latents_path(sampled, tmp_path).name.endswith("-z0.npz")
+    assert visual_data.latents_path(mean, tmp_path).name.endswith("-mean.npz")
+    with pytest.raises(ConfigError, match="sample, mean"):
+        visual_data.latent_recipe("medium", vae_dir, encoding="median")
+    with pytest.raises(ConfigError, match="sample, mean"):
+        ReadoutConfig(encoding="median")
+    # the task encodes frames as its models were fitted: the mean, whatever the episode's seed
+    planner_task = VisualPointMaze("medium", models_root=task.models_root)
+    planner_task.models.encoding = "mean"
+    env = planner_task.make_env()
+    frame, _ = planner_task.reset(env, 2, seed=3)
+    with torch.no_grad():
+        want = planner_task.models.vae.encode(torch.from_numpy(frame)[None])[0][0].numpy()
+    np.testing.assert_allclose(planner_task.planned_state(frame), want, atol=1e-6)
+    planner_task.reset(env, 2, seed=4)
+    np.testing.assert_allclose(planner_task.planned_state(frame), want, atol=1e-6)
+    env.close()
 
 
 class SpyPlanner:
@@ -203,11 +235,32 @@ def test_guidance_and_evaluator_read_estimated_positions(task):
     assert j_arrive < 0.5 * j_stay
 
 
+def test_the_evaluator_reads_a_running_median_so_one_stray_estimate_is_no_warp(task):
+    assert running_median(np.array([[0.0], [9.0], [1.0], [2.0]]), 3)[:, 0].tolist() == [4.5, 1.0, 2.0, 1.5]
+    assert running_median(np.array([[0.0], [9.0]]), 1)[:, 0].tolist() == [0.0, 9.0]
+    start, goal = np.array([0.6, 0.6] + [0] * 6), np.array([3.0, 3.0] + [0] * 6)
+    toward = np.linspace(start, goal, 40)   # 0.42 units a frame (z[:2] * 5 = xy)
+    stray = toward.copy()
+    stray[12, :2] += 1.0                    # one frame's latent read 7 units off
+    jump = toward.copy()
+    jump[20:, :2] += 1.0                    # from frame 20 on, 7 units away: a warp
+    raw = task.with_evaluator(warp_smoothing=1)
+    assert raw.warps(stray, start) and raw.goal_step(stray, start, goal) is None
+    assert not task.warps(stray, start) and task.goal_step(stray, start, goal) == task.goal_step(toward, start, goal)
+    assert task.warps(jump, start) and raw.warps(jump, start)
+    assert task.goal_step(jump, start, goal) is None  # the goal lies past the warp
+    # how the evaluator reads positions is part of an episode's key
+    assert perception_setting(task)["evaluator"] == dict(warp_threshold=WARP_THRESHOLD, warp_smoothing=WARP_SMOOTHING)
+    assert perception_setting(raw)["evaluator"]["warp_smoothing"] == 1
+
+
 def test_bad_input_names_the_choices(models_root):
     with pytest.raises(ConfigError, match="medium, large"):
         VisualPointMaze("giant")
     with pytest.raises(ConfigError, match="composite, mujoco"):
         VisualPointMaze("medium", renderer="opengl")
+    with pytest.raises(ConfigError, match="odd number of frames >= 1, got 4"):
+        VisualPointMaze("medium", warp_smoothing=4)
     with pytest.raises(ConfigError, match="fitted 5 apart"):
         VisualPointMaze("medium", frame_stride=1, models_root=models_root).models
     with pytest.raises(ConfigError, match="uint8 RGB frames"):

@@ -49,10 +49,11 @@ def load_model_and_task(preset: str, task_name: str, checkpoints_root=None, trai
 
 
 def perception_setting(task) -> dict:
-    """What a visual task's episodes hash besides the planner: its perception models' weights, the
-    renderer of its frames and, composited, the sprites' file."""
+    """What a visual task's episodes hash besides the planner: its perception models' weights, how its
+    evaluator reads estimated positions, the renderer of its frames and, composited, the sprites' file."""
     directory = task.models.directory
     out = {"perception": ",".join(f"{n}:{weights_id(directory / n)}" for n in ("vae", "estimator", "inverse_dynamics")),
+           "evaluator": dict(warp_threshold=task.warp_threshold, warp_smoothing=task.warp_smoothing),
            "renderer": task.renderer}
     if task.renderer == "composite":
         out["sprites"] = sprites_id(task.maze)

@@ -129,7 +129,8 @@ def models_section(preset: str, maze: str, out: Path, checkpoints_root: Path | N
     _, _, readout_cfg, episodes = read_recipe(recipe)
     renderer = BallCompositor.for_maze(maze)
     recon = reconstruction_report(models.vae, renderer, validation_probe(maze, episodes, dataset_root))
-    val = visual_data.load_or_encode(maze, models.directory / "vae", "val", readout_cfg.seed, dataset_root, False, episodes)
+    val = visual_data.load_or_encode(maze, models.directory / "vae", "val", readout_cfg.seed, dataset_root, False, episodes,
+                                     models.encoding)
     est = position_error(models.estimator, val["z"], val["positions"])
     dyn = checkpoint.read_config(models.directory / "inverse_dynamics", keys=())["held_out"]
     task = VisualPointMaze(maze, frame_stride=models.stride, models_root=folder)

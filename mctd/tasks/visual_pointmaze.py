@@ -4,7 +4,8 @@
 The planner plans sampled VAE latents z (8-d). What it is handed is a frame and the goal's latent
 (the goal is given as the frame rendered at the goal): no position, no maze map. The guidance J,
 the plan evaluator and the warp check are the point maze's (`PositionPlans`), applied to the
-positions the estimator reads off latents; the performer is the inverse dynamics, which holds
+positions the estimator reads off latents (the evaluator's on a running median of them: one frame's
+estimate can be off by several units, a plan's warp persists); the performer is the inverse dynamics, which holds
 its action a_t = f(z_{t-s}, z_t, z_{t+s}) for the s env steps between planned frames. Success is
 the env's own `info['success']` (within 1.0 of the goal).
 """
@@ -22,6 +23,20 @@ from mctd.tasks.maze_plans import PositionPlans
 from mctd.tasks.pointmaze import EPISODE_STEPS, MAZES, make_ogbench_env
 from mctd.tasks.visual_frames import RENDERERS, frame_renderer
 from mctd.visual.models import VISUAL_MAZES, VisualModels
+
+# The evaluator's reading of a latent plan, calibrated on held-out navigate trajectories cut as plans
+# (experiments/visual_maze/false_warps.py): raw estimates call 72 % of real medium windows warping at
+# the point maze's 2.0; a running median over 3 planned frames and a 2.5 step flag 2 % of them and
+# still catch 98 % of spliced warps (a jump > 3 units).
+WARP_SMOOTHING = 3
+WARP_THRESHOLD = 2.5
+
+
+def running_median(points: np.ndarray, frames: int) -> np.ndarray:
+    """Each row of `points` (T, d) replaced by the median of the `frames` rows centred on it (fewer at
+    the ends); `frames` 1 returns the points unchanged."""
+    half = frames // 2
+    return np.stack([np.median(points[max(0, i - half):i + half + 1], axis=0) for i in range(len(points))])
 
 
 class FrameObservation:
@@ -65,24 +80,30 @@ class VisualPointMaze(PositionPlans, Task):
         renderer: "composite" (the ball composited onto the maze, default) or "mujoco".
         models_root: the folder holding pointmaze-<maze>/ (default: the cpu recipe's,
             checkpoints/visual_cpu/); the VAE, estimator and inverse dynamics load on first use.
-        warp_threshold, goal_radius, guidance_start_weight, guidance_tanh_scale, start_frames: the
-            point maze's evaluator and J (`PositionPlans`), on estimated positions.
+        warp_threshold: the evaluator's largest step between planned frames (default WARP_THRESHOLD).
+        warp_smoothing: planned frames (start included) in the running median of the estimated
+            positions that the evaluator's warp and goal checks read (odd; 1: the raw estimates).
+        goal_radius, guidance_start_weight, guidance_tanh_scale, start_frames: the point maze's
+            evaluator and J (`PositionPlans`), on estimated positions.
     """
 
     task_ids = (1, 2, 3, 4, 5)
     episode_steps = EPISODE_STEPS
-    evaluator_settings = ("warp_threshold", "goal_radius")
+    evaluator_settings = ("warp_threshold", "warp_smoothing", "goal_radius")
     guidance_units = "real"
 
     def __init__(self, maze: str = "medium", frame_stride: int = 5, renderer: str = "composite",
-                 models_root: Path | None = None, warp_threshold: float | None = None, goal_radius: float = 2.0,
-                 guidance_start_weight: float = 20.0, guidance_tanh_scale: float = 2.0, start_frames: int = 10):
+                 models_root: Path | None = None, warp_threshold: float = WARP_THRESHOLD,
+                 warp_smoothing: int = WARP_SMOOTHING, goal_radius: float = 2.0, guidance_start_weight: float = 20.0, guidance_tanh_scale: float = 2.0, start_frames: int = 10):
         if maze not in VISUAL_MAZES:
             raise choice("visual maze", maze, VISUAL_MAZES)
         if renderer not in RENDERERS:
             raise choice("renderer", renderer, RENDERERS)
         if int(frame_stride) < 1:
             raise ConfigError(f"frame_stride must be >= 1, got {frame_stride!r}")
+        if int(warp_smoothing) != warp_smoothing or warp_smoothing < 1 or warp_smoothing % 2 == 0:
+            raise ConfigError(f"warp_smoothing must be an odd number of frames >= 1, got {warp_smoothing!r}")
+        self.warp_smoothing = int(warp_smoothing)
         self.maze, self.frame_stride, self.renderer, self.models_root = maze, int(frame_stride), renderer, models_root
         self.name = f"visual-pointmaze-{maze}"
         self.horizon = MAZES[maze]["horizon"]
@@ -123,14 +144,17 @@ class VisualPointMaze(PositionPlans, Task):
         return frame, self.encode(info["goal_frame"])
 
     def encode(self, frame: np.ndarray) -> np.ndarray:
-        """A sampled latent z of one uint8 frame (64, 64, 3); the same frame again gives the same z."""
+        """The latent z of one uint8 frame (64, 64, 3) as the models were fitted on it (`models.encoding`:
+        sampled, or its mean); the same frame again gives the same z."""
         frame = np.asarray(frame)
         if frame.dtype != np.uint8 or frame.shape[-1] != 3:
             raise ConfigError(f"{self.name} observes uint8 RGB frames, got {frame.dtype} {frame.shape}")
         key = frame.tobytes()
         if self._last[0] != key:
             with torch.no_grad():
-                z = self.models.vae.sample(torch.from_numpy(frame)[None], self._generator)[0]
+                frames = torch.from_numpy(frame)[None]
+                z = (self.models.vae.encode(frames)[0] if self.models.encoding == "mean"
+                     else self.models.vae.sample(frames, self._generator))[0]
             self._last = (key, z.numpy().astype(np.float64))
         return self._last[1]
 
@@ -161,11 +185,19 @@ class VisualPointMaze(PositionPlans, Task):
 
         return super().guidance_objective(normalised_xy(x0), normalised_xy(start), normalised_xy(goal))
 
+    def plan_positions(self, plan, start) -> tuple[np.ndarray, np.ndarray]:
+        """(the plan's positions (T, 2), the start's (2,)) as the evaluator reads them: estimated,
+        then the running median over `warp_smoothing` frames of the start followed by the plan."""
+        track = running_median(self.estimate(np.concatenate([np.asarray(start)[None], np.asarray(plan)])),
+                               self.warp_smoothing)
+        return track[1:], track[0]
+
     def goal_step(self, plan, start, goal):
-        return super().goal_step(self.estimate(plan), self.estimate(start), self.estimate(goal))
+        positions, origin = self.plan_positions(plan, start)
+        return super().goal_step(positions, origin, self.estimate(goal))
 
     def warps(self, plan, start) -> bool:
-        return super().warps(self.estimate(plan), self.estimate(start))
+        return super().warps(*self.plan_positions(plan, start))
 
     # ----- execution ---------------------------------------------------------------------------
     def act(self, observation, plan, t):

@@ -29,6 +29,10 @@ CHECKPOINTS = Path(__file__).resolve().parents[2] / "checkpoints"
 VISUAL_MAZES = ("medium", "large")  # the paper's Table 3
 RECIPE_SECTIONS = ("vae", "vae_train", "readouts", "data")
 KINDS = {"estimator": "position estimator", "inverse_dynamics": "inverse dynamics"}
+# What the planner, the readouts and the performer see of a frame: "sample", z = mu + sigma eps drawn once
+# per frame (paper), or "mean", z = mu (docs/visual-maze.md: where the VAE's posterior keeps the
+# prior's noise in some dimensions, sampled latents of neighbouring frames differ by that noise).
+ENCODINGS = ("sample", "mean")
 
 
 @dataclass
@@ -38,6 +42,11 @@ class ReadoutConfig:
     steps: int = 20_000        # Adam steps per MLP (batch 256, lr 1e-3: `readouts.fit`)
     samples: int = 200_000     # training pairs drawn from the train split (of ~1M frames)
     seed: int = 0
+    encoding: str = "sample"   # the latents they are fitted on and the planner plans: ENCODINGS
+
+    def __post_init__(self):
+        if self.encoding not in ENCODINGS:
+            raise choice("latent encoding", self.encoding, ENCODINGS)
 
 
 def models_root(recipe: str = "cpu", root: Path | None = None) -> Path:
@@ -159,6 +168,7 @@ class VisualModels:
     dynamics: InverseDynamics
     stride: int
     directory: Path
+    encoding: str = "sample"   # the latents the readouts were fitted on (ReadoutConfig.encoding)
 
     @classmethod
     def load(cls, maze: str, root: Path | None = None) -> "VisualModels":
@@ -173,7 +183,8 @@ class VisualModels:
         stale = readouts_stale(directory)
         if stale:
             raise ConfigError(f"{directory}: {stale}; refit them (`python -m mctd readouts --maze {maze} --models {directory}`)")
-        return cls(vae, estimator, dynamics, int(dcfg["readout"]["stride"]), directory)
+        return cls(vae, estimator, dynamics, int(dcfg["readout"]["stride"]), directory,
+                   dcfg["readout"].get("encoding", "sample"))
 
 
 def readouts_stale(directory: Path) -> str | None:

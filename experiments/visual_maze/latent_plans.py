@@ -1,0 +1,53 @@
+"""Where the visual maze's one-pass latent plans go wrong (issue 37: MCTD exhausts its searches).
+
+For each of the 5 medium tasks, `N` one-pass plans at each of the tree's guidance scales (seeded),
+read as the task's evaluator reads them (estimated positions, running median): how many warp, where
+the first warp is (frame, and whether at a token boundary), how many reach the goal before any warp,
+and, to tell the planner from the evaluator, how many the *true* maze would call valid (the
+positions through walls, with `PointMaze`'s geometry: evaluation only, never the planner's).
+
+    python experiments/visual_maze/latent_plans.py [N]
+"""
+import sys
+
+import numpy as np
+import torch
+
+from mctd.diffusion.sampling import sample_plans
+from mctd.eval.cells import load_model_and_task
+from mctd.planners.guidance import goal_guidance
+from mctd.planners.registry import default_params
+from mctd.tasks import get_task
+
+N = int(sys.argv[1]) if len(sys.argv) > 1 else 10
+model, task = load_model_and_task("cpu", "visual-pointmaze-medium")
+point = get_task("pointmaze-medium", frame_stride=model.frame_stride)
+scales = default_params("mctd", task)["guidance_scales"]
+env = task.make_env()
+print(f"{N} plans per task and scale; evaluator: warp {task.warp_threshold}, median of {task.warp_smoothing}; "
+      f"token = {model.frame_stack} frames; scales {scales}")
+for task_id in task.task_ids:
+    frame, goal = task.reset(env, task_id, seed=0)
+    start = task.encode(frame)
+    s = torch.tensor(np.repeat(start[None], N, 0), dtype=torch.float32)
+    g = torch.tensor(np.repeat(goal[None], N, 0), dtype=torch.float32)
+    true_start, true_goal = point.task_start_goal(task_id)
+    for scale in scales:
+        gen = torch.Generator().manual_seed(0)
+        guide = goal_guidance(task, model, s, g) if scale else None
+        plans = sample_plans(model, s, guide, scale, model.native_schedule, generator=gen).cpu().numpy()
+        warp_at, reach, wall_free, max_step = [], 0, 0, []
+        for plan in plans:
+            pos, origin = task.plan_positions(plan, start)
+            steps = np.linalg.norm(np.diff(np.concatenate([origin[None], pos]), axis=0), axis=-1)
+            max_step.append(steps.max())
+            over = np.nonzero(steps > task.warp_threshold)[0]
+            warp_at.append(int(over[0]) if len(over) else None)
+            reach += task.goal_step(plan, start, goal) is not None
+            wall_free += point.geometry.wall_touch(np.concatenate([true_start[None, :2], pos])) is None
+        warped = [w for w in warp_at if w is not None]
+        boundary = sum(w % model.frame_stack == 0 for w in warped)
+        print(f"task {task_id} scale {scale:4}: warp {len(warped):2}/{N} (first at frames {sorted(warped)[:6]}, "
+              f"{boundary} at a token boundary), max step median {np.median(max_step):5.1f}; "
+              f"reach goal before a warp {reach}/{N}; estimated track wall-free {wall_free}/{N}")
+env.close()
