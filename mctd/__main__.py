@@ -89,6 +89,9 @@ def main(argv=None) -> int:
     pf.add_argument("--episodes", type=int, default=None,
                     help="play-data episodes (default: the recipe's size; e.g. 1000, OGBench's single-cube size)")
     pf.add_argument("--minutes", type=float, default=None, help="stop (resumably) after this many minutes")
+    pf.add_argument("--evaluate", action="store_true",
+                    help="--ant: measure the trained performer in --out instead (held-out subgoals; the BFS oracle's "
+                         "corridor as the plan on each task) into OUT/quality.json")
     pf.add_argument("--root", default=None, help="dataset cache root (default: $MCTD_CACHE or ~/.cache/mctd)")
     ex = sub.add_parser("expert", help="train (or resume) the ant expert: SAC on OGBench's online-ant-xy-v0")
     ex.add_argument("--out", required=True)
@@ -267,9 +270,20 @@ def main(argv=None) -> int:
                 if not args.expert or not (Path(args.expert) / "actor.safetensors").exists():
                     raise ConfigError(f"--ant needs --expert DIR holding a trained expert's actor.safetensors; "
                                       f"got {args.expert!r}")
+                if args.evaluate:
+                    from mctd.io import write_json
+                    from mctd.performer.ant_evaluation import performer_report
+
+                    report = performer_report(Path(args.out), expert_policy(Path(args.expert)), args.root, progress=True)
+                    write_json(Path(args.out) / "quality.json", report)
+                    print(json.dumps({k: v for k, v in report.items() if k != "validation"}))
+                    return 0
                 cfg = train_ant_performer(args.recipe, args.ant, expert_policy(Path(args.expert)), Path(args.out),
                                           args.root, episodes=args.episodes, time_limit=seconds)
             else:
+                if args.evaluate:
+                    raise ConfigError("--evaluate measures an ant performer (give --ant MAZE); the cube performers "
+                                      "are measured by notebook 02")
                 cfg = train_performer(args.recipe, args.cubes, Path(args.out), args.root, episodes=args.episodes,
                                       time_limit=seconds)
             print(f"step {cfg['step']} of {cfg['train']['steps']}, {cfg['train_seconds']} s trained, in {args.out}")

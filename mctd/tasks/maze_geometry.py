@@ -99,3 +99,26 @@ class MazeGeometry:
                     dist[ni, nj] = dist[i, j] + 1
                     queue.append((ni, nj))
         return dist
+
+    def shortest_path(self, start_xy, goal_xy, spacing: float) -> np.ndarray:
+        """Points at most `spacing` apart from `start_xy` to `goal_xy` through the centres of the cells
+        of a shortest 4-connected cell path (the BFS oracle's corridor; ties: up, down, left, right),
+        both ends and every turn included: (N, 2)."""
+        if spacing <= 0:
+            raise ValueError(f"spacing must be > 0, got {spacing}")
+        start_xy, goal_xy = np.asarray(start_xy, dtype=np.float64)[:2], np.asarray(goal_xy, dtype=np.float64)[:2]
+        goal_ij = tuple(int(v) for v in self.xy_to_ij(goal_xy))
+        dist = self.cell_distances(goal_ij)
+        cell = tuple(int(v) for v in self.xy_to_ij(start_xy))
+        if dist[cell] < 0:
+            raise ValueError(f"no free path from {start_xy} to {goal_xy}")
+        waypoints = [start_xy]
+        while dist[cell] > 0:
+            i, j = cell
+            cell = next((i + di, j + dj) for di, dj in ((-1, 0), (1, 0), (0, -1), (0, 1))
+                        if dist[i + di, j + dj] == dist[cell] - 1)
+            waypoints.append(self.ij_to_xy(cell) if dist[cell] > 0 else goal_xy)
+        waypoints = np.array(waypoints if len(waypoints) > 1 else [start_xy, goal_xy])
+        length = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(waypoints, axis=0), axis=-1))])
+        at = np.union1d(np.arange(0.0, length[-1], spacing), length)   # the corners kept: never cut
+        return np.stack([np.interp(at, length, waypoints[:, k]) for k in range(2)], axis=-1)
