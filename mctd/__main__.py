@@ -243,6 +243,9 @@ def main(argv=None) -> int:
             if args.steps is not None:
                 cfg.steps = args.steps
             out = Path(args.models) if args.models else maze_dir(args.maze, models_root(args.recipe))
+            if out.parent.name.startswith("visual_") and out.parent.name != f"visual_{args.recipe}":
+                raise ConfigError(f"--models {out} holds recipe {out.parent.name.removeprefix('visual_')!r}'s models, "
+                                  f"not --recipe {args.recipe!r}'s: give --recipe {out.parent.name.removeprefix('visual_')}")
             print(json.dumps(fit_visual_readouts(args.maze, out, cfg, episodes, args.root, progress=True), indent=1))
         elif args.command == "train":
             from mctd.checkpoints import train_checkpoint
@@ -272,9 +275,10 @@ def main(argv=None) -> int:
                                       f"got {args.expert!r}")
                 if args.evaluate:
                     from mctd.io import write_json
-                    from mctd.performer.ant_evaluation import performer_report
+                    from mctd.eval.ant_performer import performer_report
 
-                    report = performer_report(Path(args.out), expert_policy(Path(args.expert)), args.root, progress=True)
+                    report = performer_report(Path(args.out), expert_policy(Path(args.expert)), args.root, progress=True,
+                                              maze=args.ant)
                     write_json(Path(args.out) / "quality.json", report)
                     print(json.dumps({k: v for k, v in report.items() if k != "validation"}))
                     return 0

@@ -45,6 +45,11 @@ def is_committed(directory: Path) -> bool:
     return Path(directory).resolve().is_relative_to(CHECKPOINTS_DIR.resolve())
 
 
+def ant_expert():
+    """The committed ant expert (checkpoints/ant_expert/): (policy, weights id), the source of the ant data."""
+    return expert_policy(CHECKPOINTS_DIR / "ant_expert")
+
+
 def preset_dataset(preset: Preset, task: str, dataset_root: Path | None = None, progress: bool = True,
                    checkpoints_root: Path | None = None) -> PlanDataset:
     """`task`'s dataset as `preset` trains on it (its data section: frame stride, size, seed); a
@@ -56,7 +61,7 @@ def preset_dataset(preset: Preset, task: str, dataset_root: Path | None = None, 
                                                   checkpoints_root, train_if_missing=True,
                                                   dataset_root=dataset_root, progress=progress)
     if task in ANT_TASKS:  # the ant's navigate data: the committed expert's
-        visual["expert"] = expert_policy(CHECKPOINTS_DIR / "ant_expert")
+        visual["expert"] = ant_expert()
     return get_dataset(task, frame_stride=preset.data.frame_stride, episodes=preset.data.episodes,
                        seed=preset.data.dataset_seed, root=dataset_root, progress=progress, size=preset.data.size,
                        **visual)
@@ -74,7 +79,7 @@ def get_visual_models(recipe: str, maze: str, root: Path | None = None, train_if
     vae_cfg, train_cfg, readout_cfg, episodes = read_recipe(recipe)
     vae_done = (directory / "vae" / "config.json").exists() and \
         json.loads((directory / "vae" / "config.json").read_text())["step"] >= train_cfg.steps
-    stale = readouts_stale(directory) if vae_done else "no finished VAE"
+    stale = readouts_stale(directory, readout_cfg.encoding) if vae_done else "no finished VAE"
     if not stale:
         return folder
     if not train_if_missing or is_committed(directory):
@@ -131,7 +136,7 @@ def get_checkpoint(preset: str, task: str, root: Path | None = None, train_if_mi
     if (directory / "config.json").exists():
         if not train_if_missing:
             return directory
-        changed = recipe_differences(directory, name)
+        changed = recipe_differences(directory, name) + latent_differences(directory, name, root)
         if changed and is_committed(directory):
             raise ConfigError(f"the committed checkpoint {directory} was trained with another {name!r} recipe "
                               f"({', '.join(changed)}); it is never retrained in place: train into another root "
@@ -161,6 +166,22 @@ def recipe_differences(directory: Path, preset: str) -> list[str]:
     for section, values in want.items():
         out += [f"{section}.{k}" for k, v in values.items() if cfg[section].get(k, v) != v]
     return out
+
+
+def latent_differences(directory: Path, preset: str, root: Path | None = None) -> list[str]:
+    """["data.latents"] when the visual-maze checkpoint at `directory` learnt the latents of another VAE
+    or encoding than `preset`'s perception models under `root` give now (none yet, or not a visual
+    task: [])."""
+    cfg = json.loads((directory / "config.json").read_text())
+    if cfg["task"] not in VISUAL_TASKS:
+        return []
+    recipe = load_preset(preset).visual.recipe
+    vae_dir = maze_dir(cfg["task"].removeprefix("visual-pointmaze-"), models_root(recipe, root)) / "vae"
+    if not (vae_dir / "config.json").exists():
+        return []
+    learnt, encoding = cfg["data"]["recipe"], read_recipe(recipe)[2].encoding
+    same = learnt.get("vae") == weights_id(vae_dir) and learnt.get("encoding", "sample") == encoding
+    return [] if same else ["data.latents"]
 
 
 def split_available(preset: str, mazes: list[str], root: Path | None = None,

@@ -1,5 +1,7 @@
 """The visual point maze as a task: frames in, latents planned, nothing of the true state handed over;
 the readouts' data (inverse-dynamics pairs, latents) and their fitting."""
+import json
+
 import gymnasium
 import mujoco
 import numpy as np
@@ -15,7 +17,7 @@ from mctd.tasks import visual_data
 from mctd.tasks.visual_frames import BallCompositor
 from mctd.eval.cells import perception_setting
 from mctd.tasks.visual_pointmaze import WARP_SMOOTHING, WARP_THRESHOLD, VisualPointMaze, running_median
-from mctd.visual.models import ReadoutConfig, VisualModels, dynamics_pairs, fit_readouts, maze_dir
+from mctd.visual.models import ReadoutConfig, VisualModels, dynamics_pairs, fit_readouts, maze_dir, readouts_stale
 from mctd.visual.training import KIND
 from mctd.visual.vae import FrameVAE, VAEConfig
 
@@ -99,6 +101,16 @@ def test_mean_encoding_stores_and_plans_mu_under_its_own_recipe(task, tmp_path):
         visual_data.latent_recipe("medium", vae_dir, encoding="median")
     with pytest.raises(ConfigError, match="sample, mean"):
         ReadoutConfig(encoding="median")
+    # readouts fitted on means say so, and a recipe asking for the other latents calls them stale
+    import shutil
+
+    mean_dir = maze_dir("medium", tmp_path / "visual_cpu_mean")
+    shutil.copytree(task.models.directory / "vae", mean_dir / "vae")
+    fit_readouts(synthetic_data(8, 30, 0), synthetic_data(2, 30, 1), mean_dir, checkpoint.weights_id(mean_dir / "vae"),
+                 "medium", ReadoutConfig(steps=5, samples=100, encoding="mean"))
+    assert VisualModels.load("medium", mean_dir.parent).encoding == "mean" and readouts_stale(mean_dir, "mean") is None
+    assert "fitted on 'mean' latents, the recipe asks for 'sample'" in readouts_stale(mean_dir, "sample")
+    assert "--recipe cpu_mean" in str(pytest.raises(ConfigError, VisualModels.load, "large", mean_dir.parent).value)
     # the task encodes frames as its models were fitted: the mean, whatever the episode's seed
     planner_task = VisualPointMaze("medium", models_root=task.models_root)
     planner_task.models.encoding = "mean"
@@ -210,7 +222,7 @@ def test_guidance_and_evaluator_read_estimated_positions(task):
     toward = np.linspace(start, goal, 20)   # z[:2] * 5 = xy: from (3, 3) to (15, 15) in 20 frames
     assert task.goal_step(toward, start, goal) is not None
     assert task.goal_step(np.repeat(start[None], 20, 0), start, goal) is None
-    assert task.warps(np.stack([start, goal]), start)  # 17 units in one planned frame
+    assert task.warps(np.stack([start] * 5 + [goal] * 5), start)  # 17 units in one planned frame, then there
     x0 = torch.tensor(toward[None], dtype=torch.float32, requires_grad=True)
     s_t, g_t = torch.tensor(start[None]).float(), torch.tensor(goal[None]).float()
     j = task.guidance_objective(x0, s_t, g_t)
@@ -236,8 +248,9 @@ def test_guidance_and_evaluator_read_estimated_positions(task):
 
 
 def test_the_evaluator_reads_a_running_median_so_one_stray_estimate_is_no_warp(task):
-    assert running_median(np.array([[0.0], [9.0], [1.0], [2.0]]), 3)[:, 0].tolist() == [4.5, 1.0, 2.0, 1.5]
+    assert running_median(np.array([[0.0], [9.0], [1.0], [2.0]]), 3)[:, 0].tolist() == [1.0, 1.0, 2.0, 2.0]  # ends: 3 rows
     assert running_median(np.array([[0.0], [9.0]]), 1)[:, 0].tolist() == [0.0, 9.0]
+    assert running_median(np.array([[0.0], [9.0]]), 3)[:, 0].tolist() == [4.5, 4.5]   # fewer rows than the window
     start, goal = np.array([0.6, 0.6] + [0] * 6), np.array([3.0, 3.0] + [0] * 6)
     toward = np.linspace(start, goal, 40)   # 0.42 units a frame (z[:2] * 5 = xy)
     stray = toward.copy()
@@ -249,8 +262,15 @@ def test_the_evaluator_reads_a_running_median_so_one_stray_estimate_is_no_warp(t
     assert not task.warps(stray, start) and task.goal_step(stray, start, goal) == task.goal_step(toward, start, goal)
     assert task.warps(jump, start) and raw.warps(jump, start)
     assert task.goal_step(jump, start, goal) is None  # the goal lies past the warp
+    stray_start = start.copy()
+    stray_start[:2] += 1.0                  # the start's own latent read 7 units off: outvoted by the plan's first frames
+    assert raw.warps(toward, stray_start) and not task.warps(toward, stray_start)
+    for bad in (2, 0, 3.0, True):
+        with pytest.raises(ConfigError, match=f"odd number of frames >= 1, got {bad!r}"):
+            task.with_evaluator(warp_smoothing=bad)
     # how the evaluator reads positions is part of an episode's key
-    assert perception_setting(task)["evaluator"] == dict(warp_threshold=WARP_THRESHOLD, warp_smoothing=WARP_SMOOTHING)
+    assert perception_setting(task)["evaluator"] == dict(warp_threshold=WARP_THRESHOLD, warp_smoothing=WARP_SMOOTHING,
+                                                         goal_radius=2.0)
     assert perception_setting(raw)["evaluator"]["warp_smoothing"] == 1
 
 
@@ -286,6 +306,19 @@ def test_small_mode_makes_every_model_and_plays_an_episode_from_frames(tmp_path)
         root / "visual_small" / "pointmaze-medium" / "vae")}
     model, task = load_model_and_task("small", "visual-pointmaze-medium", root)
     assert task.models_root == root / "visual_small" and model.config["data"]["recipe"]["points"]["episodes"] == 20
+    assert model.config["data"]["recipe"]["encoding"] == task.models.encoding == "mean"   # the canonical recipes' latents
+    from mctd.checkpoints import get_checkpoint, latent_differences
+
+    ckpt = get_checkpoint("small", "visual-pointmaze-medium", root)
+    assert latent_differences(ckpt, "small", root) == []
+    config = json.loads((ckpt / "config.json").read_text())
+    config["data"]["recipe"].pop("encoding")            # as a planner of sampled latents (before the key) was
+    (ckpt / "config.json").write_text(json.dumps(config))
+    assert latent_differences(ckpt, "small", root) == ["data.latents"]
+    with pytest.raises(ConfigError, match="learnt 'sample' latents, but the readouts .* 'mean'"):
+        load_model_and_task("small", "visual-pointmaze-medium", root)
+    get_checkpoint("small", "visual-pointmaze-medium", root, train_if_missing=True)   # a local one: retrained
+    assert json.loads((ckpt / "config.json").read_text())["data"]["recipe"]["encoding"] == "mean"
     from mctd.sections.visual_maze import models_section
 
     rows = {r["metric"]: r for r in models_section("small", "medium", tmp_path / "out", root, segments=2)}

@@ -19,7 +19,7 @@ STRIDE, FRAMES = 5, 100
 
 for maze in sys.argv[1:] or ["medium"]:
     task = VisualPointMaze(maze)
-    data = load_or_encode(maze, task.models.directory / "vae", split="val")
+    data = load_or_encode(maze, task.models.directory / "vae", split="val", encoding=task.models.encoding)
     z, xy = data["z"], data["positions"]                   # (episodes, steps, latent), (..., 2)
     wins_z, wins_xy = [], []
     for start in range(0, z.shape[1] - STRIDE * FRAMES, 250):

@@ -6,7 +6,7 @@ the first warp is (frame, and whether at a token boundary), how many reach the g
 and, to tell the planner from the evaluator, how many the *true* maze would call valid (the
 positions through walls, with `PointMaze`'s geometry: evaluation only, never the planner's).
 
-    python experiments/visual_maze/latent_plans.py [N]
+    python experiments/visual_maze/latent_plans.py [N] [PRESET] [CHECKPOINTS_ROOT]
 """
 import sys
 
@@ -20,11 +20,14 @@ from mctd.planners.registry import default_params
 from mctd.tasks import get_task
 
 N = int(sys.argv[1]) if len(sys.argv) > 1 else 10
-model, task = load_model_and_task("cpu", "visual-pointmaze-medium")
+PRESET = sys.argv[2] if len(sys.argv) > 2 else "cpu"
+ROOT = sys.argv[3] if len(sys.argv) > 3 else None
+model, task = load_model_and_task(PRESET, "visual-pointmaze-medium", ROOT)
 point = get_task("pointmaze-medium", frame_stride=model.frame_stride)
 scales = default_params("mctd", task)["guidance_scales"]
 env = task.make_env()
-print(f"{N} plans per task and scale; evaluator: warp {task.warp_threshold}, median of {task.warp_smoothing}; "
+totals = [0, 0, 0]   # plans, plans without a warp, plans reaching the goal before one
+print(f"{PRESET} step {model.config['step']}: {N} plans per task and scale; evaluator: warp {task.warp_threshold}, median of {task.warp_smoothing}; "
       f"token = {model.frame_stack} frames; scales {scales}")
 for task_id in task.task_ids:
     frame, goal = task.reset(env, task_id, seed=0)
@@ -50,4 +53,6 @@ for task_id in task.task_ids:
         print(f"task {task_id} scale {scale:4}: warp {len(warped):2}/{N} (first at frames {sorted(warped)[:6]}, "
               f"{boundary} at a token boundary), max step median {np.median(max_step):5.1f}; "
               f"reach goal before a warp {reach}/{N}; estimated track wall-free {wall_free}/{N}")
+        totals = [t + v for t, v in zip(totals, (N, N - len(warped), reach))]
+print(f"all: {totals[1]} of {totals[0]} plans without a warp, {totals[2]} reach the goal before one")
 env.close()

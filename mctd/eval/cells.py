@@ -10,7 +10,7 @@ import copy
 from dataclasses import dataclass
 from pathlib import Path
 
-from mctd.checkpoints import get_checkpoint, get_visual_models, has_checkpoint
+from mctd.checkpoints import ant_expert, get_checkpoint, get_visual_models, has_checkpoint
 from mctd.config import load_preset
 from mctd.diffusion.checkpoint import weights_id
 from mctd.diffusion.model import PlanDenoiser
@@ -26,7 +26,7 @@ from mctd.visual.models import maze_dir
 # Column overrides that set up the task rather than the planner: cubes' `performer` (the cube count
 # whose play data the performer learnt from; Table 2's parenthetical column uses "single"), the visual
 # maze's `renderer` of its frames ("composite", the default, or "mujoco").
-TASK_SETTINGS = ("performer", "renderer")
+TASK_SETTINGS = ("performer", "renderer", "performer_trial")  # column settings for the task, not the planner
 
 
 def load_model_and_task(preset: str, task_name: str, checkpoints_root=None, train_if_missing=False, device=None):
@@ -41,10 +41,13 @@ def load_model_and_task(preset: str, task_name: str, checkpoints_root=None, trai
     folder = get_visual_models(load_preset(preset).visual.recipe, task_name.removeprefix("visual-pointmaze-"),
                                checkpoints_root, train_if_missing)
     task = get_task(task_name, frame_stride=model.frame_stride, models_root=folder)
-    vae = weights_id(maze_dir(task.maze, folder) / "vae")
-    if model.config["data"]["recipe"]["vae"] != vae:
-        raise ConfigError(f"{preset}/{task_name} learnt the latents of VAE {model.config['data']['recipe']['vae']}, "
+    vae, learnt = weights_id(maze_dir(task.maze, folder) / "vae"), model.config["data"]["recipe"]
+    if learnt["vae"] != vae:
+        raise ConfigError(f"{preset}/{task_name} learnt the latents of VAE {learnt['vae']}, "
                           f"but {folder} holds VAE {vae}: retrain one of them")
+    if learnt.get("encoding", "sample") != task.models.encoding:
+        raise ConfigError(f"{preset}/{task_name} learnt {learnt.get('encoding', 'sample')!r} latents, but the readouts in "
+                          f"{folder} were fitted on {task.models.encoding!r} ones: retrain one of them")
     return model, task.to(model.device)
 
 
@@ -53,7 +56,7 @@ def perception_setting(task) -> dict:
     evaluator reads estimated positions, the renderer of its frames and, composited, the sprites' file."""
     directory = task.models.directory
     out = {"perception": ",".join(f"{n}:{weights_id(directory / n)}" for n in ("vae", "estimator", "inverse_dynamics")),
-           "evaluator": dict(warp_threshold=task.warp_threshold, warp_smoothing=task.warp_smoothing),
+           "evaluator": {k: getattr(task, k) for k in task.evaluator_settings},
            "renderer": task.renderer}
     if task.renderer == "composite":
         out["sprites"] = sprites_id(task.maze)
@@ -97,10 +100,12 @@ def prepare_cell(preset: str, task_name: str, label: str, method: str, params_ov
         raise ConfigError(f"{label}: a performer setting is for cube tasks, not {task_name}")
     if "renderer" in params_override and task_name not in VISUAL_TASKS:
         raise ConfigError(f"{label}: a renderer setting is for visual tasks, not {task_name}")
+    if "performer_trial" in params_override and task_name not in ANT_TASKS:
+        raise ConfigError(f"{label}: a performer_trial setting is for ant tasks, not {task_name}")
     no_performer = task_name in CUBE_TASKS and performer_missing(task_name, preset, params_override.get(
         "performer"), checkpoints_root)
     no_ant_performer = task_name in ANT_TASKS and ant_performer_missing(task_name, preset, checkpoints_root)
-    if no_performer and not train_if_missing or no_ant_performer:  # an ant performer is trained by hand
+    if (no_performer or no_ant_performer) and not train_if_missing:
         print(f"no {no_performer or no_ant_performer} checkpoint for {task_name}: {label} skipped")
         return None
     loaded = {} if loaded is None else loaded
@@ -115,7 +120,9 @@ def prepare_cell(preset: str, task_name: str, label: str, method: str, params_ov
         task, performer = attach_performer(copy.copy(task), preset, params_override.get("performer"), checkpoints_root,
                                            train_if_missing)
     elif task_name in ANT_TASKS:  # a copy, as for cubes
-        task, performer = attach_ant_performer(copy.copy(task), preset, checkpoints_root)
+        task, performer = attach_ant_performer(copy.copy(task), preset, checkpoints_root,
+                                               params_override.get("performer_trial", 0), train_if_missing,
+                                               ant_expert)
     elif task_name in VISUAL_TASKS:
         own_env = params_override.get("renderer", task.renderer) != task.renderer  # its own env
         if own_env:

@@ -21,6 +21,22 @@ GOAL_INPAINTING = {  # Appendix table "Comparison Results with Goal-Inpainting D
     "pointmaze-giant": {"Diffuser": (0, 0), "Diffuser-Replanning": (0, 0), "Diffuser (goal inpainting)": (30, 16),
                         "Diffuser-Replanning (goal inpainting)": (34, 21), "MCTD": (100, 0)},
 }
+TABLE1_ANTMAZE = {  # Table 1, ant-maze rows (each the best of 3 performer trials per task and seed, Appendix)
+    "antmaze-medium": {"Diffuser": (36, 15), "Diffuser-Replanning": (40, 18), "Diffuser-Random Search": (48, 10),
+                       "Diffusion Forcing": (90, 10), "MCTD": (100, 0)},
+    "antmaze-large": {"Diffuser": (14, 16), "Diffuser-Replanning": (26, 13), "Diffuser-Random Search": (20, 0),
+                      "Diffusion Forcing": (57, 6), "MCTD": (98, 6)},
+    "antmaze-giant": {"Diffuser": (0, 0), "Diffuser-Replanning": (0, 0), "Diffuser-Random Search": (4, 8),
+                      "Diffusion Forcing": (24, 12), "MCTD": (94, 9)},
+}
+GOAL_INPAINTING_ANTMAZE = {  # the goal-inpainting table's ant-maze rows (best of 3 performer trials)
+    "antmaze-medium": {"Diffuser": (36, 15), "Diffuser-Replanning": (40, 18), "Diffuser (goal inpainting)": (100, 0),
+                       "Diffuser-Replanning (goal inpainting)": (94, 9), "MCTD": (100, 0)},
+    "antmaze-large": {"Diffuser": (14, 16), "Diffuser-Replanning": (26, 13), "Diffuser (goal inpainting)": (86, 9),
+                      "Diffuser-Replanning (goal inpainting)": (66, 13), "MCTD": (98, 6)},
+    "antmaze-giant": {"Diffuser": (0, 0), "Diffuser-Replanning": (0, 0), "Diffuser (goal inpainting)": (12, 10),
+                      "Diffuser-Replanning (goal inpainting)": (20, 0), "MCTD": (94, 9)},
+}
 STITCH = {  # Appendix table "Short-Horizon (Stitch) Maze Results"
     "pointmaze-medium-stitch": {"Diffuser-Replanning": (76, 12), "Diffusion Forcing": (53, 16), "MCTD-Replanning": (90, 14)},
     "pointmaze-large-stitch": {"Diffuser-Replanning": (34, 16), "Diffusion Forcing": (20, 0), "MCTD-Replanning": (20, 0)},
@@ -79,6 +95,7 @@ ABLATIONS = {
     },
 }
 PAPER_TABLES = dict(table1_pointmaze=TABLE1_POINTMAZE, goal_inpainting=GOAL_INPAINTING, stitch=STITCH,
+                    table1_antmaze=TABLE1_ANTMAZE, goal_inpainting_antmaze=GOAL_INPAINTING_ANTMAZE,
                     table2_cubes=TABLE2_CUBES, table3_visual=TABLE3_VISUAL, **ABLATIONS)
 
 

@@ -180,6 +180,22 @@ def ant_performer_dir(recipe_name: str, maze: str, root: Path | None = None) -> 
     return Path(root or PERFORMERS_DIR) / f"performer_{recipe_name}" / f"antmaze-{maze}"
 
 
+def get_ant_performer(recipe_name: str, maze: str, expert, root: Path | None = None, train_if_missing: bool = False,
+                      dataset_root: Path | None = None) -> tuple[DQLPolicy, dict]:
+    """The `recipe_name` ant performer of `maze` (trained first, on `expert`'s navigate data, if
+    missing and allowed; `expert`: a callable returning (policy, weights id), called only then)."""
+    if recipe_name not in performer_recipe_names():
+        raise choice("performer recipe", recipe_name, performer_recipe_names())
+    directory = ant_performer_dir(recipe_name, maze, root)
+    if not (directory / "config.json").exists():
+        if not train_if_missing:
+            raise ConfigError(f"no {recipe_name!r} performer for antmaze-{maze} at {directory}; train it with "
+                              f"`python -m mctd performer --recipe {recipe_name} --ant {maze} --expert "
+                              f"checkpoints/ant_expert --out {directory}`")
+        train_ant_performer(recipe_name, maze, expert(), directory, dataset_root, progress=False)
+    return load_performer(directory, ANT_KIND)
+
+
 def has_performer(recipe_name: str, cubes: str, root: Path | None = None) -> bool:
     return (performer_dir(recipe_name, cubes, root) / "config.json").exists()
 

@@ -35,6 +35,7 @@ from mctd.planners.tree import BACKUPS, Node, backpropagate, select_child
 POINTMAZE_GUIDANCE = (0.0, 0.1, 0.5, 1.0, 2.0)   # release, point maze medium/large
 GIANT_GUIDANCE = (0.5, 1.0, 2.0, 3.0, 4.0)       # paper, giant maze
 CUBE_GUIDANCE = (1.0, 2.0, 4.0)                  # paper, cubes: per cube (Appendix "Guidance Set")
+ANT_GUIDANCE = (0.0, 1.0, 2.0, 3.0, 4.0, 5.0)    # paper, every ant maze (Appendix "Guidance Scales")
 STOP_RULES = ("terminal", "simulation")          # which goal-reaching plans end the search early
 PAPER_SUBPLANS = 5  # S (Sec. 3.1: "S = 5 and N = 500"); the release: 50 tokens, 20 rows per expansion
 

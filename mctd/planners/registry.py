@@ -14,7 +14,7 @@ from mctd.errors import ConfigError, choice
 from mctd.planners.diffuser import RANDOM_SEARCH_SCALES, Diffuser
 from mctd.planners.diffusion_forcing import DiffusionForcing
 from mctd.planners.greedy import GreedySearch
-from mctd.planners.mctd import CUBE_GUIDANCE, GIANT_GUIDANCE, MCTD, PAPER_SUBPLANS, POINTMAZE_GUIDANCE
+from mctd.planners.mctd import ANT_GUIDANCE, CUBE_GUIDANCE, GIANT_GUIDANCE, MCTD, PAPER_SUBPLANS, POINTMAZE_GUIDANCE
 from mctd.planners.rows import depth_overrides
 
 METHODS = ("diffusion_forcing", "mctd", "mctd_replanning", "parallel_mctd", "greedy", "diffuser",
@@ -86,7 +86,8 @@ def default_params(method: str, task) -> dict:
     if method == "diffusion_forcing":
         return dict(guidance_scale=3.0 if maze == "medium" else 2.0, schedule="pyramid", pyramid_slope=None,
                     guidance_gradient="network", eta=0.0, open_loop_horizon=REPLAN_HORIZON)
-    scales = CUBE_GUIDANCE if task.guidance_objects else GIANT_GUIDANCE if maze == "giant" else POINTMAZE_GUIDANCE
+    scales = (CUBE_GUIDANCE if task.guidance_objects else ANT_GUIDANCE if getattr(task, "agent", None) == "ant"
+              else GIANT_GUIDANCE if maze == "giant" else POINTMAZE_GUIDANCE)
     if method == "greedy":
         return dict(children=5, guidance_scales=list(scales), partial_denoising_steps=None, subplans=PAPER_SUBPLANS,
                     jumpy_interval=10,

@@ -48,6 +48,13 @@ MAZE_TABLES = {
 }
 
 
+# The ant rows of Table 1 and of the goal-inpainting table: the point tables' columns on the ant mazes,
+# each (task, seed) played by 3 performer trials (Appendix; `mctd.eval.trials`).
+ANT_TABLES = {"table1_antmaze": "table1_pointmaze", "goal_inpainting_antmaze": "goal_inpainting"}
+MAZE_TABLES.update({ant: MAZE_TABLES[point] for ant, point in ANT_TABLES.items()})
+ANT_TRIALS = 3
+
+
 def table_columns(table: str, methods: list[str] | None = None, overrides: dict | None = None) -> list[tuple]:
     """(label, method, planner overrides) of `table`'s columns, only those of `methods` if given;
     `overrides` {method: {parameter: value}} (e.g. a notebook's search budget) go on top of a column's."""
@@ -60,11 +67,14 @@ def table_columns(table: str, methods: list[str] | None = None, overrides: dict 
 def maze_table(table: str, preset: str, mazes: list[str], task_ids: list[int], seeds: list[int], out_dir: Path,
                methods: list[str] | None = None, overrides: dict | None = None, checkpoints_root: Path | None = None,
                train_if_missing: bool = False, progress: bool = True, run_missing: bool = True) -> list[dict]:
-    """Run (resuming) one point-maze table (`paper_table.run_table`); `mazes` name the point-maze
-    tasks ("medium", "large-stitch", ...), `methods` keep only those columns (MAZE_TABLES)."""
-    return run_table(table, table_columns(table, methods, overrides), preset, [f"pointmaze-{m}" for m in mazes],
-                     task_ids, seeds, out_dir, checkpoints_root, train_if_missing, progress, run_missing,
-                     dict(mazes=mazes))
+    """Run (resuming) one maze table (`paper_table.run_table`); `mazes` name the point-maze tasks
+    ("medium", "large-stitch", ...) or, for ANT_TABLES, the ant mazes; `methods` keep only those
+    columns (MAZE_TABLES)."""
+    ant = table in ANT_TABLES
+    return run_table(table, table_columns(table, methods, overrides), preset,
+                     [f"{'antmaze' if ant else 'pointmaze'}-{m}" for m in mazes], task_ids, seeds, out_dir,
+                     checkpoints_root, train_if_missing, progress, run_missing, dict(mazes=mazes),
+                     trials=ANT_TRIALS if ant else 1)
 
 
 class MazeTables:
@@ -83,7 +93,7 @@ class MazeTables:
         p = self.p
         if name not in p["tables"]:
             return "skipped (not in `tables`)"
-        mazes = p["stitch_mazes"] if name == "stitch" else p["mazes"]
+        mazes = p["stitch_mazes"] if name == "stitch" else p.get("ant_mazes", []) if name in ANT_TABLES else p["mazes"]
         rows = maze_table(name, preset or p["preset"], mazes, p["task_ids"], p["seeds"], directory or self.out,
                           methods, overrides=self.overrides, checkpoints_root=self.checkpoints_root,
                           train_if_missing=p["small"], run_missing=p["run_missing"] or p["small"])

@@ -10,6 +10,7 @@ from mctd.eval.provenance import write_provenance
 from mctd.eval.store import EpisodeStore
 from mctd.eval.sweep import checkpoint_steps, cost_rows, missing_models, run_sweep, success_rows
 from mctd.eval.tables import cell_text, write_table, write_text
+from mctd.eval.trials import best_label, column_label, merge_trials, trial_columns
 
 
 def column_setting(preset: str, tasks_per_seed: int, overrides: dict) -> str:
@@ -20,30 +21,42 @@ def column_setting(preset: str, tasks_per_seed: int, overrides: dict) -> str:
 
 def run_table(table: str, columns: list[tuple], preset: str, tasks: list[str], task_ids: list[int], seeds: list[int],
               out_dir: Path, checkpoints_root: Path | None = None, train_if_missing: bool = False,
-              progress: bool = True, run_missing: bool = True, provenance: dict | None = None) -> list[dict]:
+              progress: bool = True, run_missing: bool = True, provenance: dict | None = None,
+              trials: int = 1) -> list[dict]:
     """Run (resuming) one table and write `<table>`, `<table>_layout.md`, `<table>_cost` + provenance.
 
     `columns` [(label, method, planner overrides)]. Episodes live in one store per output
     directory, so tables that share a column (Diffuser, MCTD) share its episodes. A method without
     a checkpoint for a task is skipped and named in the provenance. `run_missing=False` tabulates
     only the episodes already stored (a partial sweep); `n` then says how many seeds each cell has.
-    `provenance`: more entries for the provenance file (e.g. the notebook's maze names).
+    `provenance`: more entries for the provenance file (e.g. the notebook's maze names). `trials` > 1:
+    each column played with that many performer trials (`mctd.eval.trials`; ant tasks), its cell the
+    trials' mean and a "best of" cell beside it (the paper's protocol); its cost over every trial.
     """
     t0 = time.perf_counter()
     out_dir = Path(out_dir)
     store = EpisodeStore(out_dir / "episodes.jsonl")
+    played = trial_columns(columns, trials) if trials > 1 else columns
     records = run_sweep(store, preset, tasks, [], task_ids, seeds, None, checkpoints_root, train_if_missing,
-                        progress, variants=columns, run_missing=run_missing)
+                        progress, variants=played, run_missing=run_missing)
     settings = {label: column_setting(preset, len(task_ids), o) for label, _, o in columns}
-    rows = [dict(r, setting=settings[r["method"]]) for r in success_rows(records, "", task_ids)]
-    rows += paper_rows(table, tasks, list(settings))
+    if trials > 1:
+        for label, _, _ in columns:
+            settings[best_label(label, trials)] = f"{settings[label]}; best of {trials} performer trials"
+            settings[label] += f"; mean of {trials} performer trials"
+        outcomes, costs = merge_trials(records, trials), [dict(r, label=column_label(r["label"])) for r in records]
+    else:
+        outcomes, costs = records, records
+    rows = [dict(r, setting=settings[r["method"]]) for r in success_rows(outcomes, "", task_ids)]
+    rows += paper_rows(table, tasks, [label for label, _, _ in columns])
     write_table(rows, out_dir, table, percent=("success",))
     write_text(out_dir / f"{table}_layout.md", paper_layout(rows))
-    write_table([dict(r, setting=settings[r["method"]]) for r in cost_rows(records, "")], out_dir, f"{table}_cost")
+    write_table([dict(r, setting=settings[r["method"]]) for r in cost_rows(costs, "")], out_dir, f"{table}_cost")
     used = sorted({m for _, m, _ in columns})
     write_provenance(out_dir / f"{table}.provenance.json",
                      dict(table=table, preset=preset, **(provenance or {}), columns=[list(c) for c in columns],
-                          task_ids=task_ids, seeds=seeds, run_missing=run_missing), time.perf_counter() - t0,
+                          task_ids=task_ids, seeds=seeds, run_missing=run_missing,
+                          **({"performer_trials": trials} if trials > 1 else {})), time.perf_counter() - t0,
                      episodes=len(records), checkpoint_steps=checkpoint_steps(records),
                      missing_checkpoints=[] if train_if_missing else missing_models(preset, tasks, used,
                                                                                      checkpoints_root))

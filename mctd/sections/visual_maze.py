@@ -199,7 +199,7 @@ def plan_figure(preset: str, maze: str, out_dir: Path, task_id: int = 1, seed: i
                 checkpoints_root: Path | None = None, train_if_missing: bool = False, frames_shown: int = 8) -> Path:
     """The paper's visual-maze figures from one seeded episode per FIGURE_COLUMNS column: each
     column's first plan decoded to frames (a strip of `frames_shown`), and its positions as the
-    estimator reads them (what guidance and the evaluator see) drawn on the empty maze with the
+    evaluator reads them (estimated, running median: `plan_positions`) drawn on the empty maze with the
     start and goal. Diffusion Forcing's first plan is its one-pass plan (its collapse without
     replanning, appendix); MCTD's is its search's."""
     import matplotlib.pyplot as plt
@@ -215,8 +215,8 @@ def plan_figure(preset: str, maze: str, out_dir: Path, task_id: int = 1, seed: i
         planner, horizon, _ = build_planner(method, model, task, dict(params_override, **(overrides or {}).get(method, {})))
         episode = run_episode(task, planner, task_id, seed, horizon, keep_trajectory=True)
         first = episode["plans"][0]
-        positions = task.estimate(np.concatenate([first["start"][None], first["plan"]]))
-        pixels = renderer.projection.pixel(positions) - 0.5
+        plan_xy, start_xy = task.plan_positions(first["plan"], first["start"])   # what the evaluator reads
+        pixels = renderer.projection.pixel(np.concatenate([start_xy[None], plan_xy])) - 0.5
         start_goal = renderer.projection.pixel(task.estimate(np.stack([first["start"], episode["goal"]]))) - 0.5
         row[0].imshow(renderer.arrays["background"])
         row[0].plot(*pixels.T, ".", color="gold", ms=3)

@@ -53,6 +53,8 @@ def encode_episodes(vae, renderer, positions: np.ndarray, seed: int, first_episo
                     progress: bool = False, encoding: str = "sample") -> np.ndarray:
     """Latents (E, T, latent) float32 of the frames at `positions` (E, T, 2): sampled, episode e's eps
     from `episode_generator(seed, first_episode + e)`, or their means (`encoding` "mean")."""
+    if encoding not in ENCODINGS:
+        raise choice("latent encoding", encoding, ENCODINGS)
     positions = np.asarray(positions, dtype=np.float64)
     episodes, steps = positions.shape[:2]
     out = np.zeros((episodes, steps, vae.config.latent), np.float32)
@@ -109,7 +111,7 @@ def plan_dataset(task, episodes: int | None = None, seed: int = 0, root: Path | 
                  progress: bool = True) -> PlanWindows:
     """The visual task's training windows: latent plans of its horizon and frame stride, start frame
     first (`PlanDataset`), encoded by the VAE in `task.models_root` (default: the committed cpu
-    recipe's); the navigate dataset of `episodes` (None: OGBench's 1000) and `seed`."""
+    recipe's) as its fitted readouts' encoding says (they must be fitted); the navigate dataset of `episodes` (None: OGBench's 1000) and `seed`."""
     vae_dir, encoding = maze_dir(task.maze, task.models_root) / "vae", task.models.encoding
     data = load_or_encode(task.maze, vae_dir, "train", seed, root, progress, episodes, encoding)
     return PlanWindows(data["z"], task.horizon, task.frame_stride, task=task.name,

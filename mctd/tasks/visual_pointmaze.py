@@ -1,7 +1,8 @@
 """The visual point maze (paper Sec. 5.4, appendix "Visual Pointmaze"): the point maze seen only as
 64 x 64 RGB frames from OGBench's top-down camera.
 
-The planner plans sampled VAE latents z (8-d). What it is handed is a frame and the goal's latent
+The planner plans VAE latents z (8-d): sampled, z = mu + sigma eps (paper), or their means, as the
+perception models' recipe says (`mctd.visual.models.ENCODINGS`). What it is handed is a frame and the goal's latent
 (the goal is given as the frame rendered at the goal): no position, no maze map. The guidance J,
 the plan evaluator and the warp check are the point maze's (`PositionPlans`), applied to the
 positions the estimator reads off latents (the evaluator's on a running median of them: one frame's
@@ -33,10 +34,13 @@ WARP_THRESHOLD = 2.5
 
 
 def running_median(points: np.ndarray, frames: int) -> np.ndarray:
-    """Each row of `points` (T, d) replaced by the median of the `frames` rows centred on it (fewer at
-    the ends); `frames` 1 returns the points unchanged."""
-    half = frames // 2
-    return np.stack([np.median(points[max(0, i - half):i + half + 1], axis=0) for i in range(len(points))])
+    """Each row of `points` (T, d) replaced by the median of `frames` consecutive rows: centred on it,
+    or at the ends the first / last `frames` rows, so an end row's own stray estimate is outvoted too
+    (fewer rows only when T < frames); `frames` 1 returns the points unchanged."""
+    n = len(points)
+    k = min(int(frames), n)
+    first = np.clip(np.arange(n) - int(frames) // 2, 0, n - k)
+    return np.stack([np.median(points[i:i + k], axis=0) for i in first])
 
 
 class FrameObservation:
@@ -101,9 +105,7 @@ class VisualPointMaze(PositionPlans, Task):
             raise choice("renderer", renderer, RENDERERS)
         if int(frame_stride) < 1:
             raise ConfigError(f"frame_stride must be >= 1, got {frame_stride!r}")
-        if int(warp_smoothing) != warp_smoothing or warp_smoothing < 1 or warp_smoothing % 2 == 0:
-            raise ConfigError(f"warp_smoothing must be an odd number of frames >= 1, got {warp_smoothing!r}")
-        self.warp_smoothing = int(warp_smoothing)
+        self.warp_smoothing = warp_smoothing
         self.maze, self.frame_stride, self.renderer, self.models_root = maze, int(frame_stride), renderer, models_root
         self.name = f"visual-pointmaze-{maze}"
         self.horizon = MAZES[maze]["horizon"]
@@ -112,6 +114,16 @@ class VisualPointMaze(PositionPlans, Task):
         self._generator = torch.Generator().manual_seed(0)
         self._last = (None, None)      # (frame bytes, its z): one frame is encoded once
         self._previous = self._held = None
+
+    @property
+    def warp_smoothing(self) -> int:
+        return self._warp_smoothing
+
+    @warp_smoothing.setter
+    def warp_smoothing(self, frames) -> None:   # checked here: `with_evaluator` sets it too
+        if isinstance(frames, bool) or not isinstance(frames, (int, np.integer)) or frames < 1 or frames % 2 == 0:
+            raise ConfigError(f"warp_smoothing must be an odd number of frames >= 1, got {frames!r}")
+        self._warp_smoothing = int(frames)
 
     @cached_property
     def models(self) -> VisualModels:

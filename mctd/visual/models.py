@@ -173,29 +173,51 @@ class VisualModels:
     @classmethod
     def load(cls, maze: str, root: Path | None = None) -> "VisualModels":
         directory = maze_dir(maze, root)
+        recipe = f" --recipe {folder_recipe(directory)}"
         if not (directory / "vae" / "config.json").exists():
             raise ConfigError(f"no visual models for pointmaze-{maze} in {directory}: train them with "
-                              f"`python -m mctd vae --maze {maze} --out DIR --export {directory / 'vae'}` and "
-                              f"`python -m mctd readouts --maze {maze} --models {directory}`")
+                              f"`python -m mctd vae --maze {maze}{recipe} --out DIR --export {directory / 'vae'}` and "
+                              f"`python -m mctd readouts --maze {maze}{recipe} --models {directory}`")
         vae, _ = load_vae(directory / "vae")
-        estimator, ecfg = load_readout(directory, "estimator")
+        estimator, _ = load_readout(directory, "estimator")
         dynamics, dcfg = load_readout(directory, "inverse_dynamics")
         stale = readouts_stale(directory)
         if stale:
-            raise ConfigError(f"{directory}: {stale}; refit them (`python -m mctd readouts --maze {maze} --models {directory}`)")
-        return cls(vae, estimator, dynamics, int(dcfg["readout"]["stride"]), directory,
-                   dcfg["readout"].get("encoding", "sample"))
+            raise ConfigError(f"{directory}: {stale}; refit them (`python -m mctd readouts --maze {maze}{recipe} "
+                              f"--models {directory}`)")
+        return cls(vae, estimator, dynamics, int(dcfg["readout"]["stride"]), directory, fitted_encoding(dcfg))
 
 
-def readouts_stale(directory: Path) -> str | None:
+def folder_recipe(directory: Path) -> str:
+    """The recipe whose models a maze folder `<root>/visual_<recipe>/pointmaze-<maze>` holds ("cpu" if
+    the folder is not named so)."""
+    name = Path(directory).parent.name
+    return name.removeprefix("visual_") if name.startswith("visual_") else "cpu"
+
+
+def fitted_encoding(config: dict) -> str:
+    """The latent encoding a readout's config says it was fitted on (configs before the key: sampled)."""
+    encoding = config["readout"].get("encoding", "sample")
+    if encoding not in ENCODINGS:
+        raise choice("latent encoding", encoding, ENCODINGS)
+    return encoding
+
+
+def readouts_stale(directory: Path, encoding: str | None = None) -> str | None:
     """Why the readouts in `directory` do not belong to its VAE (fitted on another VAE's latents, or
-    missing), else None."""
+    missing) or to each other or, given, to the latent `encoding` a recipe asks for; else None."""
     vae = checkpoint.weights_id(Path(directory) / "vae")
+    encodings = set()
     for name in KINDS:
         path = Path(directory) / name / "config.json"
         if not path.exists():
             return f"no {name} fitted"
-        fitted_on = checkpoint.read_config(Path(directory) / name, keys=()).get("vae")
-        if fitted_on != vae:
-            return f"the {name} was fitted on the latents of VAE {fitted_on}, not of its VAE {vae}"
+        config = checkpoint.read_config(Path(directory) / name, keys=())
+        if config.get("vae") != vae:
+            return f"the {name} was fitted on the latents of VAE {config.get('vae')}, not of its VAE {vae}"
+        encodings.add(fitted_encoding(config))
+    if len(encodings) > 1:
+        return f"the readouts were fitted on different latents ({', '.join(sorted(encodings))})"
+    if encoding is not None and encodings != {encoding}:
+        return f"the readouts were fitted on {encodings.pop()!r} latents, the recipe asks for {encoding!r}"
     return None

@@ -4,7 +4,7 @@ import pytest
 import torch
 
 from mctd.errors import ConfigError
-from mctd.performer.ant_evaluation import OraclePlanner, data_step, oracle_trials, subgoal_trials
+from mctd.eval.ant_performer import OraclePlanner, data_step, oracle_trials, subgoal_trials
 from mctd.tasks import antmaze_data, get_task
 from mctd.tasks.maze_geometry import MazeGeometry
 
@@ -79,7 +79,7 @@ def test_the_performer_report_measures_a_trained_performer_on_its_own_experts_da
 
     from mctd.__main__ import main
     from mctd.expert.evaluation import expert_policy
-    from mctd.performer.ant_evaluation import performer_report
+    from mctd.eval.ant_performer import performer_report
     from mctd.performer.training import train_ant_performer
 
     expert_dir = Path(__file__).resolve().parents[1] / "checkpoints" / "ant_expert"
