@@ -27,6 +27,7 @@ from mctd.eval.store import EpisodeStore, missing_episodes
 from mctd.eval.sweep import MAX_SEED, TASK_IDS
 from mctd.sections.ablations import ABLATIONS
 from mctd.sections.maze import MAZE_TABLES
+from mctd.tasks.antmaze_data import ANT_MAZES
 from mctd.tasks.cube_data import CUBES
 from mctd.tasks.pointmaze import MAZES
 from mctd.visual.models import VISUAL_MAZES
@@ -68,6 +69,7 @@ DOMAINS = {
     "diffuser_preset": _names(preset_names(), "preset", allow=("",)),
     "mazes": _point_mazes, "visual_mazes": _names(VISUAL_MAZES, "visual maze"), "bench_mazes": _point_mazes, "subplan_mazes": _point_mazes,
     "stitch_mazes": _names(tuple(f"{m}-stitch" for m in ("medium", "large")), "stitch maze"),
+    "ant_mazes": _names(tuple(ANT_MAZES), "ant maze"),
     "cubes": _names(tuple(CUBES), "cube count"), "tables": _names(tuple(MAZE_TABLES), "maze table"),
     "ablations": _names(ABLATIONS, "ablation"),
     "task_ids": _numbers(min(TASK_IDS), max(TASK_IDS)), "seeds": _seeds, "bench_seeds": _seeds, "gate_seeds": _seeds,
