@@ -4,7 +4,7 @@ import json
 import pytest
 
 from mctd.errors import ConfigError
-from mctd.eval.trials import best_label, column_label, merge_trials, trial_columns
+from mctd.eval.trials import best_label, column_label, failure_split, merge_trials, trial_columns
 
 
 def record(label, task_id, seed, success):
@@ -23,6 +23,11 @@ def test_a_column_becomes_one_per_trial_and_merges_back_into_its_mean_and_best()
     assert merged == {("MCTD", 1, 0): pytest.approx(1 / 3), (best_label("MCTD", 3), 1, 0): 1.0,
                       ("MCTD", 2, 0): 0.0, (best_label("MCTD", 3), 2, 0): 0.0}
     assert best_label("MCTD", 3) == "MCTD (best of 3 performer trials)"
+    failed = [dict(r, last_plan_value=v) for r, v in zip(records[:4], (0.6, 0.0, 0.0, 0.3)) if not r["success"]]
+    split = {r["metric"]: (r["mean"], r["n"]) for r in failure_split(failed + [records[5]], {"MCTD": "s"})}
+    # the 3 failures with a plan value: trial 1 of tasks 1 and 2 planned the goal, trial 3 of task 1 did not
+    assert split == {"plan reached the goal, performer did not": (pytest.approx(2 / 3), 3),
+                     "plan did not reach the goal": (pytest.approx(1 / 3), 3)}
     with pytest.raises(ValueError, match="trials must be >= 1"):
         trial_columns(columns, 0)
 
@@ -56,6 +61,9 @@ def test_an_ant_table_plays_each_trial_as_its_own_episode_and_reports_mean_and_b
     assert ours["Diffusion Forcing"]["setting"].endswith("mean of 3 performer trials")
     paper = {r["method"]: r["mean"] for r in rows if r["source"] == "paper"}
     assert paper == {"Diffusion Forcing": 0.90}                       # the paper's best-of-3, beside our mean
+    assert all("last_plan_value" in r for r in store)
+    failures = (tmp_path / "table1_antmaze_failures.csv").read_text()
+    assert failures.count("Diffusion Forcing,") == (2 if sum(successes) < 3 else 0)   # both shares, if any failed
     provenance = json.loads((tmp_path / "table1_antmaze.provenance.json").read_text())
     assert provenance["parameters"]["performer_trials"] == 3
     with pytest.raises(ConfigError, match="a performer_trial setting is for ant tasks, not pointmaze-medium"):

@@ -24,7 +24,7 @@ def run_episode(task: Task, planner: Planner, task_id: int, seed: int, open_loop
     env = env or task.make_env()
     obs, goal = task.reset(env, task_id, seed)
     rollout, plans = [task.planned_state(obs)], []
-    success, steps, seconds, nfe, searches, replans = False, 0, 0.0, 0, 0, 0
+    success, steps, seconds, nfe, searches, replans, value = False, 0, 0.0, 0, 0, 0, 0.0
     t_episode = time.perf_counter()
     while steps < task.episode_steps and not success:
         result = planner.plan(task, obs, goal, gen)
@@ -32,6 +32,7 @@ def run_episode(task: Task, planner: Planner, task_id: int, seed: int, open_loop
         seconds += result.seconds
         nfe += result.nfe
         searches += result.searches
+        value = result.value
         plans.append(dict(start=task.planned_state(obs), plan=result.plan, value=result.value, tree=result.tree,
                           chosen=result.info.get("chosen")))
         for k in range(open_loop_horizon):
@@ -47,7 +48,8 @@ def run_episode(task: Task, planner: Planner, task_id: int, seed: int, open_loop
     if own_env:
         env.close()
     record = dict(success=float(success), steps=steps, planning_seconds=round(seconds, 4), nfe=nfe,
-                  searches=searches, replans=replans, episode_seconds=round(time.perf_counter() - t_episode, 3))
+                  searches=searches, replans=replans, episode_seconds=round(time.perf_counter() - t_episode, 3),
+                  last_plan_value=round(float(value), 4))  # the evaluator's r(x) of the last plan: > 0 reaches the goal
     if keep_trajectory:
         record["rollout"] = np.array(rollout)
         record["plans"] = plans

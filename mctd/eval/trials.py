@@ -13,7 +13,10 @@ from collections import defaultdict
 
 import numpy as np
 
+from mctd.eval.tables import row
+
 TRIAL_MARK = " [performer trial {}]"
+FAILURE_METRICS = ("plan reached the goal, performer did not", "plan did not reach the goal")
 _MARK = re.compile(r" \[performer trial (\d+)\]$")
 
 
@@ -32,6 +35,20 @@ def trial_columns(columns: list[tuple], trials: int) -> list[tuple]:
 def column_label(label: str) -> str:
     """The column a trial's label belongs to ("MCTD [performer trial 2]" -> "MCTD")."""
     return _MARK.sub("", label)
+
+
+def failure_split(records: list[dict], setting: dict) -> list[dict]:
+    """Where a column's failed episodes go (every trial): the share whose last plan reached the goal
+    by the plan evaluator (so the performer failed to follow it) and, beside it, the share whose plan
+    did not; per (task, column), n = failed episodes (records before `last_plan_value`: left out).
+    `setting`: column label -> its setting text."""
+    groups = defaultdict(list)
+    for r in records:
+        if not r["success"] and "last_plan_value" in r:
+            groups[(r["task"], column_label(r["label"]))].append(r["last_plan_value"] > 0)
+    return [row(task, label, setting[label], metric, values)
+            for (task, label), reached in groups.items()
+            for metric, values in zip(FAILURE_METRICS, (reached, [not v for v in reached]))]
 
 
 def merge_trials(records: list[dict], trials: int) -> list[dict]:

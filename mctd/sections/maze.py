@@ -100,6 +100,14 @@ class MazeTables:
         self.shown.setdefault(name, rows)
         return paper_layout(rows) if rows else "no rows (no maze selected)"
 
+    def failure_split(self, name: str) -> str:
+        """An ant table's failed episodes, split: did the last plan reach the goal (the performer
+        failed) or not (the plan failed)? Markdown (`mctd.eval.trials.failure_split`)."""
+        path = self.out / f"{name}_failures.md"
+        if name not in self.p["tables"]:
+            return "skipped (not in `tables`)"
+        return path.read_text() if path.exists() and path.read_text().count("\n") > 2 else "no failed episodes yet"
+
     def cost(self, name: str):
         """Mean planning seconds, NFE and searches per episode of a table's methods (a DataFrame)."""
         import pandas as pd

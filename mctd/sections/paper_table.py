@@ -10,7 +10,7 @@ from mctd.eval.provenance import write_provenance
 from mctd.eval.store import EpisodeStore
 from mctd.eval.sweep import checkpoint_steps, cost_rows, missing_models, run_sweep, success_rows
 from mctd.eval.tables import cell_text, write_table, write_text
-from mctd.eval.trials import best_label, column_label, merge_trials, trial_columns
+from mctd.eval.trials import FAILURE_METRICS, best_label, column_label, failure_split, merge_trials, trial_columns
 
 
 def column_setting(preset: str, tasks_per_seed: int, overrides: dict) -> str:
@@ -52,6 +52,8 @@ def run_table(table: str, columns: list[tuple], preset: str, tasks: list[str], t
     write_table(rows, out_dir, table, percent=("success",))
     write_text(out_dir / f"{table}_layout.md", paper_layout(rows))
     write_table([dict(r, setting=settings[r["method"]]) for r in cost_rows(costs, "")], out_dir, f"{table}_cost")
+    if trials > 1:  # a learned performer: did the plan or the performer fail?
+        write_table(failure_split(records, settings), out_dir, f"{table}_failures", percent=FAILURE_METRICS)
     used = sorted({m for _, m, _ in columns})
     write_provenance(out_dir / f"{table}.provenance.json",
                      dict(table=table, preset=preset, **(provenance or {}), columns=[list(c) for c in columns],
