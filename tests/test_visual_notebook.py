@@ -20,6 +20,9 @@ def test_notebook_03_runs_in_small_mode(tmp_path):
     rows = (tmp_path / "figures" / "table3_visual.csv").read_text().splitlines()
     ours = [r for r in rows if r.endswith(",ours") and ",success," in r]
     assert len(ours) == 6  # every Table 3 column played its one small episode
+    failed = sum(r.endswith(",ours") and ",success,0.0," in r for r in rows)
+    split = (tmp_path / "figures" / "table3_visual_failures.csv").read_text().splitlines()[1:]
+    assert len(split) == 2 * failed   # each column with a failed episode: plan reached the goal or not
     for name in ("visual_models_medium.csv", "reconstructions_medium.png", "plans_medium.png", "frames_medium.png"):
         assert (tmp_path / "figures" / name).exists(), name
     cells = json.loads(out.read_text())["cells"]

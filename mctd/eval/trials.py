@@ -38,7 +38,7 @@ def column_label(label: str) -> str:
 
 
 def failure_split(records: list[dict], setting: dict) -> list[dict]:
-    """Where a column's failed episodes go (every trial): the share whose last plan reached the goal
+    """Where a column's failed episodes go (every performer trial, if any): the share whose last plan reached the goal
     by the plan evaluator (so the performer failed to follow it) and, beside it, the share whose plan
     did not; per (task, column), n = failed episodes (records before `last_plan_value`: left out).
     `setting`: column label -> its setting text."""

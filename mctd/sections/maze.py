@@ -11,7 +11,7 @@ from mctd.errors import choice
 from mctd.eval.cells import load_model_and_task
 from mctd.eval.tables import cell_text, write_text
 from mctd.planners.registry import MCTD_SETTINGS, build_planner, model_preset
-from mctd.sections.paper_table import paper_layout, run_table
+from mctd.sections.paper_table import failure_markdown, paper_layout, run_table
 
 
 # The paper's MCTD as the authors' release runs it is the tree planners' default (its numbers are
@@ -103,10 +103,7 @@ class MazeTables:
     def failure_split(self, name: str) -> str:
         """An ant table's failed episodes, split: did the last plan reach the goal (the performer
         failed) or not (the plan failed)? Markdown (`mctd.eval.trials.failure_split`)."""
-        path = self.out / f"{name}_failures.md"
-        if name not in self.p["tables"]:
-            return "skipped (not in `tables`)"
-        return path.read_text() if path.exists() and path.read_text().count("\n") > 2 else "no failed episodes yet"
+        return failure_markdown(self.out, name) if name in self.p["tables"] else "skipped (not in `tables`)"
 
     def cost(self, name: str):
         """Mean planning seconds, NFE and searches per episode of a table's methods (a DataFrame)."""

@@ -22,7 +22,7 @@ def column_setting(preset: str, tasks_per_seed: int, overrides: dict) -> str:
 def run_table(table: str, columns: list[tuple], preset: str, tasks: list[str], task_ids: list[int], seeds: list[int],
               out_dir: Path, checkpoints_root: Path | None = None, train_if_missing: bool = False,
               progress: bool = True, run_missing: bool = True, provenance: dict | None = None,
-              trials: int = 1) -> list[dict]:
+              trials: int = 1, split_failures: bool | None = None) -> list[dict]:
     """Run (resuming) one table and write `<table>`, `<table>_layout.md`, `<table>_cost` + provenance.
 
     `columns` [(label, method, planner overrides)]. Episodes live in one store per output
@@ -32,6 +32,8 @@ def run_table(table: str, columns: list[tuple], preset: str, tasks: list[str], t
     `provenance`: more entries for the provenance file (e.g. the notebook's maze names). `trials` > 1:
     each column played with that many performer trials (`mctd.eval.trials`; ant tasks), its cell the
     trials' mean and a "best of" cell beside it (the paper's protocol); its cost over every trial.
+    `split_failures` (default: with trials, a learned performer's tables): also write `<table>_failures`,
+    whether each failed episode's last plan reached the goal (`mctd.eval.trials.failure_split`).
     """
     t0 = time.perf_counter()
     out_dir = Path(out_dir)
@@ -52,7 +54,7 @@ def run_table(table: str, columns: list[tuple], preset: str, tasks: list[str], t
     write_table(rows, out_dir, table, percent=("success",))
     write_text(out_dir / f"{table}_layout.md", paper_layout(rows))
     write_table([dict(r, setting=settings[r["method"]]) for r in cost_rows(costs, "")], out_dir, f"{table}_cost")
-    if trials > 1:  # a learned performer: did the plan or the performer fail?
+    if trials > 1 if split_failures is None else split_failures:  # did the plan or the performer fail?
         write_table(failure_split(records, settings), out_dir, f"{table}_failures", percent=FAILURE_METRICS)
     used = sorted({m for _, m, _ in columns})
     write_provenance(out_dir / f"{table}.provenance.json",
@@ -63,6 +65,13 @@ def run_table(table: str, columns: list[tuple], preset: str, tasks: list[str], t
                      missing_checkpoints=[] if train_if_missing else missing_models(preset, tasks, used,
                                                                                      checkpoints_root))
     return rows
+
+
+def failure_markdown(out_dir: Path, table: str) -> str:
+    """`<table>_failures.md` as run_table wrote it (split_failures), or a line saying it has no rows yet."""
+    path = Path(out_dir) / f"{table}_failures.md"
+    text = path.read_text() if path.exists() else ""
+    return text if text.count("\n") > 2 else "no failed episodes with a recorded last plan yet"
 
 
 def paper_layout(rows: list[dict]) -> str:

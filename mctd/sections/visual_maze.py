@@ -76,7 +76,8 @@ def table3(preset: str, mazes: list[str], task_ids: list[int], seeds: list[int],
     columns = [(label, m, dict(o, **(overrides or {}).get(m, {}))) for label, m, o in TABLE3_COLUMNS
                if methods is None or m in methods]
     return run_table("table3_visual", columns, preset, [f"visual-pointmaze-{m}" for m in mazes], task_ids, seeds,
-                     out_dir, checkpoints_root, train_if_missing, progress, run_missing, dict(mazes=mazes))
+                     out_dir, checkpoints_root, train_if_missing, progress, run_missing, dict(mazes=mazes),
+                     split_failures=True)  # the inverse dynamics is a learned performer too
 
 
 def frames_check(maze: str, probes: int) -> dict:
