@@ -257,21 +257,21 @@ def test_the_evaluator_reads_a_running_median_so_one_stray_estimate_is_no_warp(t
     stray[12, :2] += 1.0                    # one frame's latent read 7 units off
     jump = toward.copy()
     jump[20:, :2] += 1.0                    # from frame 20 on, 7 units away: a warp
-    raw = task.with_evaluator(warp_smoothing=1)
+    raw, smooth = task, task.with_evaluator(warp_smoothing=3)   # the default reads raw estimates
+    assert raw.warp_smoothing == WARP_SMOOTHING == 1
     assert raw.warps(stray, start) and raw.goal_step(stray, start, goal) is None
-    assert not task.warps(stray, start) and task.goal_step(stray, start, goal) == task.goal_step(toward, start, goal)
-    assert task.warps(jump, start) and raw.warps(jump, start)
-    assert task.goal_step(jump, start, goal) is None  # the goal lies past the warp
-    stray_start = start.copy()
-    stray_start[:2] += 1.0                  # the start's own latent read 7 units off: outvoted by the plan's first frames
-    assert raw.warps(toward, stray_start) and not task.warps(toward, stray_start)
+    assert not smooth.warps(stray, start) and smooth.goal_step(stray, start, goal) == smooth.goal_step(toward, start, goal)
+    assert smooth.warps(jump, start) and raw.warps(jump, start)
+    assert smooth.goal_step(jump, start, goal) is None  # the goal lies past the warp
+    leap = np.repeat(goal[None], 40, 0)     # every planned frame at the goal: one leap from the start
+    assert smooth.warps(leap, start) and smooth.goal_step(leap, start, goal) is None   # the start is not smoothed away
     for bad in (2, 0, 3.0, True):
         with pytest.raises(ConfigError, match=f"odd number of frames >= 1, got {bad!r}"):
-            task.with_evaluator(warp_smoothing=bad)
+            smooth.with_evaluator(warp_smoothing=bad)
     # how the evaluator reads positions is part of an episode's key
     assert perception_setting(task)["evaluator"] == dict(warp_threshold=WARP_THRESHOLD, warp_smoothing=WARP_SMOOTHING,
-                                                         goal_radius=2.0)
-    assert perception_setting(raw)["evaluator"]["warp_smoothing"] == 1
+                                                         goal_radius=2.0, revision=2)
+    assert perception_setting(smooth)["evaluator"]["warp_smoothing"] == 3
 
 
 def test_bad_input_names_the_choices(models_root):

@@ -41,8 +41,8 @@ for maze in sys.argv[1:] or ["medium"]:
     # A running median over k planned frames (edges: the window shrinks) before differencing: an
     # estimator outlier is one frame, a plan's warp persists. Synthetic warps to check it still
     # sees them: each window's second half swapped for another window's (a jump of that size).
-    def running_median(p, k):  # the task's, over each window's frames
-        return np.stack([median_track(w, k) for w in p])
+    def running_median(p, k):  # the task's: the start (frame 0) as estimated, the planned frames smoothed
+        return np.stack([np.concatenate([w[:1], median_track(w[1:], k)]) for w in p])
 
     rng = np.random.default_rng(0)
     other = rng.permutation(len(wz))

@@ -56,7 +56,7 @@ def perception_setting(task) -> dict:
     evaluator reads estimated positions, the renderer of its frames and, composited, the sprites' file."""
     directory = task.models.directory
     out = {"perception": ",".join(f"{n}:{weights_id(directory / n)}" for n in ("vae", "estimator", "inverse_dynamics")),
-           "evaluator": {k: getattr(task, k) for k in task.evaluator_settings},
+           "evaluator": dict({k: getattr(task, k) for k in task.evaluator_settings}, revision=task.evaluator_revision),
            "renderer": task.renderer}
     if task.renderer == "composite":
         out["sprites"] = sprites_id(task.maze)

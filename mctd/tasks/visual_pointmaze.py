@@ -26,10 +26,11 @@ from mctd.tasks.visual_frames import RENDERERS, frame_renderer
 from mctd.visual.models import VISUAL_MAZES, VisualModels
 
 # The evaluator's reading of a latent plan, calibrated on held-out navigate trajectories cut as plans
-# (experiments/visual_maze/false_warps.py): raw estimates call 72 % of real medium windows warping at
-# the point maze's 2.0; a running median over 3 planned frames and a 2.5 step flag 2 % of them and
-# still catch 98 % of spliced warps (a jump > 3 units).
-WARP_SMOOTHING = 3
+# (experiments/visual_maze/false_warps.py, on the canonical latent means): raw estimates and a 2.5 step
+# call 0.0 % of real medium windows and 3.3 % of large ones warping and catch every spliced warp (a
+# jump > 3 units); a running median over 3 planned frames (warp_smoothing 3) is within that (0.3 / 3.0 %,
+# 98.9 / 99.3 % caught), so the simpler raw reading is the default.
+WARP_SMOOTHING = 1
 WARP_THRESHOLD = 2.5
 
 
@@ -94,6 +95,7 @@ class VisualPointMaze(PositionPlans, Task):
     task_ids = (1, 2, 3, 4, 5)
     episode_steps = EPISODE_STEPS
     evaluator_settings = ("warp_threshold", "warp_smoothing", "goal_radius")
+    evaluator_revision = 2  # 2: the start read as observed, not smoothed with the plan (joins the episode key)
     guidance_units = "real"
 
     def __init__(self, maze: str = "medium", frame_stride: int = 5, renderer: str = "composite",
@@ -198,11 +200,11 @@ class VisualPointMaze(PositionPlans, Task):
         return super().guidance_objective(normalised_xy(x0), normalised_xy(start), normalised_xy(goal))
 
     def plan_positions(self, plan, start) -> tuple[np.ndarray, np.ndarray]:
-        """(the plan's positions (T, 2), the start's (2,)) as the evaluator reads them: estimated,
-        then the running median over `warp_smoothing` frames of the start followed by the plan."""
-        track = running_median(self.estimate(np.concatenate([np.asarray(start)[None], np.asarray(plan)])),
-                               self.warp_smoothing)
-        return track[1:], track[0]
+        """(the plan's positions (T, 2), the start's (2,)) as the evaluator reads them: the plan's
+        estimates through the running median over `warp_smoothing` planned frames; the start's own
+        estimate as it is (the observed frame: smoothed with the plan's first frames, a plan that
+        jumps at once would carry its start along and hide the jump)."""
+        return running_median(self.estimate(plan), self.warp_smoothing), self.estimate(start)
 
     def goal_step(self, plan, start, goal):
         positions, origin = self.plan_positions(plan, start)
