@@ -184,16 +184,23 @@ def get_ant_performer(recipe_name: str, maze: str, expert, root: Path | None = N
                       dataset_root: Path | None = None) -> tuple[DQLPolicy, dict]:
     """The `recipe_name` ant performer of `maze` (trained first, on `expert`'s navigate data, if
     missing and allowed; `expert`: a callable returning (policy, weights id), called only then)."""
+    directory = ant_performer_dir(recipe_name, maze, root)
+    return _trained(recipe_name, directory, f"antmaze-{maze}", f"--ant {maze} --expert checkpoints/ant_expert",
+                    train_if_missing and (lambda: train_ant_performer(recipe_name, maze, expert(), directory,
+                                                                      dataset_root, progress=False)), ANT_KIND)
+
+
+def _trained(recipe_name: str, directory: Path, name: str, flags: str, train, kind: str) -> tuple[DQLPolicy, dict]:
+    """The performer in `directory` (of recipe `recipe_name`, for `name`), made by `train()` first if
+    missing; `train` False: a missing one is a ConfigError naming the `performer` command (`flags`)."""
     if recipe_name not in performer_recipe_names():
         raise choice("performer recipe", recipe_name, performer_recipe_names())
-    directory = ant_performer_dir(recipe_name, maze, root)
     if not (directory / "config.json").exists():
-        if not train_if_missing:
-            raise ConfigError(f"no {recipe_name!r} performer for antmaze-{maze} at {directory}; train it with "
-                              f"`python -m mctd performer --recipe {recipe_name} --ant {maze} --expert "
-                              f"checkpoints/ant_expert --out {directory}`")
-        train_ant_performer(recipe_name, maze, expert(), directory, dataset_root, progress=False)
-    return load_performer(directory, ANT_KIND)
+        if not train:
+            raise ConfigError(f"no {recipe_name!r} performer for {name} at {directory}; train it with "
+                              f"`python -m mctd performer --recipe {recipe_name} {flags} --out {directory}`")
+        train()
+    return load_performer(directory, kind)
 
 
 def has_performer(recipe_name: str, cubes: str, root: Path | None = None) -> bool:
@@ -203,12 +210,7 @@ def has_performer(recipe_name: str, cubes: str, root: Path | None = None) -> boo
 def get_performer(recipe_name: str, cubes: str, root: Path | None = None, train_if_missing: bool = False,
                   dataset_root: Path | None = None) -> tuple[DQLPolicy, dict]:
     """The `recipe_name` performer trained on `cubes`' play data (trained first if missing and allowed)."""
-    if recipe_name not in performer_recipe_names():
-        raise choice("performer recipe", recipe_name, performer_recipe_names())
     directory = performer_dir(recipe_name, cubes, root)
-    if not (directory / "config.json").exists():
-        if not train_if_missing:
-            raise ConfigError(f"no {recipe_name!r} performer for cube-{cubes} at {directory}; train it with "
-                              f"`python -m mctd performer --recipe {recipe_name} --cubes {cubes} --out {directory}`")
-        train_performer(recipe_name, cubes, directory, dataset_root, progress=False)
-    return load_performer(directory)
+    return _trained(recipe_name, directory, f"cube-{cubes}", f"--cubes {cubes}",
+                    train_if_missing and (lambda: train_performer(recipe_name, cubes, directory, dataset_root,
+                                                                  progress=False)), KIND)
