@@ -19,26 +19,35 @@ from mctd.planners.guidance import goal_guidance
 from mctd.planners.registry import default_params
 from mctd.tasks import get_task
 
-N = int(sys.argv[1]) if len(sys.argv) > 1 else 10
-PRESET = sys.argv[2] if len(sys.argv) > 2 else "cpu"
-ROOT = sys.argv[3] if len(sys.argv) > 3 else None
-model, task = load_model_and_task(PRESET, "visual-pointmaze-medium", ROOT)
-point = get_task("pointmaze-medium", frame_stride=model.frame_stride)
-scales = default_params("mctd", task)["guidance_scales"]
-env = task.make_env()
-totals = [0, 0, 0]   # plans, plans without a warp, plans reaching the goal before one
-print(f"{PRESET} step {model.config['step']}: {N} plans per task and scale; evaluator: warp {task.warp_threshold}, median of {task.warp_smoothing}; "
-      f"token = {model.frame_stack} frames; scales {scales}")
-for task_id in task.task_ids:
-    frame, goal = task.reset(env, task_id, seed=0)
-    start = task.encode(frame)
-    s = torch.tensor(np.repeat(start[None], N, 0), dtype=torch.float32)
-    g = torch.tensor(np.repeat(goal[None], N, 0), dtype=torch.float32)
-    true_start, true_goal = point.task_start_goal(task_id)
-    for scale in scales:
-        gen = torch.Generator().manual_seed(0)
-        guide = goal_guidance(task, model, s, g) if scale else None
-        plans = sample_plans(model, s, guide, scale, model.native_schedule, generator=gen).cpu().numpy()
+
+def one_pass_plans(model, task, n: int):
+    """(task id, scale, start z, goal z, plans (n, frames, latent)) for each of the task's 5 tasks (seed 0)
+    at each of the tree's guidance scales: one-pass plans sampled as Diffusion Forcing samples them, seeded."""
+    env = task.make_env()
+    for task_id in task.task_ids:
+        frame, goal = task.reset(env, task_id, seed=0)
+        start = task.encode(frame)
+        s = torch.tensor(np.repeat(start[None], n, 0), dtype=torch.float32)
+        g = torch.tensor(np.repeat(goal[None], n, 0), dtype=torch.float32)
+        for scale in default_params("mctd", task)["guidance_scales"]:
+            guide = goal_guidance(task, model, s, g) if scale else None
+            plans = sample_plans(model, s, guide, scale, model.native_schedule,
+                                 generator=torch.Generator().manual_seed(0)).cpu().numpy()
+            yield task_id, scale, start, goal, plans
+    env.close()
+
+
+def main() -> None:
+    n = int(sys.argv[1]) if len(sys.argv) > 1 else 10
+    preset = sys.argv[2] if len(sys.argv) > 2 else "cpu"
+    model, task = load_model_and_task(preset, "visual-pointmaze-medium", sys.argv[3] if len(sys.argv) > 3 else None)
+    point = get_task("pointmaze-medium", frame_stride=model.frame_stride)
+    scales = default_params("mctd", task)["guidance_scales"]
+    totals = [0, 0, 0]   # plans, plans without a warp, plans reaching the goal before one
+    print(f"{preset} step {model.config['step']}: {n} plans per task and scale; evaluator: warp {task.warp_threshold}, "
+          f"median of {task.warp_smoothing}; token = {model.frame_stack} frames; scales {scales}")
+    for task_id, scale, start, goal, plans in one_pass_plans(model, task, n):
+        true_start = point.task_start_goal(task_id)[0]
         warp_at, reach, wall_free, max_step = [], 0, 0, []
         for plan in plans:
             pos, origin = task.plan_positions(plan, start)
@@ -50,9 +59,12 @@ for task_id in task.task_ids:
             wall_free += point.geometry.wall_touch(np.concatenate([true_start[None, :2], pos])) is None
         warped = [w for w in warp_at if w is not None]
         boundary = sum(w % model.frame_stack == 0 for w in warped)
-        print(f"task {task_id} scale {scale:4}: warp {len(warped):2}/{N} (first at frames {sorted(warped)[:6]}, "
+        print(f"task {task_id} scale {scale:4}: warp {len(warped):2}/{n} (first at frames {sorted(warped)[:6]}, "
               f"{boundary} at a token boundary), max step median {np.median(max_step):5.1f}; "
-              f"reach goal before a warp {reach}/{N}; estimated track wall-free {wall_free}/{N}")
-        totals = [t + v for t, v in zip(totals, (N, N - len(warped), reach))]
-print(f"all: {totals[1]} of {totals[0]} plans without a warp, {totals[2]} reach the goal before one")
-env.close()
+              f"reach goal before a warp {reach}/{n}; estimated track wall-free {wall_free}/{n}")
+        totals = [t + v for t, v in zip(totals, (n, n - len(warped), reach))]
+    print(f"all: {totals[1]} of {totals[0]} plans without a warp, {totals[2]} reach the goal before one")
+
+
+if __name__ == "__main__":
+    main()

@@ -13,9 +13,8 @@ import sys
 import numpy as np
 import torch
 
-from mctd.diffusion.sampling import sample_plans
+from latent_plans import one_pass_plans
 from mctd.eval.cells import load_model_and_task
-from mctd.planners.guidance import goal_guidance
 from mctd.planners.registry import default_params
 
 N = int(sys.argv[1]) if len(sys.argv) > 1 else 10
@@ -24,7 +23,6 @@ ROOT = sys.argv[3] if len(sys.argv) > 3 else None
 model, task = load_model_and_task(PRESET, "visual-pointmaze-medium", ROOT)
 vae = task.models.vae
 scales = default_params("mctd", task)["guidance_scales"]
-env = task.make_env()
 
 
 def project(plan: np.ndarray) -> np.ndarray:
@@ -33,24 +31,15 @@ def project(plan: np.ndarray) -> np.ndarray:
 
 
 counts = {"planned": [0, 0, []], "projected": [0, 0, []]}   # plans without a warp, reaching the goal, max steps
-for task_id in task.task_ids:
-    frame, goal = task.reset(env, task_id, seed=0)
-    start = task.encode(frame)
-    s = torch.tensor(np.repeat(start[None], N, 0), dtype=torch.float32)
-    g = torch.tensor(np.repeat(goal[None], N, 0), dtype=torch.float32)
-    for scale in scales:
-        guide = goal_guidance(task, model, s, g) if scale else None
-        plans = sample_plans(model, s, guide, scale, model.native_schedule,
-                             generator=torch.Generator().manual_seed(0)).cpu().numpy()
-        for plan in plans:
-            for name, p in (("planned", plan), ("projected", project(plan))):
-                pos, origin = task.plan_positions(p, start)
-                counts[name][0] += not task.warps(p, start)
-                counts[name][1] += task.goal_step(p, start, goal) is not None
-                counts[name][2].append(np.linalg.norm(np.diff(np.concatenate([origin[None], pos]), axis=0), axis=-1).max())
+for _, _, start, goal, plans in one_pass_plans(model, task, N):
+    for plan in plans:
+        for name, p in (("planned", plan), ("projected", project(plan))):
+            pos, origin = task.plan_positions(p, start)
+            counts[name][0] += not task.warps(p, start)
+            counts[name][1] += task.goal_step(p, start, goal) is not None
+            counts[name][2].append(np.linalg.norm(np.diff(np.concatenate([origin[None], pos]), axis=0), axis=-1).max())
 total = N * len(scales) * len(task.task_ids)
 print(f"{PRESET} step {model.config['step']}: {total} one-pass plans on medium ({N} per task and scale, scales {scales})")
 for name, (free, reach, steps) in counts.items():
     print(f"{name:9s}: {free} without a warp, {reach} goal-reaching without a warp, "
           f"largest step per plan median {np.median(steps):.1f} units (p10 {np.quantile(steps, 0.1):.1f})")
-env.close()
