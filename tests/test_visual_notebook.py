@@ -23,6 +23,12 @@ def test_notebook_03_runs_in_small_mode(tmp_path):
     failed = sum(r.endswith(",ours") and ",success,0.0," in r for r in rows)
     split = (tmp_path / "figures" / "table3_visual_failures.csv").read_text().splitlines()[1:]
     assert len(split) == 2 * failed   # each column with a failed episode: plan reached the goal or not
+    import csv
+    classes = list(csv.DictReader((tmp_path / "figures" / "table3_visual_failure_classes.csv").open()))
+    shares = {}
+    for r in classes:  # section 01's four classes per column with a reproduced failure, their shares summing to 1
+        shares.setdefault(r["method"], []).append(float(r["mean"]))
+    assert shares and len(shares) <= failed and all(len(v) == 4 and abs(sum(v) - 1) < 1e-9 for v in shares.values())
     for name in ("visual_models_medium.csv", "reconstructions_medium.png", "plans_medium.png", "frames_medium.png"):
         assert (tmp_path / "figures" / name).exists(), name
     cells = json.loads(out.read_text())["cells"]

@@ -247,6 +247,30 @@ def test_guidance_and_evaluator_read_estimated_positions(task):
     assert j_arrive < 0.5 * j_stay
 
 
+def test_failed_episodes_are_classified_on_estimated_positions_against_the_mazes_walls(task):
+    from mctd.sections.maze_failures import classify_episode
+
+    def latents(points):  # the fixture's estimator reads xy = 5 z[:2]
+        return np.concatenate([np.asarray(points, dtype=float) / 5, np.zeros((len(points), TINY.latent - 2))], 1)
+
+    def episode(plan, rollout):
+        return dict(plans=[dict(plan=latents(plan), start=latents([(8.0, 8.0)])[0])], goal=latents([(12.0, 12.0)])[0],
+                    rollout=latents(rollout))
+
+    def leg(a, b):  # 0.5 units a planned frame: under the ball's top speed over 5 env steps
+        return np.linspace(a, b, 9)[1:]
+
+    # medium's cell (8, 12) is a wall block, (12, 8) a corridor: two ways from (8, 8) to the goal (12, 12)
+    through = np.concatenate([leg((8, 8), (8, 12)), leg((8, 12), (12, 12))])
+    around = np.concatenate([leg((8, 8), (12, 8)), leg((12, 8), (12, 12))])
+    stuck = np.full((20, 2), 8.0)
+    found = classify_episode(task, episode(through, stuck))
+    assert found["failure"] == "wall_crossing" and found["wall_cell"] == [4, 3]
+    assert found["goal_frame"] == task.goal_step(latents(through), latents([(8.0, 8.0)])[0], latents([(12.0, 12.0)])[0])
+    assert classify_episode(task, episode(around, stuck))["failure"] == "controller"
+    assert classify_episode(task, episode(stuck, stuck))["failure"] == "no_goal_plan"
+
+
 def test_the_evaluator_reads_a_running_median_so_one_stray_estimate_is_no_warp(task):
     assert running_median(np.array([[0.0], [9.0], [1.0], [2.0]]), 3)[:, 0].tolist() == [1.0, 1.0, 2.0, 2.0]  # ends: 3 rows
     assert running_median(np.array([[0.0], [9.0]]), 1)[:, 0].tolist() == [0.0, 9.0]
@@ -288,6 +312,25 @@ def test_bad_input_names_the_choices(models_root):
     with pytest.raises(ConfigError, match="no visual models"):
         VisualModels.load("large", models_root)
     assert get_task("visual-pointmaze-large").name == "visual-pointmaze-large"
+
+
+def test_guidance_holds_the_start_for_the_releases_ten_env_steps_and_its_span_joins_the_key(models_root):
+    """The release pulls its first 10 dense frames (10 env steps) to the start: 2 planned frames 5 steps apart,
+    10 one apart; J at the start stays low over that span only, and the span is part of an episode's key."""
+    sparse, dense = (VisualPointMaze("medium", frame_stride=s, models_root=models_root) for s in (5, 1))
+    assert (sparse.start_frames, dense.start_frames) == (2, 10)
+    start, goal = torch.tensor([[0.6, 0.6] + [0] * 6]).float(), torch.tensor([[3.0, 3.0] + [0] * 6]).float()
+    leave_at = {k: np.repeat(goal.numpy()[None], 12, 1) for k in (1, 2, 3)}
+    for k, plan in leave_at.items():
+        plan[0, :k] = start.numpy()   # at the start for k planned frames, then at the goal
+    j = {k: sparse.guidance_objective(torch.tensor(x).float(), start, goal).item() for k, x in leave_at.items()}
+    assert j[2] < j[1] and j[2] < j[3]  # leaving after the 2 frames of the span is what J prefers
+    held = VisualPointMaze("medium", models_root=models_root, start_frames=10)
+    assert perception_setting(sparse)["guidance"] == dict(start_frames=2, guidance_start_weight=20.0,
+                                                          guidance_tanh_scale=2.0)
+    assert perception_setting(held)["guidance"]["start_frames"] == 10
+    with pytest.raises(ConfigError, match="start_frames must be >= 1, got 0"):
+        VisualPointMaze("medium", models_root=models_root, start_frames=0)
 
 
 def test_small_mode_makes_every_model_and_plays_an_episode_from_frames(tmp_path):

@@ -53,11 +53,12 @@ def load_model_and_task(preset: str, task_name: str, checkpoints_root=None, trai
 
 def perception_setting(task) -> dict:
     """What a visual task's episodes hash besides the planner: its perception models' weights, how its
-    evaluator reads estimated positions, the renderer of its frames and, composited, the sprites' file."""
+    evaluator reads estimated positions, its guidance J's constants, the renderer of its frames and,
+    composited, the sprites' file."""
     directory = task.models.directory
     out = {"perception": ",".join(f"{n}:{weights_id(directory / n)}" for n in ("vae", "estimator", "inverse_dynamics")),
            "evaluator": dict({k: getattr(task, k) for k in task.evaluator_settings}, revision=task.evaluator_revision),
-           "renderer": task.renderer}
+           "guidance": {k: getattr(task, k) for k in task.guidance_settings}, "renderer": task.renderer}
     if task.renderer == "composite":
         out["sprites"] = sprites_id(task.maze)
     return out

@@ -1,7 +1,8 @@
 """Where Table 1's failed episodes go: each one re-run with its plan and rollout kept, classified
 (`mctd.eval.failures`), one table per maze and column: the MCTD columns (`mctd_failures`) and the
 baselines' (`baseline_failures`: Diffuser, Diffuser-Replanning, Diffusion Forcing; a replanning
-episode is classified by its first plan)."""
+episode is classified by its first plan). Table 3's (the visual maze) are classified the same way,
+on the positions the estimator reads off the latents (`classify_episode`)."""
 from __future__ import annotations
 
 import time
@@ -19,6 +20,8 @@ from mctd.eval.tables import row, write_table
 from mctd.planners.registry import build_planner, model_preset
 from mctd.sections.maze import table_columns
 from mctd.sections.paper_table import column_setting
+from mctd.tasks import get_task
+from mctd.tasks.visual_pointmaze import VisualPointMaze
 
 FAILURES = "failures.jsonl"  # one classified failure per line, keyed as the episode it re-ran
 BASELINES = ("diffuser", "diffuser_replanning", "diffusion_forcing")  # the baseline_failures table's methods
@@ -31,6 +34,22 @@ def exhausted_without_plan(record: dict) -> bool:
     params = record["params"]
     return (not record["success"] and params.get("early_stop", True) and params.get("stop_on") == "simulation"
             and record["searches"] >= params["max_search"])
+
+
+def classify_episode(task, episode: dict) -> dict:
+    """The failure class of a failed episode re-run with its trajectory (`run_episode`), by its first
+    plan. A visual maze's latents are read as the position estimator reads them (the plan as its
+    evaluator does, `plan_positions`; the observed frames' latents for the rollout, mean error ~0.06)
+    and measured against the walls of the point maze it shows (evaluation only: the planner never sees
+    them), with the visual evaluator's warp threshold and goal radius, so the goal frame is the one
+    the visual evaluator found."""
+    first = episode["plans"][0]
+    if not isinstance(task, VisualPointMaze):
+        return classify_failure(task, first["plan"], first["start"], episode["goal"], episode["rollout"])
+    plan, start = task.plan_positions(first["plan"], first["start"])
+    walls = get_task(f"pointmaze-{task.maze}", frame_stride=task.frame_stride, warp_threshold=task.warp_threshold,
+                     goal_radius=task.goal_radius)
+    return classify_failure(walls, plan, start, task.estimate(episode["goal"]), task.estimate(episode["rollout"]))
 
 
 def mctd_columns(overrides: dict | None = None) -> list[tuple]:
@@ -46,20 +65,21 @@ def baseline_columns(overrides: dict | None = None) -> list[tuple]:
 def failure_section(preset: str, mazes: list[str], task_ids: list[int], seeds: list[int], out_dir: Path,
                     overrides: dict | None = None, checkpoints_root: Path | None = None,
                     columns: list[tuple] | None = None, run_missing: bool = True, progress: bool = False,
-                    threads: int = 1, table: str = "mctd_failures") -> list[dict]:
+                    threads: int = 1, table: str = "mctd_failures", task_prefix: str = "pointmaze-") -> list[dict]:
     """Classify every failed episode of `columns` [(label, method, planner overrides)] (default: Table
     1's MCTD columns with `overrides`) in the store in `out_dir`; write `table` (per maze and
     column: the fraction of failures in each class, n = reproduced failures classified) and
     provenance. Classifications are kept in `failures.jsonl`; with `run_missing=False` only those are
     tabulated (nothing re-runs). A re-run that does not fail as the stored episode did is kept with
-    `reproduced: false` and counted in no class."""
+    `reproduced: false` and counted in no class. `task_prefix`: the tasks are `<task_prefix><maze>`
+    ("visual-pointmaze-": Table 3's, with its columns passed as `columns`)."""
     torch.set_num_threads(threads)
     t0, out_dir = time.perf_counter(), Path(out_dir)
     columns = mctd_columns(overrides) if columns is None else columns
     store, kept = EpisodeStore(out_dir / "episodes.jsonl"), EpisodeStore(out_dir / FAILURES)
     rows, counts = [], {}
     for maze in mazes:
-        task_name = f"pointmaze-{maze}"
+        task_name = f"{task_prefix}{maze}"
         for label, method, params in columns:
             records = run_sweep(store, preset, [task_name], [], task_ids, seeds, checkpoints_root=checkpoints_root,
                                 progress=progress, variants=[(label, method, params)], run_missing=False)
@@ -74,8 +94,7 @@ def failure_section(preset: str, mazes: list[str], task_ids: list[int], seeds: l
                 planner, horizon, _ = build_planner(method, model, task, params)
                 for r in todo:
                     ep = run_episode(task, planner, r["task_id"], r["seed"], horizon, keep_trajectory=True)
-                    first = ep["plans"][0]
-                    found = classify_failure(task, first["plan"], first["start"], ep["goal"], ep["rollout"])
+                    found = classify_episode(task, ep)
                     kept.append(dict(found, key=r["key"], task=task_name, task_id=r["task_id"], seed=r["seed"],
                                      reproduced=not ep["success"]))
             classified = [kept.records[r["key"]] for r in failed if r["key"] in kept]

@@ -24,6 +24,7 @@ from mctd.eval.sweep import run_sweep
 from mctd.planners.registry import build_planner, model_preset
 from mctd.eval.tables import write_table
 from mctd.sections.maze import FAST_MCTD, RELEASE_MCTD
+from mctd.sections.maze_failures import failure_section
 from mctd.sections.paper_table import run_table
 from mctd.tasks import pointmaze_data, visual_data
 from mctd.tasks.visual_frames import BallCompositor, MujocoFrames, fidelity, probe_positions
@@ -78,6 +79,20 @@ def table3(preset: str, mazes: list[str], task_ids: list[int], seeds: list[int],
     return run_table("table3_visual", columns, preset, [f"visual-pointmaze-{m}" for m in mazes], task_ids, seeds,
                      out_dir, checkpoints_root, train_if_missing, progress, run_missing, dict(mazes=mazes),
                      split_failures=True)  # the inverse dynamics is a learned performer too
+
+
+def table3_failure_classes(preset: str, mazes: list[str], task_ids: list[int], seeds: list[int], out_dir: Path,
+                           methods: list[str] | None = None, overrides: dict | None = None,
+                           checkpoints_root: Path | None = None, run_missing: bool = True) -> list[dict]:
+    """Section 01's failure classes (no goal-reaching plan, through a wall, too fast, the performer)
+    for Table 3's failed episodes in `out_dir`'s store (`methods`: those columns only), each re-run once
+    with its trajectory (`sections.maze_failures`, kept in failures.jsonl), into
+    `table3_visual_failure_classes`; `run_missing=False` tabulates the kept classifications only."""
+    columns = [(label, m, dict(o, **(overrides or {}).get(m, {}))) for label, m, o in TABLE3_COLUMNS
+               if methods is None or m in methods]
+    return failure_section(preset, mazes, task_ids, seeds, out_dir, checkpoints_root=checkpoints_root, columns=columns,
+                           run_missing=run_missing,
+                           table="table3_visual_failure_classes", task_prefix="visual-pointmaze-")
 
 
 def frames_check(maze: str, probes: int) -> dict:

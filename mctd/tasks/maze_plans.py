@@ -6,8 +6,18 @@ maze plans latents and judges the positions its estimator reads off them (`Visua
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import torch
+
+# J's "stay at the start" span in the release: its first 10 frames, dense (one a env step), so 10 env steps.
+RELEASE_START_STEPS = 10
+
+
+def release_start_frames(frame_stride: int) -> int:
+    """The planned frames that span the release's RELEASE_START_STEPS env steps at `frame_stride` (2 at 5)."""
+    return math.ceil(RELEASE_START_STEPS / int(frame_stride))
 
 
 class PositionPlans:
@@ -19,7 +29,8 @@ class PositionPlans:
         goal_radius: a planned frame within this distance reaches the goal (release: 2.0).
         guidance_start_weight: weight of the "stay at the start" term on the first token (release: 20).
         guidance_tanh_scale: J uses tanh(distance / scale) in normalised units (release: 2).
-        start_frames: planned frames pulled to the start by guidance (one token: release 10).
+        start_frames: planned frames pulled to the start by guidance (release: 10 dense frames, 10 env
+            steps; `release_start_frames` gives that span on sparse plans).
     """
 
     def __init__(self, frame_stride: int = 1, warp_threshold: float | None = None, goal_radius: float = 2.0,

@@ -20,7 +20,7 @@ import torch
 
 from mctd.errors import ConfigError, choice
 from mctd.tasks.base import Task
-from mctd.tasks.maze_plans import PositionPlans
+from mctd.tasks.maze_plans import PositionPlans, release_start_frames
 from mctd.tasks.pointmaze import EPISODE_STEPS, MAZES, make_ogbench_env
 from mctd.tasks.visual_frames import RENDERERS, frame_renderer
 from mctd.visual.models import VISUAL_MAZES, VisualModels
@@ -88,19 +88,23 @@ class VisualPointMaze(PositionPlans, Task):
         warp_threshold: the evaluator's largest step between planned frames (default WARP_THRESHOLD).
         warp_smoothing: planned frames (start included) in the running median of the estimated
             positions that the evaluator's warp and goal checks read (odd; 1: the raw estimates).
-        goal_radius, guidance_start_weight, guidance_tanh_scale, start_frames: the point maze's
-            evaluator and J (`PositionPlans`), on estimated positions.
+        goal_radius, guidance_start_weight, guidance_tanh_scale: the point maze's evaluator and J
+            (`PositionPlans`), on estimated positions.
+        start_frames: planned frames J pulls to the start (default: the release's 10 env steps, 2
+            frames at stride 5; the point maze's 10 frames are 50 env steps on sparse plans, all that
+            Diffusion Forcing and MCTD-Replanning execute before replanning: docs/visual-maze.md).
     """
 
     task_ids = (1, 2, 3, 4, 5)
     episode_steps = EPISODE_STEPS
     evaluator_settings = ("warp_threshold", "warp_smoothing", "goal_radius")
     evaluator_revision = 2  # 2: the start read as observed, not smoothed with the plan (joins the episode key)
+    guidance_settings = ("start_frames", "guidance_start_weight", "guidance_tanh_scale")  # join the key too
     guidance_units = "real"
 
     def __init__(self, maze: str = "medium", frame_stride: int = 5, renderer: str = "composite",
                  models_root: Path | None = None, warp_threshold: float = WARP_THRESHOLD,
-                 warp_smoothing: int = WARP_SMOOTHING, goal_radius: float = 2.0, guidance_start_weight: float = 20.0, guidance_tanh_scale: float = 2.0, start_frames: int = 10):
+                 warp_smoothing: int = WARP_SMOOTHING, goal_radius: float = 2.0, guidance_start_weight: float = 20.0, guidance_tanh_scale: float = 2.0, start_frames: int | None = None):
         if maze not in VISUAL_MAZES:
             raise choice("visual maze", maze, VISUAL_MAZES)
         if renderer not in RENDERERS:
@@ -111,6 +115,9 @@ class VisualPointMaze(PositionPlans, Task):
         self.maze, self.frame_stride, self.renderer, self.models_root = maze, int(frame_stride), renderer, models_root
         self.name = f"visual-pointmaze-{maze}"
         self.horizon = MAZES[maze]["horizon"]
+        start_frames = release_start_frames(self.frame_stride) if start_frames is None else int(start_frames)
+        if start_frames < 1:
+            raise ConfigError(f"start_frames must be >= 1, got {start_frames!r}")
         PositionPlans.__init__(self, self.frame_stride, warp_threshold, goal_radius, guidance_start_weight,
                                guidance_tanh_scale, start_frames)
         self._generator = torch.Generator().manual_seed(0)
