@@ -94,8 +94,9 @@ for maze in medium large; do
   stage cpu "visual-pointmaze-$maze"
   stage diffuser_cpu "visual-pointmaze-$maze"
 done
-# visual medium plans with the U-Net (cpu's tasks mapping): the transformer's latent plans leap between tokens
+# both visual mazes plan with the U-Net (cpu's tasks mapping): the transformer's latent plans leap between tokens
 stage cpu_unet visual-pointmaze-medium
+stage cpu_unet visual-pointmaze-large
 # The ant maze's expert (checkpoints/ant_expert/: the source of the ant datasets), then per maze its
 # performer and planners on the committed expert's navigate data (generated on first use, ~1 CPU-hour a maze).
 expert

@@ -16,6 +16,6 @@ train: {steps: 15000, batch_size: 256, lr: 5.0e-4, weight_decay: 1.0e-4, warmup_
 # the lowest median planning time; experiments/planning_speed/table.md) picks cpu_unet_36k on large
 # and cpu_unet_low_lr_ema_snr100 on giant. This transformer's recipe for them is still
 # `train --preset cpu --task pointmaze-large` (or -giant).
-# On the visual medium maze it is cpu_unet (Table 3's MCTD: this transformer's latent plans leap between
+# On both visual mazes it is cpu_unet (Table 3's MCTD: this transformer's latent plans leap between
 # its 10-frame tokens, the U-Net's one frame a token do not: docs/visual-maze.md "Planning").
-tasks: {pointmaze-large: cpu_unet_36k, visual-pointmaze-medium: cpu_unet, pointmaze-giant: cpu_unet_low_lr_ema_snr100, cube-single: cube_cpu, cube-double: cube_cpu, cube-triple: cube_cpu, cube-quadruple: cube_cpu}
+tasks: {pointmaze-large: cpu_unet_36k, visual-pointmaze-medium: cpu_unet, visual-pointmaze-large: cpu_unet, pointmaze-giant: cpu_unet_low_lr_ema_snr100, cube-single: cube_cpu, cube-double: cube_cpu, cube-triple: cube_cpu, cube-quadruple: cube_cpu}
