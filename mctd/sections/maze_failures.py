@@ -6,6 +6,7 @@ on the positions the estimator reads off the latents (`classify_episode`)."""
 from __future__ import annotations
 
 import time
+from functools import lru_cache
 from pathlib import Path
 
 import torch
@@ -36,6 +37,13 @@ def exhausted_without_plan(record: dict) -> bool:
             and record["searches"] >= params["max_search"])
 
 
+@lru_cache(maxsize=None)
+def measuring_maze(maze: str, frame_stride: int, warp_threshold: float, goal_radius: float):
+    """The point maze whose walls measure a visual episode, built once per setting (its geometry is cached on it)."""
+    return get_task(f"pointmaze-{maze}", frame_stride=frame_stride, warp_threshold=warp_threshold,
+                    goal_radius=goal_radius)
+
+
 def classify_episode(task, episode: dict) -> dict:
     """The failure class of a failed episode re-run with its trajectory (`run_episode`), by its first
     plan. A visual maze's latents are read as the position estimator reads them (the plan as its
@@ -47,8 +55,7 @@ def classify_episode(task, episode: dict) -> dict:
     if not isinstance(task, VisualPointMaze):
         return classify_failure(task, first["plan"], first["start"], episode["goal"], episode["rollout"])
     plan, start = task.plan_positions(first["plan"], first["start"])
-    walls = get_task(f"pointmaze-{task.maze}", frame_stride=task.frame_stride, warp_threshold=task.warp_threshold,
-                     goal_radius=task.goal_radius)
+    walls = measuring_maze(task.maze, task.frame_stride, task.warp_threshold, task.goal_radius)
     return classify_failure(walls, plan, start, task.estimate(episode["goal"]), task.estimate(episode["rollout"]))
 
 

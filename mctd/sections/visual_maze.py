@@ -65,18 +65,24 @@ def renderer_check(preset: str, mazes: list[str], task_ids: list[int], seeds: li
             for (t, i, s), e in sorted(episodes.items())]
 
 
+def table3_columns(methods: list[str] | None = None, overrides: dict | None = None) -> list[tuple]:
+    """Table 3's columns (`methods`: those only; an unknown one is a ConfigError naming the choices),
+    `overrides` {method: {parameter: value}} on top of every column of that method."""
+    known = [m for _, m, _ in TABLE3_COLUMNS]
+    for m in methods or ():
+        if m not in known:
+            raise choice("Table 3 method", m, known)
+    return [(label, m, dict(o, **(overrides or {}).get(m, {}))) for label, m, o in TABLE3_COLUMNS
+            if methods is None or m in methods]
+
+
 def table3(preset: str, mazes: list[str], task_ids: list[int], seeds: list[int], out_dir: Path,
            methods: list[str] | None = None, overrides: dict | None = None, checkpoints_root: Path | None = None,
            train_if_missing: bool = False, progress: bool = True, run_missing: bool = True) -> list[dict]:
     """Run (resuming) Table 3 on the visual mazes `mazes` ("medium", "large") into `out_dir`;
     `overrides` {method: {parameter: value}} go on top of every column of that method."""
-    known = [m for _, m, _ in TABLE3_COLUMNS]
-    for m in methods or ():
-        if m not in known:
-            raise choice("Table 3 method", m, known)
-    columns = [(label, m, dict(o, **(overrides or {}).get(m, {}))) for label, m, o in TABLE3_COLUMNS
-               if methods is None or m in methods]
-    return run_table("table3_visual", columns, preset, [f"visual-pointmaze-{m}" for m in mazes], task_ids, seeds,
+    return run_table("table3_visual", table3_columns(methods, overrides), preset, [f"visual-pointmaze-{m}" for m in mazes],
+                     task_ids, seeds,
                      out_dir, checkpoints_root, train_if_missing, progress, run_missing, dict(mazes=mazes),
                      split_failures=True)  # the inverse dynamics is a learned performer too
 
@@ -88,9 +94,8 @@ def table3_failure_classes(preset: str, mazes: list[str], task_ids: list[int], s
     for Table 3's failed episodes in `out_dir`'s store (`methods`: those columns only), each re-run once
     with its trajectory (`sections.maze_failures`, kept in failures.jsonl), into
     `table3_visual_failure_classes`; `run_missing=False` tabulates the kept classifications only."""
-    columns = [(label, m, dict(o, **(overrides or {}).get(m, {}))) for label, m, o in TABLE3_COLUMNS
-               if methods is None or m in methods]
-    return failure_section(preset, mazes, task_ids, seeds, out_dir, checkpoints_root=checkpoints_root, columns=columns,
+    return failure_section(preset, mazes, task_ids, seeds, out_dir, checkpoints_root=checkpoints_root,
+                           columns=table3_columns(methods, overrides),
                            run_missing=run_missing,
                            table="table3_visual_failure_classes", task_prefix="visual-pointmaze-")
 
