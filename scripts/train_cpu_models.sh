@@ -87,16 +87,15 @@ for cubes in single double triple quadruple; do
   stage diffuser_cube_cpu "cube-$cubes"
   performer cpu "$cubes"
 done
-# The visual point maze (03_visual_maze): each maze's perception models, then its planner (cpu) and
-# Diffuser twin (diffuser_cpu) trained on their latents.
+# The visual point maze (03_visual_maze): each maze's perception models, then its planner and Diffuser
+# twin (diffuser_cpu) trained on their latents. Both mazes plan with the U-Net (cpu's tasks mapping):
+# the transformer's latent plans leap between its tokens (`train --preset cpu --task
+# visual-pointmaze-medium` still trains it; docs/visual-maze.md "Planning").
 for maze in medium large; do
   visual cpu "$maze"
-  stage cpu "visual-pointmaze-$maze"
+  stage cpu_unet "visual-pointmaze-$maze"
   stage diffuser_cpu "visual-pointmaze-$maze"
 done
-# both visual mazes plan with the U-Net (cpu's tasks mapping): the transformer's latent plans leap between tokens
-stage cpu_unet visual-pointmaze-medium
-stage cpu_unet visual-pointmaze-large
 # The ant maze's expert (checkpoints/ant_expert/: the source of the ant datasets), then per maze its
 # performer and planners on the committed expert's navigate data (generated on first use, ~1 CPU-hour a maze).
 expert
