@@ -6,6 +6,7 @@ import pytest
 import mctd.eval.keys as keys
 import mctd.planners.registry as registry
 from mctd.eval.keys import SCHEMA, live_key, record_setting_hash, setting_hash
+from mctd.eval.cells import guidance_setting, prepare_cell
 from mctd.eval.store import EpisodeStore
 from mctd.tasks import get_task
 
@@ -35,7 +36,7 @@ def test_every_committed_episode_answers_to_the_key_its_own_record_gives():
     assert len(records) > 4000  # the notebooks' episodes were migrated (scripts/migrate_stores.py)
     for rec in records:
         assert setting_hash(rec["task"], rec["method"], rec["params"]) == rec["param_hash"], rec["key"]
-        if set(keys.INTRODUCED.get(rec["method"], {})) <= set(rec["params"]):  # nothing added since it ran
+        if set(keys.introduced(rec["task"], rec["method"])) <= set(rec["params"]):  # nothing added since it ran
             assert record_setting_hash(rec) == rec["param_hash"] and live_key(rec) == rec["key"], rec["key"]
 
 
@@ -45,7 +46,7 @@ def test_every_parameter_a_planner_resolves_is_in_every_committed_record_or_intr
         key = (rec["method"], rec["task"])
         if key not in names:
             names[key] = set(registry.default_params(rec["method"], get_task(rec["task"])))
-        lacking = names[key] - set(rec["params"]) - set(keys.INTRODUCED.get(rec["method"], {}))
+        lacking = names[key] - set(rec["params"]) - set(keys.introduced(rec["task"], rec["method"]))
         assert not lacking, (f"{rec['key']} lacks {sorted(lacking)}: a parameter added since must be "
                              f"listed in mctd.eval.keys.INTRODUCED with the value earlier episodes ran with")
 
@@ -65,6 +66,22 @@ def test_a_new_planner_parameter_keeps_the_committed_episodes_found(monkeypatch,
     assert len(after) == len(before)
     for k in mctd_keys:
         r = before.records[k]
-        new_key = keys.record_key(r["task"], "mctd", setting_hash(r["task"], "mctd", dict(r["params"], new_knob=7)),
-                                  r["task_id"], r["seed"])
+        now = dict(r["params"], **keys.TASK_INTRODUCED["pointmaze-"], new_knob=7) if "guidance" not in r["params"] \
+            else dict(r["params"], new_knob=7)
+        new_key = keys.record_key(r["task"], "mctd", setting_hash(r["task"], "mctd", now), r["task_id"], r["seed"])
         assert new_key in after and new_key not in before
+
+
+def test_a_point_maze_cell_keys_its_guidance_and_finds_the_episodes_stored_before_it_did():
+    """J's constants joined the position tasks' keys after Table 1 ran: a cell hashes them, and the
+    records stored without them answer to the key of a cell at the values they ran with (10, 20, 2)."""
+    cell = prepare_cell("cpu", "pointmaze-medium", "Diffusion Forcing", "diffusion_forcing", {})
+    assert cell.setting["guidance"] == dict(start_frames=10, guidance_start_weight=20.0, guidance_tanh_scale=2.0)
+    store = EpisodeStore(ROOT / "figures/01_maze/episodes.jsonl")
+    found = [r for k, r in store.records.items() if k.startswith(f"pointmaze-medium|diffusion_forcing|{cell.param_hash}|")]
+    assert len(found) >= 50 and all("guidance" not in r["params"] for r in found)
+    other = prepare_cell("cpu", "pointmaze-medium", "Diffusion Forcing", "diffusion_forcing", {})
+    other.task.start_frames = 2
+    assert guidance_setting(other.task)["guidance"]["start_frames"] == 2
+    assert setting_hash("pointmaze-medium", "diffusion_forcing", dict(cell.setting, **guidance_setting(other.task))) \
+        != cell.param_hash

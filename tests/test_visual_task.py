@@ -15,7 +15,7 @@ from mctd.planners.base import PlanResult
 from mctd.tasks import get_task
 from mctd.tasks import visual_data
 from mctd.tasks.visual_frames import BallCompositor
-from mctd.eval.cells import perception_setting
+from mctd.eval.cells import guidance_setting, perception_setting
 from mctd.tasks.visual_pointmaze import WARP_SMOOTHING, WARP_THRESHOLD, VisualPointMaze, running_median
 from mctd.visual.models import ReadoutConfig, VisualModels, dynamics_pairs, fit_readouts, maze_dir, readouts_stale
 from mctd.visual.training import KIND
@@ -326,9 +326,9 @@ def test_guidance_holds_the_start_for_the_releases_ten_env_steps_and_its_span_jo
     j = {k: sparse.guidance_objective(torch.tensor(x).float(), start, goal).item() for k, x in leave_at.items()}
     assert j[2] < j[1] and j[2] < j[3]  # leaving after the 2 frames of the span is what J prefers
     held = VisualPointMaze("medium", models_root=models_root, start_frames=10)
-    assert perception_setting(sparse)["guidance"] == dict(start_frames=2, guidance_start_weight=20.0,
-                                                          guidance_tanh_scale=2.0)
-    assert perception_setting(held)["guidance"]["start_frames"] == 10
+    assert guidance_setting(sparse)["guidance"] == dict(start_frames=2, guidance_start_weight=20.0,
+                                                        guidance_tanh_scale=2.0)
+    assert guidance_setting(held)["guidance"]["start_frames"] == 10
     with pytest.raises(ConfigError, match="start_frames must be >= 1, got 0"):
         VisualPointMaze("medium", models_root=models_root, start_frames=0)
 

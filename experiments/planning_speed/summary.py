@@ -26,7 +26,7 @@ import numpy as np
 from mctd.checkpoints import has_checkpoint
 from mctd.eval.store import EpisodeStore
 from mctd.eval.keys import setting_hash
-from mctd.eval.cells import episode_setting, load_model_and_task
+from mctd.eval.cells import episode_setting, guidance_setting, load_model_and_task
 from mctd.eval.sweep import seed_success
 from mctd.planners.registry import build_planner
 from mctd.sections.maze import table_columns
@@ -45,7 +45,7 @@ def column_hashes(preset: str, task: str) -> dict[str, str]:
     out = {}
     for label, (method, params) in COLUMNS.items():
         _, _, resolved = build_planner(method, model, task_obj, params)
-        out[setting_hash(task, method, episode_setting(resolved, preset, model))] = label
+        out[setting_hash(task, method, episode_setting(resolved, preset, model, guidance_setting(task_obj)))] = label
     return out
 
 

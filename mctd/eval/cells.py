@@ -51,14 +51,21 @@ def load_model_and_task(preset: str, task_name: str, checkpoints_root=None, trai
     return model, task.to(model.device)
 
 
+def guidance_setting(task) -> dict:
+    """The constants of a position task's guidance J (`PositionPlans.guidance_settings`), which its
+    episodes hash; {} for a task whose J has none there (cubes)."""
+    names = getattr(task, "guidance_settings", ())
+    return {"guidance": {k: getattr(task, k) for k in names}} if names else {}
+
+
 def perception_setting(task) -> dict:
-    """What a visual task's episodes hash besides the planner: its perception models' weights, how its
-    evaluator reads estimated positions, its guidance J's constants, the renderer of its frames and,
-    composited, the sprites' file."""
+    """What a visual task's episodes hash besides the planner and J: its perception models' weights,
+    how its evaluator reads estimated positions, the renderer of its frames and, composited, the
+    sprites' file."""
     directory = task.models.directory
     out = {"perception": ",".join(f"{n}:{weights_id(directory / n)}" for n in ("vae", "estimator", "inverse_dynamics")),
            "evaluator": dict({k: getattr(task, k) for k in task.evaluator_settings}, revision=task.evaluator_revision),
-           "guidance": {k: getattr(task, k) for k in task.guidance_settings}, "renderer": task.renderer}
+           "renderer": task.renderer}
     if task.renderer == "composite":
         out["sprites"] = sprites_id(task.maze)
     return out
@@ -67,7 +74,8 @@ def perception_setting(task) -> dict:
 def episode_setting(params: dict, preset: str, model, performer: dict | None = None, revision: int = 1) -> dict:
     """What an episode's key hashes besides task and method (`mctd.eval.keys`): the resolved planner
     parameters, the planner's code revision past 1 (`Planner.revision`), the planning model's preset,
-    step and weights, and the cube performer's identity."""
+    step and weights, and the task's (`performer`: the performer's identity, J's constants, a visual
+    task's perception)."""
     return dict(params, preset=preset, checkpoint_step=model.config["step"], weights=model.config["weights_id"],
                 **({"revision": revision} if revision > 1 else {}), **(performer or {}))
 
@@ -134,7 +142,7 @@ def prepare_cell(preset: str, task_name: str, label: str, method: str, params_ov
     if task_name in VISUAL_TASKS and horizon % task.frame_stride:
         raise ConfigError(f"{label}: open_loop_horizon {horizon} is not a multiple of {task_name}'s frame "
                           f"stride {task.frame_stride} (its inverse dynamics acts every stride steps)")
-    setting = episode_setting(params, mp, model, performer, planner.revision)
+    setting = episode_setting(params, mp, model, {**performer, **guidance_setting(task)}, planner.revision)
     return Cell(task_name, method, task, planner, horizon, setting, setting_hash(task_name, method, setting), own_env)
 
 

@@ -11,7 +11,9 @@ A planner parameter added later is absent from the records stored before it exis
 with one value of it (the one that leaves the old behaviour unchanged), which `INTRODUCED` names
 per method. `tests/test_keys.py` fails while some parameter that `build_planner` resolves is
 neither stored in every committed record nor listed there, so adding a parameter cannot orphan
-committed episodes silently. A change of a planner's code that alters its episodes at unchanged
+committed episodes silently. A task's setting that joined the key later is completed the same way
+from `TASK_INTRODUCED` (by task-name prefix): the position tasks' guidance J constants
+(`eval.cells.guidance_setting`), which every earlier record ran at the point maze's defaults. A change of a planner's code that alters its episodes at unchanged
 parameters bumps its `revision`, which joins the setting past 1 (`eval.cells.episode_setting`).
 Stores of schema 1 (keys over the parameters that differed from a
 hand-kept list of neutral values) were rewritten once by scripts/migrate_stores.py.
@@ -24,6 +26,10 @@ import json
 SCHEMA = 2
 # method -> {planner parameter added after schema 2: the value every earlier record ran with}.
 INTRODUCED: dict[str, dict[str, object]] = {"greedy": {"subplans": None}}
+# task-name prefix -> {task setting added after schema 2: the value every earlier record ran with}.
+EARLIER_GUIDANCE = {"guidance": {"start_frames": 10, "guidance_start_weight": 20.0, "guidance_tanh_scale": 2.0}}
+TASK_INTRODUCED: dict[str, dict[str, object]] = {
+    "pointmaze-": EARLIER_GUIDANCE, "antmaze-": EARLIER_GUIDANCE, "visual-pointmaze-": EARLIER_GUIDANCE}
 
 
 def setting_hash(task: str, method: str, setting: dict) -> str:
@@ -32,14 +38,20 @@ def setting_hash(task: str, method: str, setting: dict) -> str:
     return hashlib.sha256(blob.encode()).hexdigest()[:12]
 
 
-def completed(method: str, params: dict) -> dict:
-    """A stored record's setting with the parameters added since it ran, at the value it ran with."""
-    return dict(INTRODUCED.get(method, {}), **params)
+def introduced(task: str, method: str) -> dict:
+    """The settings added to `method`'s episodes on `task` since schema 2, at the values earlier ones ran with."""
+    by_task = next((v for prefix, v in TASK_INTRODUCED.items() if task.startswith(prefix)), {})
+    return dict(by_task, **INTRODUCED.get(method, {}))
+
+
+def completed(task: str, method: str, params: dict) -> dict:
+    """A stored record's setting with the settings added since it ran, at the value it ran with."""
+    return dict(introduced(task, method), **params)
 
 
 def record_setting_hash(record: dict) -> str:
     """The setting hash a record's own fields give (equal to its stored one for every committed record)."""
-    return setting_hash(record["task"], record["method"], completed(record["method"], record["params"]))
+    return setting_hash(record["task"], record["method"], completed(record["task"], record["method"], record["params"]))
 
 
 def record_key(task: str, method: str, param_hash: str, task_id: int, seed: int) -> str:
@@ -47,9 +59,9 @@ def record_key(task: str, method: str, param_hash: str, task_id: int, seed: int)
 
 
 def live_key(record: dict) -> str:
-    """The key a stored record answers to now: recomputed from its own setting (parameters added
-    since it ran completed from INTRODUCED) for schema 2; its stored key otherwise (schema 1 records,
-    whose models are no longer committed, and records that are not episodes)."""
+    """The key a stored record answers to now: recomputed from its own setting (settings added since
+    it ran completed by `introduced`) for schema 2; its stored key otherwise (schema 1 records, whose
+    models are no longer committed, and records that are not episodes)."""
     if record.get("schema") != SCHEMA:
         return record["key"]
     return record_key(record["task"], record["method"], record_setting_hash(record), record["task_id"],

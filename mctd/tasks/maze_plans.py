@@ -33,6 +33,8 @@ class PositionPlans:
             steps; `release_start_frames` gives that span on sparse plans).
     """
 
+    guidance_settings = ("start_frames", "guidance_start_weight", "guidance_tanh_scale")  # J's: join the key
+
     def __init__(self, frame_stride: int = 1, warp_threshold: float | None = None, goal_radius: float = 2.0,
                  guidance_start_weight: float = 20.0, guidance_tanh_scale: float = 2.0, start_frames: int = 10):
         self.warp_threshold = warp_threshold if warp_threshold is not None else (1.0 if frame_stride == 1 else 2.0)

@@ -99,7 +99,6 @@ class VisualPointMaze(PositionPlans, Task):
     episode_steps = EPISODE_STEPS
     evaluator_settings = ("warp_threshold", "warp_smoothing", "goal_radius")
     evaluator_revision = 2  # 2: the start read as observed, not smoothed with the plan (joins the episode key)
-    guidance_settings = ("start_frames", "guidance_start_weight", "guidance_tanh_scale")  # join the key too
     guidance_units = "real"
 
     def __init__(self, maze: str = "medium", frame_stride: int = 5, renderer: str = "composite",
