@@ -6,7 +6,10 @@ the first warp is (frame, and whether at a token boundary), how many reach the g
 and, to tell the planner from the evaluator, how many the *true* maze would call valid (the
 positions through walls, with `PointMaze`'s geometry: evaluation only, never the planner's).
 
-    python experiments/visual_maze/latent_plans.py [N] [PRESET] [CHECKPOINTS_ROOT]
+    python experiments/visual_maze/latent_plans.py [N] [PRESET] [MAZE] [CHECKPOINTS_ROOT]
+
+MAZE: medium (default) or large. Each line also gives the median over plans of the track's closest
+approach to the goal (estimated positions, env units; the goal radius is 2.0).
 """
 import sys
 
@@ -40,19 +43,21 @@ def one_pass_plans(model, task, n: int):
 def main() -> None:
     n = int(sys.argv[1]) if len(sys.argv) > 1 else 10
     preset = sys.argv[2] if len(sys.argv) > 2 else "cpu"
-    model, task = load_model_and_task(preset, "visual-pointmaze-medium", sys.argv[3] if len(sys.argv) > 3 else None)
-    point = get_task("pointmaze-medium", frame_stride=model.frame_stride)
+    maze = sys.argv[3] if len(sys.argv) > 3 else "medium"
+    model, task = load_model_and_task(preset, f"visual-pointmaze-{maze}", sys.argv[4] if len(sys.argv) > 4 else None)
+    point = get_task(f"pointmaze-{maze}", frame_stride=model.frame_stride)
     scales = default_params("mctd", task)["guidance_scales"]
     totals = [0, 0, 0]   # plans, plans without a warp, plans reaching the goal before one
-    print(f"{preset} step {model.config['step']}: {n} plans per task and scale; evaluator: warp {task.warp_threshold}, "
+    print(f"{maze}, {preset} step {model.config['step']}: {n} plans per task and scale; evaluator: warp {task.warp_threshold}, "
           f"median of {task.warp_smoothing}; token = {model.frame_stack} frames; scales {scales}")
     for task_id, scale, start, goal, plans in one_pass_plans(model, task, n):
         true_start = point.task_start_goal(task_id)[0]
-        warp_at, reach, wall_free, max_step = [], 0, 0, []
+        warp_at, reach, wall_free, max_step, closest = [], 0, 0, [], []
         for plan in plans:
             pos, origin = task.plan_positions(plan, start)
             steps = np.linalg.norm(np.diff(np.concatenate([origin[None], pos]), axis=0), axis=-1)
             max_step.append(steps.max())
+            closest.append(np.linalg.norm(pos - task.estimate(goal), axis=-1).min())
             over = np.nonzero(steps > task.warp_threshold)[0]
             warp_at.append(int(over[0]) if len(over) else None)
             reach += task.goal_step(plan, start, goal) is not None
@@ -61,7 +66,8 @@ def main() -> None:
         boundary = sum(w % model.frame_stack == 0 for w in warped)
         print(f"task {task_id} scale {scale:4}: warp {len(warped):2}/{n} (first at frames {sorted(warped)[:6]}, "
               f"{boundary} at a token boundary), max step median {np.median(max_step):5.1f}; "
-              f"reach goal before a warp {reach}/{n}; estimated track wall-free {wall_free}/{n}")
+              f"reach goal before a warp {reach}/{n}; estimated track wall-free {wall_free}/{n}; "
+              f"closest to the goal {np.median(closest):4.1f}")
         totals = [t + v for t, v in zip(totals, (n, n - len(warped), reach))]
     print(f"all: {totals[1]} of {totals[0]} plans without a warp, {totals[2]} reach the goal before one")
 
