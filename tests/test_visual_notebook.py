@@ -29,6 +29,10 @@ def test_notebook_03_runs_in_small_mode(tmp_path):
     for r in classes:  # section 01's four classes per column with a reproduced failure, their shares summing to 1
         shares.setdefault(r["method"], []).append(float(r["mean"]))
     assert shares and len(shares) <= failed and all(len(v) == 4 and abs(sum(v) - 1) < 1e-9 for v in shares.values())
+    planners = list(csv.DictReader((tmp_path / "figures" / "visual_planners_medium.csv").open()))
+    # the held-out data's steps, then both planning models' one-pass plans, 5 measures each
+    assert [r["method"] for r in planners[::5]] == ["held-out data", "Diffusion Forcing", "Diffuser"]
+    assert all(r["n"] == "2" for r in planners) and float(planners[0]["mean"]) > 0
     for name in ("visual_models_medium.csv", "reconstructions_medium.png", "plans_medium.png", "frames_medium.png"):
         assert (tmp_path / "figures" / name).exists(), name
     cells = json.loads(out.read_text())["cells"]

@@ -1,6 +1,7 @@
 """The visual point maze as a task: frames in, latents planned, nothing of the true state handed over;
 the readouts' data (inverse-dynamics pairs, latents) and their fitting."""
 import json
+from types import SimpleNamespace
 
 import gymnasium
 import mujoco
@@ -403,3 +404,37 @@ def test_visual_recipes_refuse_unknown_names_and_sections(tmp_path, monkeypatch)
     monkeypatch.setattr(models, "visual_recipe_names", lambda: ("odd",))
     with pytest.raises(ConfigError, match="section of visual recipe 'odd': 'planner'"):
         read_recipe("odd")
+
+
+def test_plan_steps_compare_a_models_one_pass_plans_with_the_datas_steps(monkeypatch):
+    """The planners' measurement before planning: episodes read at the model's stride over one plan's span,
+    one plan from each episode's first latent, both as estimated positions (here xy = 5 z[:2])."""
+    import mctd.visual.plan_steps as plan_steps
+
+    def latents(xy):
+        xy = np.asarray(xy, dtype=float)
+        return np.concatenate([xy / 5, np.zeros(xy.shape[:-1] + (6,))], -1)
+
+    model = SimpleNamespace(frame_stride=2, plan_frames=3, native_schedule="pyramid")
+    task = SimpleNamespace(estimate=lambda z: 5 * np.asarray(z)[..., :2], warp_threshold=2.5)
+    # two episodes moving 0.5 a stride-2 frame along x, 7 env steps each (4 frames at stride 2: start + a plan)
+    z = latents(np.stack([np.stack([np.arange(7) * 0.25, np.full(7, y)], -1) for y in (1.0, 3.0)]))
+    plans = latents([[(0.5, 1.0), (4.0, 1.0), (4.5, 1.0)], [(0.5, 3.0), (1.0, 3.0), (1.5, 3.0)]])
+    seen = {}
+
+    def fake_sample(m, start, guidance, scale, schedule, generator):
+        seen.update(start=start.numpy(), guidance=guidance, scale=scale, schedule=schedule)
+        return torch.tensor(plans, dtype=torch.float32)
+
+    monkeypatch.setattr(plan_steps, "sample_plans", fake_sample)
+    report = plan_steps.plan_step_report(model, task, z)
+    assert seen["guidance"] is None and seen["scale"] == 0.0 and seen["schedule"] == "pyramid"
+    np.testing.assert_allclose(seen["start"], z[:, 0], atol=1e-6)
+    assert report["data"] == pytest.approx(dict(step_median=0.5, step_p95=0.5, step_largest=0.5, first_step_median=0.5,
+                                                warping=0.0), abs=1e-5)
+    # plan steps: (0.5, 3.5, 0.5) and (0.5, 0.5, 0.5); one of two plans crosses the 2.5 warp threshold
+    assert report["plans"]["step_largest"] == pytest.approx(3.5, abs=1e-5)
+    assert report["plans"]["step_median"] == pytest.approx(0.5, abs=1e-5)
+    assert report["plans"]["warping"] == 0.5
+    with pytest.raises(ValueError, match="episodes of 3 frames at stride 2 are shorter than a plan"):
+        plan_steps.plan_step_report(model, task, z[:, :5])

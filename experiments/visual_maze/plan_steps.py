@@ -1,26 +1,19 @@
 """Does the planner's one-pass plan move like the data it learnt? (issue 37, large's U-Net)
 
-From the starts of `N` training episodes (their first latent), one unguided one-pass plan each, seeded,
-read through the position estimator: the step between planned frames (5 env steps) against the
-same episodes' own stride-5 steps, median and largest, and the plans' first step (from the start).
-A planner that learnt the data moves like it; one that did not leaps.
+`mctd.visual.plan_steps.plan_step_report` on the first `N` *training* episodes (the data the model
+learnt; notebook 03's `planners_section` measures held-out ones): one unguided one-pass plan from each
+episode's start, seeded, against the episodes' own steps, in estimated positions.
 
-    python experiments/visual_maze/plan_steps.py MAZE [PRESET] [CHECKPOINTS_ROOT] [N]
+    python experiments/visual_maze/plan_steps.py MAZE [PRESET] [CHECKPOINTS_ROOT or -] [N]
 """
 import sys
 
-import numpy as np
 import torch
 
-from mctd.diffusion.sampling import sample_plans
 from mctd.eval.cells import load_model_and_task
 from mctd.tasks import visual_data
 from mctd.visual.models import maze_dir
-
-
-def steps(positions: np.ndarray) -> np.ndarray:
-    """Distances between consecutive positions (..., T, 2) -> (..., T - 1)."""
-    return np.linalg.norm(np.diff(positions, axis=-2), axis=-1)
+from mctd.visual.plan_steps import plan_step_report
 
 
 def main() -> None:
@@ -31,17 +24,14 @@ def main() -> None:
     torch.set_num_threads(1)
     model, task = load_model_and_task(preset, f"visual-pointmaze-{maze}", root)
     z = visual_data.load_or_encode(maze, maze_dir(maze, task.models_root) / "vae", "train", 0, None, False, None,
-                                   task.models.encoding)["z"][:n, ::model.frame_stride][:, :model.plan_frames + 1]
-    data = steps(task.estimate(z))
-    plans = sample_plans(model, torch.tensor(z[:, 0]), None, 0.0, model.native_schedule,
-                         generator=torch.Generator().manual_seed(0)).numpy()
-    planned = steps(task.estimate(np.concatenate([z[:, :1], plans], 1)))
-    print(f"{maze}, {preset} step {model.config['step']}: {n} episodes' starts, one unguided plan each "
+                                   task.models.encoding)["z"][:n]
+    report = plan_step_report(model, task, z)
+    print(f"{maze}, {preset} step {model.config['step']}: {n} training episodes' starts, one unguided plan each "
           f"({model.plan_frames} frames, {model.frame_stride} env steps apart), estimated positions")
-    for name, s in (("data ", data), ("plans", planned)):
-        print(f"  {name}: step median {np.median(s):.2f}, 95th pct {np.percentile(s, 95):.2f}, largest {s.max():.2f}; "
-              f"first step median {np.median(s[:, 0]):.2f}, largest {s[:, 0].max():.2f}; "
-              f"plans with a step > 2.5 (the evaluator's warp): {int((s > 2.5).any(1).sum())}/{n}")
+    for name, s in report.items():
+        print(f"  {name:5s}: step median {s['step_median']:.2f}, 95th pct {s['step_p95']:.2f}, largest "
+              f"{s['step_largest']:.2f}; first step median {s['first_step_median']:.2f}; with a step > "
+              f"{task.warp_threshold} (the evaluator's warp): {round(s['warping'] * n)}/{n}")
 
 
 if __name__ == "__main__":

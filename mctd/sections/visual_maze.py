@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from mctd.checkpoints import get_visual_models
+from mctd.checkpoints import get_visual_models, has_checkpoint
 from mctd.config import load_preset
 from mctd.diffusion import checkpoint
 from mctd.errors import ConfigError, choice
@@ -30,6 +30,7 @@ from mctd.tasks import pointmaze_data, visual_data
 from mctd.tasks.visual_frames import BallCompositor, MujocoFrames, fidelity, probe_positions
 from mctd.tasks.visual_pointmaze import VisualPointMaze
 from mctd.visual.models import VisualModels, position_error, read_recipe
+from mctd.visual.plan_steps import plan_step_report
 from mctd.visual.quality import ball_positions, reconstruction_report
 
 VISUAL_GUIDANCE = (0.0, 0.1, 0.5, 1.0, 2.0)  # appendix "Guidance Scales", MCTD and MCTD-Replanning
@@ -138,6 +139,14 @@ def validation_probe(maze: str, episodes: int | None, root: Path | None = None, 
     return pointmaze_data.load_or_generate(rec, root, progress=False)["observations"][:at_most, ::every, :2].reshape(-1, 2)
 
 
+def validation_latents(recipe: str, maze: str, models: VisualModels, dataset_root: Path | None = None) -> dict:
+    """The navigate dataset's held-out split of `maze` through `models`' VAE, as perception recipe
+    `recipe` sizes and seeds it ({"z", "positions", "actions"}; encoded and cached on first use)."""
+    _, _, readout_cfg, episodes = read_recipe(recipe)
+    return visual_data.load_or_encode(maze, models.directory / "vae", "val", readout_cfg.seed, dataset_root, False,
+                                      episodes, models.encoding)
+
+
 def models_section(preset: str, maze: str, out: Path, checkpoints_root: Path | None = None,
                    train_if_missing: bool = False, segments: int = 100, dataset_root: Path | None = None) -> list[dict]:
     """Every perception model of `maze` measured alone, before any planning: the VAE's
@@ -147,11 +156,10 @@ def models_section(preset: str, maze: str, out: Path, checkpoints_root: Path | N
     recipe = load_preset(preset).visual.recipe
     folder = get_visual_models(recipe, maze, checkpoints_root, train_if_missing, dataset_root)
     models = VisualModels.load(maze, folder)
-    _, _, readout_cfg, episodes = read_recipe(recipe)
+    episodes = read_recipe(recipe)[3]
     renderer = BallCompositor.for_maze(maze)
     recon = reconstruction_report(models.vae, renderer, validation_probe(maze, episodes, dataset_root))
-    val = visual_data.load_or_encode(maze, models.directory / "vae", "val", readout_cfg.seed, dataset_root, False, episodes,
-                                     models.encoding)
+    val = validation_latents(recipe, maze, models, dataset_root)
     est = position_error(models.estimator, val["z"], val["positions"])
     dyn = checkpoint.read_config(models.directory / "inverse_dynamics", keys=())["held_out"]
     task = VisualPointMaze(maze, frame_stride=models.stride, models_root=folder)
@@ -177,6 +185,44 @@ def models_section(preset: str, maze: str, out: Path, checkpoints_root: Path | N
     reconstruction_grid(models.vae, renderer, validation_probe(maze, episodes, dataset_root)[:8],
                         Path(out) / f"reconstructions_{maze}.png")
     return rows
+
+
+PLANNING_MODELS = (("Diffusion Forcing", "diffusion_forcing"), ("Diffuser", "diffuser"))  # MCTD plans with DF's
+STEP_METRICS = (("step_median", "step between planned frames, median (units)"),
+                ("step_p95", "step between planned frames, 95th percentile (units)"),
+                ("step_largest", "step between planned frames, largest (units)"),
+                ("first_step_median", "first step from the start, median (units)"),
+                ("warping", "with a step over the warp threshold (%)"))
+
+
+def planners_section(preset: str, maze: str, out: Path, checkpoints_root: Path | None = None,
+                     train_if_missing: bool = False, episodes: int = 20, dataset_root: Path | None = None) -> list[dict]:
+    """The planning models of `maze` measured before any planning (`mctd.visual.plan_steps`): from
+    the starts of `episodes` held-out episodes, one unguided one-pass plan each against those episodes'
+    own steps, in estimated positions; each model `preset` has a checkpoint for (`PLANNING_MODELS`).
+    Tidy rows, also written to `<out>/visual_planners_<maze>.csv`."""
+    task_name, recipe, rows = f"visual-pointmaze-{maze}", load_preset(preset).visual.recipe, []
+    for label, method in PLANNING_MODELS:
+        mp = model_preset(method, preset, task_name)
+        if not train_if_missing and not has_checkpoint(mp, task_name, checkpoints_root):
+            continue
+        model, task = load_model_and_task(mp, task_name, checkpoints_root, train_if_missing)
+        z = validation_latents(recipe, maze, task.models, dataset_root)["z"][:episodes]
+        report = plan_step_report(model, task, z)
+        if not rows:
+            rows += step_rows(task_name, "held-out data", f"{len(z)} episodes at stride {model.frame_stride}",
+                              report["data"], len(z))
+        rows += step_rows(task_name, label, f"{mp} step {model.config['step']}: one unguided one-pass plan from each "
+                          f"of {len(z)} held-out starts", report["plans"], len(z))
+    write_table(rows, out, f"visual_planners_{maze}")
+    return rows
+
+
+def step_rows(task_name: str, method: str, setting: str, summary: dict, n: int) -> list[dict]:
+    """Tidy rows of one `plan_steps.step_summary` (the warping share in %)."""
+    return [dict(task=task_name, method=method, setting=setting, metric=metric,
+                 mean=round(summary[key] * (100 if key == "warping" else 1), 4), std=0.0, n=n, source="ours")
+            for key, metric in STEP_METRICS]
 
 
 def reconstruction_grid(vae, renderer, positions, path: Path) -> Path:
