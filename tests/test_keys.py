@@ -6,7 +6,8 @@ import pytest
 import mctd.eval.keys as keys
 import mctd.planners.registry as registry
 from mctd.eval.keys import SCHEMA, live_key, record_setting_hash, setting_hash
-from mctd.eval.cells import guidance_setting, prepare_cell
+from mctd.errors import ConfigError
+from mctd.eval.cells import guidance_setting, prepare_cell, with_start_frames
 from mctd.eval.store import EpisodeStore
 from mctd.tasks import get_task
 
@@ -85,3 +86,18 @@ def test_a_point_maze_cell_keys_its_guidance_and_finds_the_episodes_stored_befor
     assert guidance_setting(other.task)["guidance"]["start_frames"] == 2
     assert setting_hash("pointmaze-medium", "diffusion_forcing", dict(cell.setting, **guidance_setting(other.task))) \
         != cell.param_hash
+
+
+def test_a_columns_start_span_sets_up_a_copy_of_the_task_and_keys_its_episodes_apart():
+    loaded = {}
+    default = prepare_cell("cpu", "pointmaze-medium", "DF", "diffusion_forcing", {}, loaded=loaded)
+    release = prepare_cell("cpu", "pointmaze-medium", "DF, release span", "diffusion_forcing", {"start_frames": 2},
+                           loaded=loaded)
+    assert release.task.start_frames == 2 and default.task.start_frames == 10  # the shared task is untouched
+    assert release.setting["guidance"]["start_frames"] == 2 and release.param_hash != default.param_hash
+    assert "start_frames" not in {k for k in release.setting if k != "guidance"}  # not a planner parameter
+    for bad in (0, "2", True):
+        with pytest.raises(ConfigError, match=f"start_frames must be an int >= 1, got {bad!r}"):
+            with_start_frames(default.task, bad, "DF")
+    with pytest.raises(ConfigError, match="start_frames setting is for the maze tasks, not cube-single"):
+        with_start_frames(get_task("cube-single"), 2, "MCTD")

@@ -15,12 +15,12 @@ import numpy as np
 
 from mctd.eval.cells import load_model_and_task
 from mctd.eval.episodes import run_episode
-from mctd.planners.registry import build_planner
+from mctd.planners.registry import build_planner, model_preset
 
 
 def main() -> None:
     task_name, method, seeds, *spans = sys.argv[1:]
-    model, task = load_model_and_task("cpu", task_name)
+    model, task = load_model_and_task(model_preset(method, "cpu", task_name), task_name)  # Diffusers: the twin
     planner, horizon, _ = build_planner(method, model, task, {})
     env = task.make_env()
     for span in map(int, spans):

@@ -25,8 +25,9 @@ from mctd.visual.models import maze_dir
 
 # Column overrides that set up the task rather than the planner: cubes' `performer` (the cube count
 # whose play data the performer learnt from; Table 2's parenthetical column uses "single"), the visual
-# maze's `renderer` of its frames ("composite", the default, or "mujoco").
-TASK_SETTINGS = ("performer", "renderer", "performer_trial")  # column settings for the task, not the planner
+# maze's `renderer` of its frames ("composite", the default, or "mujoco"), the ant's `performer_trial`,
+# and a maze's `start_frames`, J's "stay at the start" span in planned frames (part of the key).
+TASK_SETTINGS = ("performer", "renderer", "performer_trial", "start_frames")  # for the task, not the planner
 
 
 def load_model_and_task(preset: str, task_name: str, checkpoints_root=None, train_if_missing=False, device=None):
@@ -78,6 +79,18 @@ def episode_setting(params: dict, preset: str, model, performer: dict | None = N
     task's perception)."""
     return dict(params, preset=preset, checkpoint_step=model.config["step"], weights=model.config["weights_id"],
                 **({"revision": revision} if revision > 1 else {}), **(performer or {}))
+
+
+def with_start_frames(task, frames, label: str = "start_frames"):
+    """A copy of maze `task` whose J holds its first `frames` planned frames at the start (the cached
+    task is shared by every column); a ConfigError for a task whose J is not keyed by it, or a span < 1."""
+    if "start_frames" not in getattr(task, "guidance_settings", ()):
+        raise ConfigError(f"{label}: a start_frames setting is for the maze tasks, not {task.name}")
+    if isinstance(frames, bool) or not isinstance(frames, int) or frames < 1:
+        raise ConfigError(f"{label}: start_frames must be an int >= 1, got {frames!r}")
+    task = copy.copy(task)
+    task.start_frames = frames
+    return task
 
 
 @dataclass
@@ -138,6 +151,8 @@ def prepare_cell(preset: str, task_name: str, label: str, method: str, params_ov
             task = get_task(task_name, frame_stride=task.frame_stride, models_root=task.models_root,
                             renderer=params_override["renderer"]).to(model.device)
         performer = perception_setting(task)
+    if "start_frames" in params_override:
+        task = with_start_frames(task, params_override["start_frames"], label)
     planner, horizon, params = build_planner(method, model, task, planner_override)
     if task_name in VISUAL_TASKS and horizon % task.frame_stride:
         raise ConfigError(f"{label}: open_loop_horizon {horizon} is not a multiple of {task_name}'s frame "
