@@ -28,8 +28,9 @@ def main() -> None:
         params = completed(rec["task"], rec["method"], rec["params"])
         span = params["guidance"]["start_frames"]
         rest = setting_hash(rec["task"], rec["method"], dict(params, guidance=dict(params["guidance"], start_frames=0)))
-        groups[(rec["task"], rec["method"], rest)][span][(rec["task_id"], rec["seed"])] = rec["success"]
-    for (task, method, _), spans in sorted(groups.items()):
+        label = ", ".join(f"{k}={params[k]}" for k in ("eta", "gradient_every") if k in params)  # tells the tuned rows apart
+        groups[(rec["task"], rec["method"], label, rest)][span][(rec["task_id"], rec["seed"])] = rec["success"]
+    for (task, method, label, _), spans in sorted(groups.items()):
         if len(spans) < 2:
             continue
         cells = []
@@ -40,7 +41,7 @@ def main() -> None:
             rates = [100 * np.mean(v) for v in by_seed.values() if len(v) == 5]
             cells.append(f"span {span}: {np.mean(rates):.0f} ± {np.std(rates):.0f} ({len(rates)} seeds)" if rates
                          else f"span {span}: no complete seed")
-        print(f"{task:18s} {method:24s} " + " | ".join(cells))
+        print(f"{task:18s} {method + ' (' + label + ')':40s} " + " | ".join(cells))
 
 
 if __name__ == "__main__":
