@@ -201,13 +201,14 @@ def planners_section(preset: str, maze: str, out: Path, checkpoints_root: Path |
     the starts of `episodes` held-out episodes, one unguided one-pass plan each against those episodes'
     own steps, in estimated positions; each model `preset` has a checkpoint for (`PLANNING_MODELS`).
     Tidy rows, also written to `<out>/visual_planners_<maze>.csv`."""
-    task_name, recipe, rows = f"visual-pointmaze-{maze}", load_preset(preset).visual.recipe, []
+    task_name, recipe, rows, z = f"visual-pointmaze-{maze}", load_preset(preset).visual.recipe, [], None
     for label, method in PLANNING_MODELS:
         mp = model_preset(method, preset, task_name)
         if not train_if_missing and not has_checkpoint(mp, task_name, checkpoints_root):
             continue
         model, task = load_model_and_task(mp, task_name, checkpoints_root, train_if_missing)
-        z = validation_latents(recipe, maze, task.models, dataset_root)["z"][:episodes]
+        if z is None:  # both models see through the same perception models: one read of the held-out split
+            z = validation_latents(recipe, maze, task.models, dataset_root)["z"][:episodes]
         report = plan_step_report(model, task, z)
         if not rows:
             rows += step_rows(task_name, "held-out data", f"{len(z)} episodes at stride {model.frame_stride}",
