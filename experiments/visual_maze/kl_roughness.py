@@ -17,22 +17,21 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from mctd.tasks import pointmaze_data
+from latent_roughness import step_share  # this folder's script (on sys.path when run as a script)
+from mctd.tasks import get_task, pointmaze_data
 from mctd.tasks.visual_data import encode_episodes
 from mctd.tasks.visual_frames import BallCompositor
 from mctd.visual.models import maze_dir
 from mctd.visual.quality import reconstruction_report
 from mctd.visual.training import VAETrainConfig, load_vae, train_vae
 from mctd.visual.vae import VAEConfig
-from mctd.tasks import get_task
 
 
 def roughness(vae, renderer, positions: np.ndarray) -> dict:
     with torch.no_grad():
         z = encode_episodes(vae, renderer, positions, 0, encoding="mean")
-    flat, step = z.reshape(-1, z.shape[-1]), np.diff(z[:, ::5], axis=1).reshape(-1, z.shape[-1])
-    share = step.std(0) / flat.std(0)
-    return dict(latent_std=[round(float(v), 3) for v in flat.std(0)], step_share=[round(float(v), 3) for v in share],
+    std, share = step_share(z)
+    return dict(latent_std=[round(float(v), 3) for v in std], step_share=[round(float(v), 3) for v in share],
                 step_share_median=round(float(np.median(share)), 3))
 
 

@@ -10,14 +10,27 @@ import sys
 
 import numpy as np
 
-from mctd.tasks import get_task, pointmaze_data, visual_data
-from mctd.visual.models import maze_dir
+STRIDE = 5  # the cpu recipe's planned-frame spacing (env steps)
 
-MAZE = sys.argv[1] if len(sys.argv) > 1 else "medium"
-task = get_task(f"visual-pointmaze-{MAZE}")
-data = visual_data.load_or_encode(MAZE, maze_dir(MAZE, task.models_root) / "vae", "train", 0, None, False, None,
-                                  task.models.encoding)
-for name, x in (("latent", data["z"]), ("position", data["positions"])):
-    flat = x.reshape(-1, x.shape[-1])
-    step = np.diff(x[:, ::5], axis=1).reshape(-1, x.shape[-1])
-    print(f"{MAZE} {name:8s} std {np.round(flat.std(0), 3)}; one frame's step std / std {np.round(step.std(0) / flat.std(0), 3)}")
+
+def step_share(x: np.ndarray, stride: int = STRIDE) -> tuple[np.ndarray, np.ndarray]:
+    """Per dimension of episodes `x` (E, T, D): its std, and one `stride` step's std as a share of it."""
+    flat, step = x.reshape(-1, x.shape[-1]), np.diff(x[:, ::stride], axis=1).reshape(-1, x.shape[-1])
+    return flat.std(0), step.std(0) / flat.std(0)
+
+
+def main() -> None:
+    from mctd.tasks import get_task, visual_data
+    from mctd.visual.models import maze_dir
+
+    maze = sys.argv[1] if len(sys.argv) > 1 else "medium"
+    task = get_task(f"visual-pointmaze-{maze}")
+    data = visual_data.load_or_encode(maze, maze_dir(maze, task.models_root) / "vae", "train", 0, None, False, None,
+                                      task.models.encoding)
+    for name, x in (("latent", data["z"]), ("position", data["positions"])):
+        std, share = step_share(x)
+        print(f"{maze} {name:8s} std {np.round(std, 3)}; one frame's step std / std {np.round(share, 3)}")
+
+
+if __name__ == "__main__":
+    main()
