@@ -330,7 +330,7 @@ def test_guidance_holds_the_start_for_the_releases_ten_env_steps_and_its_span_jo
     assert guidance_setting(sparse)["guidance"] == dict(start_frames=2, guidance_start_weight=20.0,
                                                         guidance_tanh_scale=2.0)
     assert guidance_setting(held)["guidance"]["start_frames"] == 10
-    with pytest.raises(ConfigError, match="start_frames must be >= 1, got 0"):
+    with pytest.raises(ConfigError, match="start_frames must be an int >= 1, got 0"):
         VisualPointMaze("medium", models_root=models_root, start_frames=0)
 
 

@@ -21,14 +21,17 @@ class AntMaze(PointMaze):
     """Ant navigation in an OGBench maze, planned on (x, y).
 
     Args: maze ("medium", "large", "giant"); frame_stride and the evaluator's and J's constants as
-    `PointMaze`; performer: what turns the plan into joint torques (None until one is attached).
+    `PointMaze`, except start_frames: J's start span defaults to the release's 10 env steps (None:
+    `release_start_frames`, 2 frames on sparse plans; the point maze keeps 10 frames until its
+    committed episodes move, issue 42); performer: what turns the plan into joint torques (None until
+    one is attached).
     """
 
     agent = "ant"
 
     def __init__(self, maze: str = "medium", frame_stride: int = 1, warp_threshold: float | None = None,
                  goal_radius: float = 2.0, guidance_start_weight: float = 20.0, guidance_tanh_scale: float = 2.0,
-                 start_frames: int = 10, performer=None):
+                 start_frames: int | None = None, performer=None):
         if maze not in MAZES:
             raise choice("ant maze", maze, MAZES)
         super().__init__(maze, "navigate", frame_stride, warp_threshold, goal_radius, guidance_start_weight,

@@ -11,6 +11,8 @@ import math
 import numpy as np
 import torch
 
+from mctd.errors import ConfigError
+
 # J's "stay at the start" span in the release: its first 10 frames, dense (one a env step), so 10 env steps.
 RELEASE_START_STEPS = 10
 
@@ -30,13 +32,16 @@ class PositionPlans:
         guidance_start_weight: weight of the "stay at the start" term on the first token (release: 20).
         guidance_tanh_scale: J uses tanh(distance / scale) in normalised units (release: 2).
         start_frames: planned frames pulled to the start by guidance (release: 10 dense frames, 10 env
-            steps; `release_start_frames` gives that span on sparse plans).
+            steps; None: that span at `frame_stride`, `release_start_frames`, 2 frames on sparse plans).
     """
 
     guidance_settings = ("start_frames", "guidance_start_weight", "guidance_tanh_scale")  # J's: join the key
 
     def __init__(self, frame_stride: int = 1, warp_threshold: float | None = None, goal_radius: float = 2.0,
-                 guidance_start_weight: float = 20.0, guidance_tanh_scale: float = 2.0, start_frames: int = 10):
+                 guidance_start_weight: float = 20.0, guidance_tanh_scale: float = 2.0, start_frames: int | None = None):
+        start_frames = release_start_frames(frame_stride) if start_frames is None else start_frames
+        if isinstance(start_frames, bool) or not isinstance(start_frames, int) or start_frames < 1:
+            raise ConfigError(f"start_frames must be an int >= 1, got {start_frames!r}")
         self.warp_threshold = warp_threshold if warp_threshold is not None else (1.0 if frame_stride == 1 else 2.0)
         self.goal_radius = goal_radius
         self.guidance_start_weight = guidance_start_weight

@@ -20,7 +20,7 @@ import torch
 
 from mctd.errors import ConfigError, choice
 from mctd.tasks.base import Task
-from mctd.tasks.maze_plans import PositionPlans, release_start_frames
+from mctd.tasks.maze_plans import PositionPlans
 from mctd.tasks.pointmaze import EPISODE_STEPS, MAZES, make_ogbench_env
 from mctd.tasks.visual_frames import RENDERERS, frame_renderer
 from mctd.visual.models import VISUAL_MAZES, VisualModels
@@ -114,9 +114,6 @@ class VisualPointMaze(PositionPlans, Task):
         self.maze, self.frame_stride, self.renderer, self.models_root = maze, int(frame_stride), renderer, models_root
         self.name = f"visual-pointmaze-{maze}"
         self.horizon = MAZES[maze]["horizon"]
-        start_frames = release_start_frames(self.frame_stride) if start_frames is None else int(start_frames)
-        if start_frames < 1:
-            raise ConfigError(f"start_frames must be >= 1, got {start_frames!r}")
         PositionPlans.__init__(self, self.frame_stride, warp_threshold, goal_radius, guidance_start_weight,
                                guidance_tanh_scale, start_frames)
         self._generator = torch.Generator().manual_seed(0)
