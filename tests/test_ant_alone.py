@@ -9,13 +9,16 @@ from mctd.sections.ant_alone import ALONE_FILES, ant_alone_section, data_rows, p
 def test_data_rows_measure_the_ants_step_per_env_step_and_per_planned_frame():
     t = np.arange(21, dtype=float)
     xy = np.stack([0.1 * t, 0.0 * t], axis=-1)                          # 0.1 a step along x
-    obs = np.concatenate([np.stack([xy, 2 * xy]), np.zeros((2, 21, 27))], axis=-1)  # episode 2 twice as fast
+    obs = np.concatenate([np.stack([xy, 2 * xy]), np.full((2, 21, 27), 0.6)], axis=-1)  # episode 2 twice as fast
+    obs[1, 16:, 2] = 0.27                                                # and on its back for its last 5 steps
     rec = dict(split="train", expert="abc", action_noise=0.2)
     rows = {r["metric"]: r for r in data_rows("medium", dict(observations=obs), rec, frame_stride=5)}
     assert rows["episodes"]["mean"] == 2 and rows["transitions"]["mean"] == 40
     assert rows["median (x, y) step per env step"]["mean"] == pytest.approx(0.15)      # median of 0.1s and 0.2s
     assert rows["95th percentile (x, y) step per env step"]["mean"] == pytest.approx(0.2)
     assert rows["median (x, y) step per planned frame (5 env steps)"]["mean"] == pytest.approx(0.75)
+    assert rows["share of steps fallen over"]["mean"] == pytest.approx(5 / 42)
+    assert rows["share of episodes that fall over"]["mean"] == pytest.approx(0.5)
     assert {r["task"] for r in rows.values()} == {"antmaze-medium"}
     assert "expert abc" in rows["episodes"]["setting"]
 

@@ -23,10 +23,14 @@ from mctd.tasks import antmaze_data
 ALONE_FILES = ("ant_alone.csv", "ant_alone.md", "ant_alone.json")
 
 
+FALLEN_HEIGHT = 0.3  # torso height below which the ant lies on its back (its data steps there move ~0.0002)
+
+
 def data_rows(maze: str, data: dict, rec: dict, frame_stride: int) -> list[dict]:
     """The navigate data of `maze` summarised: its size, the ant's (x, y) step per env step and per
-    planned frame (median and 95th percentile, over every transition)."""
-    xy = data["observations"][..., :2]
+    planned frame (median and 95th percentile, over every transition), and how much of it the ant
+    spends fallen over (torso height, observation 2, below FALLEN_HEIGHT: no expert action rights it)."""
+    xy, height = data["observations"][..., :2], data["observations"][..., 2]
     task, setting = f"antmaze-{maze}", f"{rec['split']} split, expert {rec['expert']}, action noise {rec['action_noise']:g}"
     env_step = np.linalg.norm(np.diff(xy, axis=1), axis=-1).ravel()
     frame = np.linalg.norm(xy[:, frame_stride:] - xy[:, :-frame_stride], axis=-1).ravel()
@@ -34,7 +38,9 @@ def data_rows(maze: str, data: dict, rec: dict, frame_stride: int) -> list[dict]
     return [one("episodes", xy.shape[0]), one("transitions", env_step.size),
             one("median (x, y) step per env step", np.median(env_step)),
             one("95th percentile (x, y) step per env step", np.percentile(env_step, 95)),
-            one(f"median (x, y) step per planned frame ({frame_stride} env steps)", np.median(frame))]
+            one(f"median (x, y) step per planned frame ({frame_stride} env steps)", np.median(frame)),
+            one("share of steps fallen over", np.mean(height < FALLEN_HEIGHT)),
+            one("share of episodes that fall over", np.mean((height < FALLEN_HEIGHT).any(axis=1)))]
 
 
 def performer_rows(report: dict, recipe: str) -> list[dict]:
