@@ -55,6 +55,15 @@ def test_subgoal_trials_ask_for_the_ants_own_later_position_and_stop_when_reache
     assert data_step(data) < 0.1                                     # the still ant barely moves
     with pytest.raises(ConfigError, match="need episodes longer than the data's 40 steps"):
         subgoal_trials(Recorder(), "medium", data, ahead=40)
+    fallen = dict(data, observations=data["observations"].copy())
+    fallen["observations"][0, :, 2] = 0.25                            # episode 0's ant lies on its back
+    policy = Recorder()
+    subgoal_trials(policy, "medium", fallen, ahead=10, trials=6)
+    upright = {tuple(np.round(p, 5)) for p in data["observations"][1, 10:, :2]}
+    assert {tuple(np.round(x[29:31], 5)) for x in policy.inputs} <= upright   # subgoals from episode 1 only
+    fallen["observations"][1, :, 2] = 0.25
+    with pytest.raises(ConfigError, match="fallen over .* in every state"):
+        subgoal_trials(Recorder(), "medium", fallen, ahead=10)
 
 
 def test_oracle_trials_play_the_corridor_as_a_plan_with_the_ant_performer(data_root):

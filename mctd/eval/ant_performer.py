@@ -1,8 +1,9 @@
 """The ant performer alone (issue 38: measured before any planning with it).
 
-- `subgoal_trials`: a trial restores the simulator to a held-out navigate state (qpos, qvel at step t)
-  and asks the performer for the ant's own (x, y) `ahead` env steps later in that episode; it
-  succeeds if the ant comes within `radius` of it within `budget` x ahead steps (the authors'
+- `subgoal_trials`: a trial restores the simulator to a held-out navigate state (qpos, qvel at step t;
+  never one where the ant lies fallen over, whose own later position is where it already is) and
+  asks the performer for the ant's own (x, y) `ahead` env steps later in that episode; it succeeds
+  if the ant comes within `radius` of it within `budget` x ahead steps (the authors'
   performer is asked for the plan's point 10 steps ahead and advances within 1.0 of it).
 - `oracle_trials`: each evaluation task played with a plan that no planner made: the BFS oracle's
   shortest corridor from start to goal (`MazeGeometry.shortest_path`), its points as far apart as the
@@ -41,13 +42,16 @@ def subgoal_trials(policy, maze: str, data: dict, ahead: int = 10, trials: int =
     obs, qpos, qvel = data["observations"], data["qpos"], data["qvel"]
     if obs.shape[1] <= ahead:
         raise ConfigError(f"subgoals {ahead} env steps ahead need episodes longer than the data's {obs.shape[1]} steps")
+    upright = np.argwhere(obs[:, :obs.shape[1] - ahead, 2] >= antmaze_data.FALLEN_HEIGHT)  # a fallen ant's
+    if not len(upright):                                                # "later position" is where it lies
+        raise ConfigError(f"the ant is fallen over (torso below {antmaze_data.FALLEN_HEIGHT}) in every state of the data")
     env = antmaze_data.make_env(maze, 10**6)
     env.reset(seed=seed)
     u = env.unwrapped
     hits, closest, steps = 0, [], []
     try:
         for _ in range(trials):
-            ep, t = int(rng.integers(obs.shape[0])), int(rng.integers(obs.shape[1] - ahead))
+            ep, t = (int(i) for i in upright[rng.integers(len(upright))])
             goal = obs[ep, t + ahead, :2].astype(np.float64)
             u.set_state(qpos[ep, t].astype(np.float64), qvel[ep, t].astype(np.float64))
             ob, best, taken = u.get_ob(), np.inf, 0

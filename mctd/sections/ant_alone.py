@@ -19,17 +19,15 @@ from mctd.io import write_json
 from mctd.performer.cube_task import performer_recipe
 from mctd.performer.training import ant_performer_dir, get_ant_performer, read_recipe
 from mctd.tasks import antmaze_data
+from mctd.tasks.antmaze_data import FALLEN_HEIGHT
 
 ALONE_FILES = ("ant_alone.csv", "ant_alone.md", "ant_alone.json")
-
-
-FALLEN_HEIGHT = 0.3  # torso height below which the ant lies on its back (its data steps there move ~0.0002)
 
 
 def data_rows(maze: str, data: dict, rec: dict, frame_stride: int) -> list[dict]:
     """The navigate data of `maze` summarised: its size, the ant's (x, y) step per env step and per
     planned frame (median and 95th percentile, over every transition), and how much of it the ant
-    spends fallen over (torso height, observation 2, below FALLEN_HEIGHT: no expert action rights it)."""
+    spends fallen over (torso height, observation 2, below FALLEN_HEIGHT)."""
     xy, height = data["observations"][..., :2], data["observations"][..., 2]
     task, setting = f"antmaze-{maze}", f"{rec['split']} split, expert {rec['expert']}, action noise {rec['action_noise']:g}"
     env_step = np.linalg.norm(np.diff(xy, axis=1), axis=-1).ravel()

@@ -27,6 +27,8 @@ from mctd.tasks.pointmaze_data import KEYS, navigate_episode, oracle_direction
 ANT_MAZES = {"medium": dict(episodes=1000, episode_length=1001), "large": dict(episodes=1000, episode_length=1001),
              "giant": dict(episodes=500, episode_length=2001)}
 ANT_DIMS = dict(observations=29, actions=8, qpos=15, qvel=14)
+FALLEN_HEIGHT = 0.3  # torso height (observation 2) below which the ant lies on its back: no expert action
+                     # rights it (medium's navigate data moves a median 0.0002 a step there, 0.14 upright)
 
 
 def make_env(maze: str, max_episode_steps: int):
