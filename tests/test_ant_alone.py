@@ -25,14 +25,20 @@ def test_data_rows_measure_the_ants_step_per_env_step_and_per_planned_frame():
 
 def test_performer_rows_give_binomial_errors_for_subgoals_and_the_oracle_ceiling_per_episode():
     report = dict(maze="large", performer_step=400,
-                  subgoals=[dict(ahead=10, trials=100, budget=3, radius=1.0, success=0.9),
-                            dict(ahead=50, trials=100, budget=3, radius=1.0, success=0.5)],
+                  subgoals=[dict(ahead=10, trials=100, budget=3, radius=1.0, success=0.9, median_start_distance=1.4,
+                                 median_closest=0.6),
+                            dict(ahead=50, trials=100, budget=3, radius=1.0, success=0.5, median_start_distance=6.0,
+                                 median_closest=1.0)],
                   oracle=dict(success=0.6, episodes=[dict(success=s) for s in (True, True, True, False, False)]))
     rows = performer_rows(report, "cpu")
-    assert [r["method"] for r in rows] == ["performer, subgoal 10 env steps ahead", "performer, subgoal 50 env steps ahead",
-                                           "performer following the BFS oracle's corridor (its ceiling)"]
-    assert rows[0]["std"] == pytest.approx(0.03) and rows[1]["std"] == pytest.approx(0.05)
-    assert rows[2]["mean"] == pytest.approx(0.6) and rows[2]["n"] == 5 and rows[2]["std"] == pytest.approx(0.4899, abs=1e-4)
+    success = [r for r in rows if r["metric"] == "success"]
+    assert [r["method"] for r in success] == ["performer, subgoal 10 env steps ahead", "performer, subgoal 50 env steps ahead",
+                                              "performer following the BFS oracle's corridor (its ceiling)"]
+    assert success[0]["std"] == pytest.approx(0.03) and success[1]["std"] == pytest.approx(0.05)
+    assert success[2]["mean"] == pytest.approx(0.6) and success[2]["n"] == 5
+    assert success[2]["std"] == pytest.approx(0.4899, abs=1e-4)
+    far = {r["metric"]: r["mean"] for r in rows if r["method"] == "performer, subgoal 50 env steps ahead"}
+    assert far == {"success": 0.5, "median distance to the subgoal at the start": 6.0, "median closest distance reached": 1.0}
     assert all(r["task"] == "antmaze-large" and "step 400" in r["setting"] for r in rows)
 
 
@@ -51,9 +57,10 @@ def test_the_section_measures_the_data_of_a_maze_without_a_performer_and_copies_
     assert next(r for r in rows if r["metric"] == "median (x, y) step per env step")["mean"] < 0.05  # noise alone moves a still ant
     trained = ant_alone_section("small", ["medium"], expert, out, checkpoints_root=tmp_path / "ckpts",
                                 train_if_missing=True, dataset_root=data_root, trials=2, seeds=1)
-    assert trained[:len(rows)] == rows and len(trained) == len(rows) + 3   # + subgoals 10, 50 ahead, the oracle's plan
+    added = [r for r in trained[len(rows):] if r["metric"] == "success"]  # subgoals 10, 50 ahead, the oracle's plan
+    assert trained[:len(rows)] == rows and len(trained) == len(rows) + 7
     assert (tmp_path / "ckpts" / "performer_small" / "antmaze-medium" / "config.json").exists()
-    assert [r["n"] for r in trained[len(rows):]] == [2, 2, 5]             # 2 trials each; 5 tasks x 1 seed
+    assert [r["n"] for r in added] == [2, 2, 5]                          # 2 trials each; 5 tasks x 1 seed
     copied = ant_alone_section("small", ["medium"], expert, tmp_path / "shown", measure=False, committed=out)
     assert calls == [1, 1]                                               # not measured: the expert is never built
     assert copied == read_table(out / "ant_alone.csv") and all((tmp_path / "shown" / f).exists() for f in ALONE_FILES)

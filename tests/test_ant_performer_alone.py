@@ -47,6 +47,7 @@ def test_subgoal_trials_ask_for_the_ants_own_later_position_and_stop_when_reache
     policy = Recorder()
     near = subgoal_trials(policy, "medium", data, ahead=10, trials=4, radius=1.0)
     assert near["success"] == 1.0 and near["median_steps"] == 1.0   # a still ant is already there
+    assert near["median_start_distance"] < 1.0 and near["median_closest"] <= near["median_start_distance"] + 0.1
     goals = {tuple(np.round(x[29:31], 5)) for x in policy.inputs}
     later = {tuple(np.round(p, 5)) for p in data["observations"][:, 10:, :2].reshape(-1, 2)}
     assert goals <= later

@@ -48,13 +48,14 @@ def subgoal_trials(policy, maze: str, data: dict, ahead: int = 10, trials: int =
     env = antmaze_data.make_env(maze, 10**6)
     env.reset(seed=seed)
     u = env.unwrapped
-    hits, closest, steps = 0, [], []
+    hits, closest, steps, away = 0, [], [], []
     try:
         for _ in range(trials):
             ep, t = (int(i) for i in upright[rng.integers(len(upright))])
             goal = obs[ep, t + ahead, :2].astype(np.float64)
             u.set_state(qpos[ep, t].astype(np.float64), qvel[ep, t].astype(np.float64))
             ob, best, taken = u.get_ob(), np.inf, 0
+            away.append(float(np.linalg.norm(ob[:2] - goal)))
             while taken < budget * ahead and best >= radius:
                 ob, *_ = env.step(policy.act(torch.from_numpy(ant_features(ob, goal)), gen).numpy())
                 taken += 1
@@ -65,7 +66,8 @@ def subgoal_trials(policy, maze: str, data: dict, ahead: int = 10, trials: int =
     finally:
         env.close()
     return dict(maze=maze, ahead=ahead, trials=trials, budget=budget, radius=radius, success=hits / trials,
-                median_closest=float(np.median(closest)), median_steps=float(np.median(steps)))
+                median_start_distance=float(np.median(away)), median_closest=float(np.median(closest)),
+                median_steps=float(np.median(steps)))
 
 
 class OraclePlanner:

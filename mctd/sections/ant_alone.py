@@ -47,10 +47,14 @@ def performer_rows(report: dict, recipe: str) -> list[dict]:
     task, rows = f"antmaze-{report['maze']}", []
     for s in report["subgoals"]:
         p, n = s["success"], s["trials"]
-        rows.append(dict(task=task, method=f"performer, subgoal {s['ahead']} env steps ahead",
-                         setting=f"{recipe} performer step {report['performer_step']}, {n} held-out trials, "
-                                 f"{s['budget']}x{s['ahead']} steps, radius {s['radius']}; std: binomial standard error",
+        method = f"performer, subgoal {s['ahead']} env steps ahead"
+        setting = (f"{recipe} performer step {report['performer_step']}, {n} held-out trials, "
+                   f"{s['budget']}x{s['ahead']} steps, radius {s['radius']}")
+        rows.append(dict(task=task, method=method, setting=f"{setting}; std: binomial standard error",
                          metric="success", mean=p, std=(p * (1 - p) / n) ** 0.5, n=n, source="ours"))
+        rows += [dict(task=task, method=method, setting=setting, metric=metric, mean=s[key], std=0.0, n=n, source="ours")
+                 for metric, key in (("median distance to the subgoal at the start", "median_start_distance"),
+                                     ("median closest distance reached", "median_closest"))]
     episodes = report["oracle"]["episodes"]
     rows.append(row(task, "performer following the BFS oracle's corridor (its ceiling)",
                     f"{recipe} performer step {report['performer_step']}, tasks x seeds, Table 1's episode cap",
