@@ -28,6 +28,10 @@ def test_a_column_becomes_one_per_trial_and_merges_back_into_its_mean_and_best()
     # the 3 failures with a plan value: trial 1 of tasks 1 and 2 planned the goal, trial 3 of task 1 did not
     assert split == {"plan reached the goal, performer did not": (pytest.approx(2 / 3), 3),
                      "plan did not reach the goal": (pytest.approx(1 / 3), 3)}
+    noted = [dict(r, fallen=f) for r, f in zip(failed, (True, False, False))]
+    split = {r["metric"]: (r["mean"], r["n"]) for r in failure_split(noted, {"MCTD": "s"})}
+    assert split["the ant ended fallen over"] == (pytest.approx(1 / 3), 3)
+    assert split["plan did not reach the goal"] == (pytest.approx(1 / 3), 3)
     with pytest.raises(ValueError, match="trials must be >= 1"):
         trial_columns(columns, 0)
 
@@ -61,9 +65,9 @@ def test_an_ant_table_plays_each_trial_as_its_own_episode_and_reports_mean_and_b
     assert ours["Diffusion Forcing"]["setting"].endswith("mean of 3 performer trials")
     paper = {r["method"]: r["mean"] for r in rows if r["source"] == "paper"}
     assert paper == {"Diffusion Forcing": 0.90}                       # the paper's best-of-3, beside our mean
-    assert all("last_plan_value" in r for r in store)
+    assert all("last_plan_value" in r and isinstance(r["fallen"], bool) for r in store)
     failures = (tmp_path / "table1_antmaze_failures.csv").read_text()
-    assert failures.count("Diffusion Forcing,") == (2 if sum(successes) < 3 else 0)   # both shares, if any failed
+    assert failures.count("Diffusion Forcing,") == (3 if sum(successes) < 3 else 0)   # the three shares, if any failed
     provenance = json.loads((tmp_path / "table1_antmaze.provenance.json").read_text())
     assert provenance["parameters"]["performer_trials"] == 3
     with pytest.raises(ConfigError, match="a performer_trial setting is for ant tasks, not pointmaze-medium"):

@@ -49,7 +49,8 @@ def run_episode(task: Task, planner: Planner, task_id: int, seed: int, open_loop
         env.close()
     record = dict(success=float(success), steps=steps, planning_seconds=round(seconds, 4), nfe=nfe,
                   searches=searches, replans=replans, episode_seconds=round(time.perf_counter() - t_episode, 3),
-                  last_plan_value=round(float(value), 4))  # the evaluator's r(x) of the last plan: > 0 reaches the goal
+                  last_plan_value=round(float(value), 4),  # the evaluator's r(x) of the last plan: > 0 reaches the goal
+                  **task.episode_notes(obs))
     if keep_trajectory:
         record["rollout"] = np.array(rollout)
         record["plans"] = plans

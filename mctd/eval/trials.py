@@ -16,7 +16,8 @@ import numpy as np
 from mctd.eval.tables import row
 
 TRIAL_MARK = " [performer trial {}]"
-FAILURE_METRICS = ("plan reached the goal, performer did not", "plan did not reach the goal")
+FAILURE_METRICS = ("plan reached the goal, performer did not", "plan did not reach the goal",
+                   "the ant ended fallen over")   # the last: of every failed episode, whichever plan; ant tasks only
 _MARK = re.compile(r" \[performer trial (\d+)\]$")
 
 
@@ -41,14 +42,18 @@ def failure_split(records: list[dict], setting: dict) -> list[dict]:
     """Where a column's failed episodes go (every performer trial, if any): the share whose last plan reached the goal
     by the plan evaluator (so the performer failed to follow it) and, beside it, the share whose plan
     did not; per (task, column), n = failed episodes (records before `last_plan_value`: left out).
-    `setting`: column label -> its setting text."""
+    Where every failed record notes whether the ant fell (`Task.episode_notes`), the share that ended
+    fallen over too. `setting`: column label -> its setting text."""
     groups = defaultdict(list)
     for r in records:
         if not r["success"] and "last_plan_value" in r:
-            groups[(r["task"], column_label(r["label"]))].append(r["last_plan_value"] > 0)
-    return [row(task, label, setting[label], metric, values)
-            for (task, label), reached in groups.items()
-            for metric, values in zip(FAILURE_METRICS, (reached, [not v for v in reached]))]
+            groups[(r["task"], column_label(r["label"]))].append((r["last_plan_value"] > 0, r.get("fallen")))
+    out = []
+    for (task, label), failed in groups.items():
+        reached, fallen = [f[0] for f in failed], [f[1] for f in failed]
+        shares = (reached, [not v for v in reached]) + ((fallen,) if None not in fallen else ())
+        out += [row(task, label, setting[label], metric, values) for metric, values in zip(FAILURE_METRICS, shares)]
+    return out
 
 
 def merge_trials(records: list[dict], trials: int) -> list[dict]:

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from mctd.errors import ConfigError, choice
+from mctd.tasks.antmaze_data import FALLEN_HEIGHT
 from mctd.tasks.pointmaze import MAZES, PointMaze, make_ogbench_env
 
 ANT_EPISODE_STEPS = {"medium": 1000, "large": 1000, "giant": 1500}
@@ -55,3 +56,7 @@ class AntMaze(PointMaze):
         if self.performer is None:
             raise ConfigError(f"{self.name} needs a performer to execute plans (mctd.performer.ant_task)")
         return self.performer.act(np.asarray(observation, dtype=np.float64), plan, t)
+
+    def episode_notes(self, observation) -> dict:
+        """Whether the ant ended the episode fallen over (torso below FALLEN_HEIGHT: nothing rights it)."""
+        return dict(fallen=bool(np.asarray(observation)[2] < FALLEN_HEIGHT))

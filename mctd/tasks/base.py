@@ -87,6 +87,11 @@ class Task(ABC):
             setattr(out, key, value)
         return out
 
+    def episode_notes(self, observation) -> dict:
+        """What an episode's record keeps about its last observation beside the outcome (ant maze:
+        whether the ant lies fallen over); default nothing. Never part of the episode's key."""
+        return {}
+
     def to(self, device) -> "Task":
         """Put what `guidance_objective` computes with on `device` (`mctd.devices`; in place, returns
         self). Most tasks hold no tensors: J is arithmetic on the plan it is handed."""
