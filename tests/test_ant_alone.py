@@ -29,7 +29,8 @@ def test_performer_rows_give_binomial_errors_for_subgoals_and_the_oracle_ceiling
                                  median_closest=0.6),
                             dict(ahead=50, trials=100, budget=3, radius=1.0, success=0.5, median_start_distance=6.0,
                                  median_closest=1.0)],
-                  oracle=dict(success=0.6, episodes=[dict(success=s) for s in (True, True, True, False, False)]))
+                  oracle=dict(success=0.6, episodes=[dict(success=s, fallen=not s and k == 4)
+                                                     for k, s in enumerate((True, True, True, False, False))]))
     rows = performer_rows(report, "cpu")
     success = [r for r in rows if r["metric"] == "success"]
     assert [r["method"] for r in success] == ["performer, subgoal 10 env steps ahead", "performer, subgoal 50 env steps ahead",
@@ -37,6 +38,7 @@ def test_performer_rows_give_binomial_errors_for_subgoals_and_the_oracle_ceiling
     assert success[0]["std"] == pytest.approx(0.03) and success[1]["std"] == pytest.approx(0.05)
     assert success[2]["mean"] == pytest.approx(0.6) and success[2]["n"] == 5
     assert success[2]["std"] == pytest.approx(0.4899, abs=1e-4)
+    assert rows[-1]["metric"] == "episodes that end with the ant fallen over" and rows[-1]["mean"] == pytest.approx(0.2)
     far = {r["metric"]: r["mean"] for r in rows if r["method"] == "performer, subgoal 50 env steps ahead"}
     assert far == {"success": 0.5, "median distance to the subgoal at the start": 6.0, "median closest distance reached": 1.0}
     assert all(r["task"] == "antmaze-large" and "step 400" in r["setting"] for r in rows)
@@ -58,7 +60,7 @@ def test_the_section_measures_the_data_of_a_maze_without_a_performer_and_copies_
     trained = ant_alone_section("small", ["medium"], expert, out, checkpoints_root=tmp_path / "ckpts",
                                 train_if_missing=True, dataset_root=data_root, trials=2, seeds=1)
     added = [r for r in trained[len(rows):] if r["metric"] == "success"]  # subgoals 10, 50 ahead, the oracle's plan
-    assert trained[:len(rows)] == rows and len(trained) == len(rows) + 7
+    assert trained[:len(rows)] == rows and len(trained) == len(rows) + 8
     assert (tmp_path / "ckpts" / "performer_small" / "antmaze-medium" / "config.json").exists()
     assert [r["n"] for r in added] == [2, 2, 5]                          # 2 trials each; 5 tasks x 1 seed
     copied = ant_alone_section("small", ["medium"], expert, tmp_path / "shown", measure=False, committed=out)

@@ -78,7 +78,7 @@ def test_oracle_trials_play_the_corridor_as_a_plan_with_the_ant_performer(data_r
     data = antmaze_data.load(antmaze_data.generate(rec, lambda x: np.zeros(8), data_root, progress=False), rec)
     policy = Recorder()
     rows = oracle_trials(policy, "medium", data, frame_stride=5, task_ids=(1,))
-    assert rows == [dict(task_id=1, seed=0, success=False, steps=1000)]   # a still policy never arrives
+    assert rows == [dict(task_id=1, seed=0, success=False, steps=1000, fallen=False)]   # a still policy never arrives
     assert len(policy.inputs) == 1000
     first_goal = policy.inputs[0][29:31]
     assert np.linalg.norm(first_goal - start) > 0 and not task.geometry.in_wall(first_goal[None])[0]

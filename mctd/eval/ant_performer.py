@@ -88,7 +88,8 @@ class OraclePlanner:
 def oracle_trials(policy, maze: str, data: dict, frame_stride: int = 5, task_ids=(1, 2, 3, 4, 5),
                   seeds=(0,)) -> list[dict]:
     """Each evaluation task (and seed) played by the performer `policy` following the oracle's plan,
-    planned once (open loop, Table 1's episode cap): [{task_id, seed, success, steps}]."""
+    planned once (open loop, Table 1's episode cap): [{task_id, seed, success, steps, fallen}] (fallen:
+    the ant ended the episode on its back, `AntMaze.episode_notes`)."""
     task = AntMaze(maze, frame_stride=frame_stride)
     task.performer = AntPerformer(policy, frame_stride)
     planner = OraclePlanner(task, data_step(data) * frame_stride)
@@ -98,7 +99,8 @@ def oracle_trials(policy, maze: str, data: dict, frame_stride: int = 5, task_ids
         for task_id in task_ids:
             for seed in seeds:
                 result = run_episode(task, planner, task_id, seed, task.episode_steps, env=env)
-                out.append(dict(task_id=task_id, seed=seed, success=bool(result["success"]), steps=int(result["steps"])))
+                out.append(dict(task_id=task_id, seed=seed, success=bool(result["success"]), steps=int(result["steps"]),
+                                fallen=result["fallen"]))
     finally:
         env.close()
     return out

@@ -22,6 +22,8 @@ from mctd.tasks import antmaze_data
 from mctd.tasks.antmaze_data import FALLEN_HEIGHT
 
 ALONE_FILES = ("ant_alone.csv", "ant_alone.md", "ant_alone.json")
+ALONE_PERCENT = ("success", "share of steps fallen over", "share of episodes that fall over",
+                 "episodes that end with the ant fallen over")   # metrics printed in %
 
 
 def data_rows(maze: str, data: dict, rec: dict, frame_stride: int) -> list[dict]:
@@ -55,10 +57,11 @@ def performer_rows(report: dict, recipe: str) -> list[dict]:
         rows += [dict(task=task, method=method, setting=setting, metric=metric, mean=s[key], std=0.0, n=n, source="ours")
                  for metric, key in (("median distance to the subgoal at the start", "median_start_distance"),
                                      ("median closest distance reached", "median_closest"))]
-    episodes = report["oracle"]["episodes"]
-    rows.append(row(task, "performer following the BFS oracle's corridor (its ceiling)",
-                    f"{recipe} performer step {report['performer_step']}, tasks x seeds, Table 1's episode cap",
-                    "success", [e["success"] for e in episodes]))
+    episodes, method = report["oracle"]["episodes"], "performer following the BFS oracle's corridor (its ceiling)"
+    setting = f"{recipe} performer step {report['performer_step']}, tasks x seeds, Table 1's episode cap"
+    rows.append(row(task, method, setting, "success", [e["success"] for e in episodes]))
+    if all("fallen" in e for e in episodes):
+        rows.append(row(task, method, setting, "episodes that end with the ant fallen over", [e["fallen"] for e in episodes]))
     return rows
 
 
@@ -100,6 +103,6 @@ def ant_alone_section(preset: str, mazes: list[str], expert, out_dir: Path, fram
             report = performer_report(directory, (policy, weights), dataset_root, trials, seeds, frame_stride, maze=maze)
             reports.append(dict(report, performer=f"performer_{recipe}/antmaze-{maze}"))
             rows += performer_rows(report, recipe)
-    write_table(rows, out_dir, "ant_alone", percent=("success",))
+    write_table(rows, out_dir, "ant_alone", percent=ALONE_PERCENT)
     write_json(out_dir / "ant_alone.json", reports)
     return rows
