@@ -11,11 +11,11 @@ SCRIPT = REPO / "scripts" / "train_cpu_models.sh"
 
 
 def stages() -> list[tuple[str, str]]:
-    """(preset, task) of each `stage` (`performer`: performer_<recipe>, cube-<cubes>; `visual`:
-    visual_<recipe>, pointmaze-<maze>) the script
+    """(preset, task) of each `stage` (`performer`: performer_<recipe>, cube-<cubes>; `ant_performer`:
+    performer_<recipe>, antmaze-<maze>; `visual`: visual_<recipe>, pointmaze-<maze>) the script
     runs, in order (loops unrolled as bash would)."""
     stubs = ('stage() { echo "$1 $2"; }; performer() { echo "performer_$1 cube-$2"; }; expert() { echo "ant_expert -"; }; '
-             'visual() { echo "visual_$1 pointmaze-$2"; }')
+             'visual() { echo "visual_$1 pointmaze-$2"; }; ant_performer() { echo "performer_$1 antmaze-$2"; }')
     out = subprocess.run(["bash", "-c", f'{stubs}; source <(sed -n "/^# The Diffusion/,$ p" {SCRIPT})'],
                          capture_output=True, text=True, check=True, cwd=REPO).stdout
     return [tuple(line.split()) for line in out.splitlines() if line and not line.startswith("models in")]
