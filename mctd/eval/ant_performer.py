@@ -42,7 +42,7 @@ def subgoal_trials(policy, maze: str, data: dict, ahead: int = 10, trials: int =
     obs, qpos, qvel = data["observations"], data["qpos"], data["qvel"]
     if obs.shape[1] <= ahead:
         raise ConfigError(f"subgoals {ahead} env steps ahead need episodes longer than the data's {obs.shape[1]} steps")
-    upright = np.argwhere(obs[:, :obs.shape[1] - ahead, 2] >= antmaze_data.FALLEN_HEIGHT)  # a fallen ant's
+    upright = np.argwhere(~antmaze_data.fallen(obs[:, :obs.shape[1] - ahead]))  # a fallen ant's
     if not len(upright):                                                # "later position" is where it lies
         raise ConfigError(f"the ant is fallen over (torso below {antmaze_data.FALLEN_HEIGHT}) in every state of the data")
     env = antmaze_data.make_env(maze, 10**6)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import csv
 import io
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -22,6 +23,23 @@ def row(task: str, method: str, setting: str, metric: str, values, source: str =
     v = np.asarray(values, dtype=float)
     return dict(task=task, method=method, setting=setting, metric=metric, mean=float(v.mean()),
                 std=float(v.std()), n=int(v.size), source=source)
+
+
+def binomial_row(task: str, method: str, setting: str, success: float, n: int) -> dict:
+    """A success rate over `n` trials as a tidy row, its std the binomial standard error
+    sqrt(p (1 - p) / n) (named in `setting`)."""
+    return dict(task=task, method=method, setting=f"{setting}; std: binomial standard error", metric="success",
+                mean=success, std=(success * (1 - success) / n) ** 0.5, n=n, source="ours")
+
+
+def copy_committed(committed: Path, out_dir: Path, names: tuple[str, ...]) -> None:
+    """Copy the files `names` of a committed table from the folder `committed` into `out_dir`
+    (a run that shows a measurement instead of making it; nothing to do when they are the same folder)."""
+    out_dir = Path(out_dir)
+    if Path(committed).resolve() != out_dir.resolve():
+        out_dir.mkdir(parents=True, exist_ok=True)
+        for name in names:
+            shutil.copyfile(Path(committed) / name, out_dir / name)
 
 
 def write_text(path: Path, text: str) -> None:

@@ -8,18 +8,17 @@ performer measured alone, as one tidy table `ant_alone` (+ the performer reports
 """
 from __future__ import annotations
 
-import shutil
 from pathlib import Path
 
 import numpy as np
 
 from mctd.eval.ant_performer import performer_report
-from mctd.eval.tables import read_table, row, write_table
+from mctd.eval.tables import binomial_row, copy_committed, read_table, row, write_table
 from mctd.io import write_json
 from mctd.performer.cube_task import performer_recipe
 from mctd.performer.training import ant_performer_dir, get_ant_performer, read_recipe
 from mctd.tasks import antmaze_data
-from mctd.tasks.antmaze_data import FALLEN_HEIGHT
+from mctd.tasks.antmaze_data import fallen
 
 ALONE_FILES = ("ant_alone.csv", "ant_alone.md", "ant_alone.json")
 ALONE_PERCENT = ("success", "share of steps fallen over", "share of episodes that fall over",
@@ -29,8 +28,8 @@ ALONE_PERCENT = ("success", "share of steps fallen over", "share of episodes tha
 def data_rows(maze: str, data: dict, rec: dict, frame_stride: int) -> list[dict]:
     """The navigate data of `maze` summarised: its size, the ant's (x, y) step per env step and per
     planned frame (median and 95th percentile, over every transition), and how much of it the ant
-    spends fallen over (torso height, observation 2, below FALLEN_HEIGHT)."""
-    xy, height = data["observations"][..., :2], data["observations"][..., 2]
+    spends fallen over (`antmaze_data.fallen`)."""
+    xy, down = data["observations"][..., :2], fallen(data["observations"])
     task, setting = f"antmaze-{maze}", f"{rec['split']} split, expert {rec['expert']}, action noise {rec['action_noise']:g}"
     env_step = np.linalg.norm(np.diff(xy, axis=1), axis=-1).ravel()
     frame = np.linalg.norm(xy[:, frame_stride:] - xy[:, :-frame_stride], axis=-1).ravel()
@@ -39,8 +38,7 @@ def data_rows(maze: str, data: dict, rec: dict, frame_stride: int) -> list[dict]
             one("median (x, y) step per env step", np.median(env_step)),
             one("95th percentile (x, y) step per env step", np.percentile(env_step, 95)),
             one(f"median (x, y) step per planned frame ({frame_stride} env steps)", np.median(frame)),
-            one("share of steps fallen over", np.mean(height < FALLEN_HEIGHT)),
-            one("share of episodes that fall over", np.mean((height < FALLEN_HEIGHT).any(axis=1)))]
+            one("share of steps fallen over", np.mean(down)), one("share of episodes that fall over", np.mean(down.any(axis=1)))]
 
 
 def performer_rows(report: dict, recipe: str) -> list[dict]:
@@ -48,12 +46,10 @@ def performer_rows(report: dict, recipe: str) -> list[dict]:
     error) and the oracle-plan ceiling (std over the task x seed episodes)."""
     task, rows = f"antmaze-{report['maze']}", []
     for s in report["subgoals"]:
-        p, n = s["success"], s["trials"]
-        method = f"performer, subgoal {s['ahead']} env steps ahead"
+        n, method = s["trials"], f"performer, subgoal {s['ahead']} env steps ahead"
         setting = (f"{recipe} performer step {report['performer_step']}, {n} held-out trials, "
                    f"{s['budget']}x{s['ahead']} steps, radius {s['radius']}")
-        rows.append(dict(task=task, method=method, setting=f"{setting}; std: binomial standard error",
-                         metric="success", mean=p, std=(p * (1 - p) / n) ** 0.5, n=n, source="ours"))
+        rows.append(binomial_row(task, method, setting, s["success"], n))
         rows += [dict(task=task, method=method, setting=setting, metric=metric, mean=s[key], std=0.0, n=n, source="ours")
                  for metric, key in (("median distance to the subgoal at the start", "median_start_distance"),
                                      ("median closest distance reached", "median_closest"))]
@@ -82,12 +78,9 @@ def ant_alone_section(preset: str, mazes: list[str], expert, out_dir: Path, fram
     wanted = {f"antmaze-{m}" for m in mazes}
     if not measure:
         if not (Path(committed) / "ant_alone.csv").exists():
-            print(f"no ant_alone table committed in {committed}: measure it with run_missing")
+            print(f"no ant_alone table committed in {committed}: measure it (notebook 01: measure_ant_alone)")
             return []
-        if Path(committed).resolve() != out_dir.resolve():
-            out_dir.mkdir(parents=True, exist_ok=True)
-            for name in ALONE_FILES:
-                shutil.copyfile(Path(committed) / name, out_dir / name)
+        copy_committed(committed, out_dir, ALONE_FILES)
         return [r for r in read_table(out_dir / "ant_alone.csv") if r["task"] in wanted]
     recipe = performer_recipe(preset)
     policy, weights = expert()
@@ -98,8 +91,9 @@ def ant_alone_section(preset: str, mazes: list[str], expert, out_dir: Path, fram
         rows += data_rows(maze, antmaze_data.load(antmaze_data.generate(rec, policy, dataset_root, progress=False), rec),
                           rec, frame_stride)
         directory = ant_performer_dir(recipe, maze, checkpoints_root)
-        if train_if_missing or (directory / "config.json").exists():
-            get_ant_performer(recipe, maze, lambda: (policy, weights), checkpoints_root, train_if_missing, dataset_root)
+        if not (directory / "config.json").exists() and train_if_missing:   # trained first, then measured
+            get_ant_performer(recipe, maze, lambda: (policy, weights), checkpoints_root, True, dataset_root)
+        if (directory / "config.json").exists():
             report = performer_report(directory, (policy, weights), dataset_root, trials, seeds, frame_stride, maze=maze)
             reports.append(dict(report, performer=f"performer_{recipe}/antmaze-{maze}"))
             rows += performer_rows(report, recipe)

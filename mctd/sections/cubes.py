@@ -2,7 +2,6 @@
 the figure of a holistic plan against an object-wise one."""
 from __future__ import annotations
 
-import shutil
 from pathlib import Path
 
 import torch
@@ -10,7 +9,7 @@ import torch
 from mctd.errors import choice
 from mctd.eval.cube_figures import plot_cube_plans
 from mctd.eval.cells import load_model_and_task
-from mctd.eval.tables import read_table, write_table
+from mctd.eval.tables import binomial_row, copy_committed, read_table, write_table
 from mctd.io import write_json
 from mctd.performer.evaluation import subgoal_trials
 from mctd.performer.training import get_performer
@@ -76,10 +75,7 @@ def performer_section(preset: str, cubes: list[str], out_dir: Path, aheads=(10, 
     ~8 minutes here) and runs the trials, which a default notebook run does not."""
     if not measure:
         out_dir = Path(out_dir)
-        if Path(committed).resolve() != out_dir.resolve():
-            out_dir.mkdir(parents=True, exist_ok=True)
-            for name in PERFORMER_FILES:
-                shutil.copyfile(Path(committed) / name, out_dir / name)
+        copy_committed(committed, out_dir, PERFORMER_FILES)
         return [r for r in read_table(out_dir / "performer_alone.csv") if r["task"] in {f"cube-{c}" for c in cubes}]
     torch.set_num_threads(threads)
     recipe = performer_recipe(preset)
@@ -93,11 +89,9 @@ def performer_section(preset: str, cubes: list[str], out_dir: Path, aheads=(10, 
         for ahead in aheads:
             r = subgoal_trials(policy, c, data, ahead, trials=trials)
             details.append(dict(r, performer=f"{recipe}/cube-{c}", performer_step=config["step"]))
-            p = r["success"]
-            rows.append(dict(task=f"cube-{c}", method=f"performer, subgoal {ahead} steps ahead",
-                             setting=f"{recipe} performer step {config['step']}, {trials} trials, "
-                                     f"{r['budget']}x{ahead} steps, radius {r['radius']}; std: binomial standard error",
-                             metric="success", mean=p, std=(p * (1 - p) / trials) ** 0.5, n=trials, source="ours"))
+            rows.append(binomial_row(f"cube-{c}", f"performer, subgoal {ahead} steps ahead",
+                                     f"{recipe} performer step {config['step']}, {trials} trials, "
+                                     f"{r['budget']}x{ahead} steps, radius {r['radius']}", r["success"], trials))
     out_dir = Path(out_dir)
     write_table(rows, out_dir, "performer_alone", percent=("success",))
     write_json(out_dir / "performer_alone.json", details)

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from mctd.errors import ConfigError, choice
-from mctd.tasks.antmaze_data import FALLEN_HEIGHT
+from mctd.tasks.antmaze_data import fallen
 from mctd.tasks.pointmaze import MAZES, PointMaze, make_ogbench_env
 
 ANT_EPISODE_STEPS = {"medium": 1000, "large": 1000, "giant": 1500}
@@ -59,4 +59,4 @@ class AntMaze(PointMaze):
 
     def episode_notes(self, observation) -> dict:
         """Whether the ant ended the episode fallen over (torso below FALLEN_HEIGHT: nothing rights it)."""
-        return dict(fallen=bool(np.asarray(observation)[2] < FALLEN_HEIGHT))
+        return dict(fallen=bool(fallen(observation)))

@@ -31,6 +31,11 @@ FALLEN_HEIGHT = 0.3  # torso height (observation 2) below which the ant lies on 
                      # rights it (medium's navigate data moves a median 0.0002 a step there, 0.14 upright)
 
 
+def fallen(observations) -> np.ndarray:
+    """Per ant observation (..., 29): does the ant lie fallen over (torso below FALLEN_HEIGHT)?"""
+    return np.asarray(observations)[..., 2] < FALLEN_HEIGHT
+
+
 def make_env(maze: str, max_episode_steps: int):
     """OGBench's `antmaze-<maze>-v0` (its own start/goal noise kept: the dataset has it)."""
     import gymnasium
