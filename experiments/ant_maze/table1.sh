@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
-# Table 1's ant rows (mctd.sections.maze.ANT_TABLES: the point table's columns, 3 performer trials each)
-# run outside the notebook, straight into notebook 01's store (a trial is the task setting
+# Table 1's ant rows (queues A, B) and the goal-inpainting table's (C: its two inpainting columns; its
+# others are Table 1's episodes) (mctd.sections.maze.ANT_TABLES: the point tables' columns, 3 performer
+# trials each) run outside the notebook, straight into notebook 01's store (a trial is the task setting
 # performer_trial, so every trial is its own episode key, the key the notebook's cells look up).
 # Two queues side by side, one core each; each resumes. Then
 #   papermill --cwd notebooks notebooks/01_maze.ipynb figures/01_maze.ipynb -p publish true
 # tabulates them. Needs the ant's performer (checkpoints/performer_cpu/antmaze-MAZE) and planners
 # (checkpoints/cpu/antmaze-MAZE, checkpoints/diffuser_cpu/antmaze-MAZE) committed.
-# Run from the repository root: ANT="antmaze-medium" SEEDS="0 1 2" bash experiments/ant_maze/table1.sh A|B
+# Run from the repository root: ANT="antmaze-medium" SEEDS="0 1 2" bash experiments/ant_maze/table1.sh A|B|C
 set -euo pipefail
 store=figures/01_maze/episodes.jsonl
 tasks=${ANT:-antmaze-medium}
@@ -18,7 +19,7 @@ sweep() {  # sweep METHOD [more sweep arguments]: the column's three performer t
       --set "$method.performer_trial=$trial" "$@" --store "$store"
   done
 }
-case "${1:?usage: table1.sh A|B}" in
+case "${1:?usage: table1.sh A|B|C}" in
   A) sweep diffusion_forcing
      sweep mctd
      sweep diffuser
@@ -27,5 +28,7 @@ case "${1:?usage: table1.sh A|B}" in
      sweep parallel_mctd --setting fast
      sweep diffusion_forcing --set diffusion_forcing.eta=1.0   # "Diffusion Forcing (tuned)"
      sweep diffuser_random_search ;;
-  *) echo "QUEUE must be A or B, got '$1'" >&2; exit 2 ;;
+  C) sweep diffuser_inpainting
+     sweep diffuser_inpainting_replanning ;;
+  *) echo "QUEUE must be A, B or C, got '$1'" >&2; exit 2 ;;
 esac
