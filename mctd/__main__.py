@@ -143,6 +143,9 @@ def main(argv=None) -> int:
                         "fast, algorithm1), under any --set")
     w.add_argument("--checkpoints", default=None,
                    help="checkpoint root holding <preset>/<task>/ (default: the committed checkpoints/)")
+    w.add_argument("--performer-trials", type=int, default=None, metavar="N",
+                   help="ant tasks: play each (task, seed) with performer trials 0 .. N-1 (Table 1's ant cells: 3; "
+                        "mctd.eval.trials), each its own episode; the trials' common plans are made once")
     w.add_argument("--executor", default="sequential",
                    help="sequential (default: here, in order) or ray (Ray workers, mctd.eval.ray_pool)")
     w.add_argument("--address", default=None,
@@ -317,7 +320,8 @@ def main(argv=None) -> int:
             print(f"step {cfg['step']} of {recipe.train_steps}, {cfg['train_seconds']} s trained, in {args.out}")
         elif args.command == "sweep":
             from mctd.eval.store import EpisodeStore
-            from mctd.eval.sweep import check_sweep, missing_models, run_sweep
+            from mctd.eval.sweep import check_sweep, method_variants, missing_models, run_sweep
+            from mctd.eval.trials import trial_columns
 
             from mctd.planners.registry import setting_overrides
 
@@ -327,8 +331,13 @@ def main(argv=None) -> int:
             executor = Executor(args.executor, args.address, args.workers)
             overrides = setting_overrides(args.setting, args.methods, _method_overrides(args.set))
             root = Path(args.checkpoints) if args.checkpoints else None
+            variants = method_variants(args.methods, overrides)
+            if args.performer_trials is not None:
+                if args.performer_trials < 1:
+                    raise ConfigError(f"--performer-trials must be >= 1, got {args.performer_trials}")
+                variants = trial_columns(variants, args.performer_trials)
             records = run_sweep(EpisodeStore(Path(args.store)), args.preset, args.tasks, args.methods,
-                                args.task_ids, args.seeds, overrides, checkpoints_root=root, executor=executor)
+                                args.task_ids, args.seeds, checkpoints_root=root, variants=variants, executor=executor)
             done = sum(r["success"] for r in records)
             print(f"{len(records)} episodes, {done:.0f} successes, in {args.store}")
             if missing := missing_models(args.preset, args.tasks, args.methods, root):

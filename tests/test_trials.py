@@ -70,5 +70,11 @@ def test_an_ant_table_plays_each_trial_as_its_own_episode_and_reports_mean_and_b
     assert failures.count("Diffusion Forcing,") == (3 if sum(successes) < 3 else 0)   # the three shares, if any failed
     provenance = json.loads((tmp_path / "table1_antmaze.provenance.json").read_text())
     assert provenance["parameters"]["performer_trials"] == 3
+    from mctd.__main__ import main                                    # the CLI's trials are the notebook's episodes
+    cli = ["sweep", "--preset", "small", "--tasks", "antmaze-medium", "--methods", "diffusion_forcing", "--task-ids",
+           "1", "--seeds", "0", "--store", str(tmp_path / "episodes.jsonl"), "--checkpoints", str(tmp_path / "ckpt")]
+    assert main([*cli, "--performer-trials", "3"]) == 0
+    assert len((tmp_path / "episodes.jsonl").read_text().splitlines()) == 3      # nothing new ran
+    assert main([*cli, "--performer-trials", "0"]) == 2
     with pytest.raises(ConfigError, match="a performer_trial setting is for ant tasks, not pointmaze-medium"):
         prepare_cell("small", "pointmaze-medium", "X", "mctd", {"performer_trial": 1}, tmp_path / "ckpt", True)

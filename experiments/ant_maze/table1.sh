@@ -7,28 +7,27 @@
 #   papermill --cwd notebooks notebooks/01_maze.ipynb figures/01_maze.ipynb -p publish true
 # tabulates them. Needs the ant's performer (checkpoints/performer_cpu/antmaze-MAZE) and planners
 # (checkpoints/cpu/antmaze-MAZE, checkpoints/diffuser_cpu/antmaze-MAZE) committed.
-# Run from the repository root: ANT="antmaze-medium" SEEDS="0 1 2" bash experiments/ant_maze/table1.sh A|B|C
+# Run from the repository root: ANT="antmaze-medium" SEEDS="0 1 2" bash experiments/ant_maze/table1.sh A|A1|B|C
 set -euo pipefail
 store=figures/01_maze/episodes.jsonl
 tasks=${ANT:-antmaze-medium}
 seeds=${SEEDS:-"0 1 2 3 4 5 6 7 8 9"}
-sweep() {  # sweep METHOD [more sweep arguments]: the column's three performer trials
-  local method=$1; shift
-  for trial in 0 1 2; do
-    python -m mctd sweep --preset cpu --methods "$method" --tasks $tasks --seeds $seeds \
-      --set "$method.performer_trial=$trial" "$@" --store "$store"
-  done
+sweep() {  # sweep METHOD [more sweep arguments]: the column's three performer trials (their common plans made once)
+  python -m mctd sweep --preset cpu --methods "$1" --tasks $tasks --seeds $seeds --performer-trials 3 "${@:2}" \
+    --store "$store"
 }
-case "${1:?usage: table1.sh A|B|C}" in
-  A) sweep diffusion_forcing
-     sweep mctd
+case "${1:?usage: table1.sh A|A1|B|C}" in
+  A) sweep mctd
+     sweep diffusion_forcing
      sweep diffuser
      sweep diffuser_replanning ;;
+  A1) sweep mctd             # A's columns that need no Diffuser twin
+      sweep diffusion_forcing ;;
   B) sweep mctd --setting tuned
      sweep parallel_mctd --setting fast
      sweep diffusion_forcing --set diffusion_forcing.eta=1.0   # "Diffusion Forcing (tuned)"
      sweep diffuser_random_search ;;
   C) sweep diffuser_inpainting
      sweep diffuser_inpainting_replanning ;;
-  *) echo "QUEUE must be A, B or C, got '$1'" >&2; exit 2 ;;
+  *) echo "QUEUE must be A, A1, B or C, got '$1'" >&2; exit 2 ;;
 esac

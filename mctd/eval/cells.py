@@ -107,6 +107,12 @@ class Cell:
     param_hash: str
     own_env: bool = False
 
+    @property
+    def plan_identity(self) -> str:
+        """The hash of what this column's plans depend on besides their inputs: its episode setting
+        less the ant's performer trial, which only the performer's noise follows (`mctd.eval.plan_memo`)."""
+        return setting_hash(self.task_name, self.method, {k: v for k, v in self.setting.items() if k != "performer_trial"})
+
 
 def prepare_cell(preset: str, task_name: str, label: str, method: str, params_override: dict,
                  checkpoints_root: Path | None = None, train_if_missing: bool = False, device=None,

@@ -25,6 +25,7 @@ from tqdm import tqdm
 from mctd import devices
 from mctd.eval.cells import episode_record, prepare_cell
 from mctd.eval.episodes import run_episode
+from mctd.eval.plan_memo import PlanMemo
 from mctd.eval.executor import Executor
 from mctd.eval.keys import record_key
 from mctd.eval.store import EpisodeStore
@@ -41,6 +42,7 @@ class EpisodeWorker:
         torch.set_num_threads(1)
         devices.use(device)
         self.loaded, self.cells, self.envs = {}, {}, {}
+        self.memo = PlanMemo()  # trials of one (task, seed) that land here replay their common plans
 
     def ready(self) -> str:
         """Who this worker is (host:pid); answering at all says it is alive."""
@@ -61,7 +63,8 @@ class EpisodeWorker:
         if cell.param_hash != spec["param_hash"]:
             raise RuntimeError(f"{socket.gethostname()} keys {spec['label']} on {spec['task_name']} as "
                                f"{cell.param_hash}, the driver as {spec['param_hash']}: run one checkout everywhere")
-        outcome = run_episode(cell.task, cell.planner, task_id, seed, cell.horizon, env=self.envs[name])
+        outcome = run_episode(cell.task, self.memo.bind(cell.planner, cell.plan_identity), task_id, seed, cell.horizon,
+                              env=self.envs[name])
         return episode_record(cell, task_id, seed, outcome), self.ready()
 
 

@@ -15,6 +15,7 @@ from mctd.eval.cells import episode_record, prepare_cell
 from mctd.eval.episodes import run_episode
 from mctd.eval.executor import Executor, current as current_executor
 from mctd.eval.keys import record_key
+from mctd.eval.plan_memo import PlanMemo
 from mctd.eval.ray_pool import run_on_ray
 from mctd.eval.store import EpisodeStore
 from mctd.eval.tables import row
@@ -76,6 +77,7 @@ def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[
     executor = executor or current_executor()
     torch.set_num_threads(threads)
     wanted, remote, queued = [], [], set()  # (key, label) of every episode; the episodes left to Ray, their keys
+    memo = PlanMemo()  # an ant's performer trials replay their common plans (mctd.eval.plan_memo)
     for task_name in tasks:
         env, loaded = None, {}
         for label, method, params_override in variants:
@@ -103,11 +105,12 @@ def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[
                 remote += [(spec, job) for job in fresh]
                 continue
             # a bar only for episodes that run: a table built from stored ones prints nothing per sweep
+            planner = memo.bind(cell.planner, cell.plan_identity)
             for task_id, seed in tqdm(to_run, desc=f"{task_name} {label}: {len(to_run)} episodes to run",
                                       disable=not progress):
                 if env_here is None:
                     env_here = cell.task.make_env() if cell.own_env else (env := env or cell.task.make_env())
-                rec = run_episode(cell.task, cell.planner, task_id, seed, cell.horizon, env=env_here)
+                rec = run_episode(cell.task, planner, task_id, seed, cell.horizon, env=env_here)
                 store.append(episode_record(cell, task_id, seed, rec))
             if cell.own_env and env_here is not None:
                 env_here.close()
