@@ -70,6 +70,13 @@ def test_an_ant_table_plays_each_trial_as_its_own_episode_and_reports_mean_and_b
     assert failures.count("Diffusion Forcing,") == (3 if sum(successes) < 3 else 0)   # the three shares, if any failed
     provenance = json.loads((tmp_path / "table1_antmaze.provenance.json").read_text())
     assert provenance["parameters"]["performer_trials"] == 3
+    from mctd.sections.maze_failures import failure_section          # failure classes, the trials pooled
+    classes = failure_section("small", ["medium"], [1], [0], tmp_path, None, tmp_path / "ckpt",
+                              trial_columns([("Diffusion Forcing", "diffusion_forcing", {})], 3), table="ant_failures",
+                              task_prefix="antmaze-")
+    assert {r["method"] for r in classes} == ({"Diffusion Forcing"} if sum(successes) < 3 else set())
+    assert all(r["n"] == 3 - sum(successes) and "performer_trial" not in r["setting"] for r in classes)
+    assert sum(r["mean"] for r in classes) == pytest.approx(1.0 if classes else 0.0)
     from mctd.__main__ import main                                    # the CLI's trials are the notebook's episodes
     cli = ["sweep", "--preset", "small", "--tasks", "antmaze-medium", "--methods", "diffusion_forcing", "--task-ids",
            "1", "--seeds", "0", "--store", str(tmp_path / "episodes.jsonl"), "--checkpoints", str(tmp_path / "ckpt")]

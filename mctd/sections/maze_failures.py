@@ -1,8 +1,9 @@
 """Where Table 1's failed episodes go: each one re-run with its plan and rollout kept, classified
 (`mctd.eval.failures`), one table per maze and column: the MCTD columns (`mctd_failures`) and the
 baselines' (`baseline_failures`: Diffuser, Diffuser-Replanning, Diffusion Forcing; a replanning
-episode is classified by its first plan). Table 3's (the visual maze) are classified the same way,
-on the positions the estimator reads off the latents (`classify_episode`)."""
+episode is classified by its first plan), and both on the ant mazes (`ant_failures`: every performer
+trial). Table 3's (the visual maze) are classified the same way, on the positions the estimator reads
+off the latents (`classify_episode`)."""
 from __future__ import annotations
 
 import time
@@ -15,11 +16,11 @@ from mctd.eval.episodes import run_episode
 from mctd.eval.failures import FAILURE_CLASSES, classify_failure, failure_counts
 from mctd.eval.provenance import write_provenance
 from mctd.eval.store import EpisodeStore
-from mctd.eval.cells import load_model_and_task
+from mctd.eval.cells import prepare_cell
 from mctd.eval.sweep import run_sweep
 from mctd.eval.tables import row, write_table
-from mctd.planners.registry import build_planner, model_preset
-from mctd.sections.maze import table_columns
+from mctd.eval.trials import column_label, trial_columns
+from mctd.sections.maze import ANT_TRIALS, table_columns
 from mctd.sections.paper_table import column_setting
 from mctd.tasks import get_task
 from mctd.tasks.visual_pointmaze import VisualPointMaze
@@ -69,6 +70,11 @@ def baseline_columns(overrides: dict | None = None) -> list[tuple]:
     return [c for c in table_columns("table1_pointmaze", overrides=overrides) if c[1] in BASELINES]
 
 
+def ant_columns(overrides: dict | None = None) -> list[tuple]:
+    """The ant tables' MCTD and baseline columns, `overrides` applied, as their performer trials."""
+    return trial_columns(mctd_columns(overrides) + baseline_columns(overrides), ANT_TRIALS)
+
+
 def failure_section(preset: str, mazes: list[str], task_ids: list[int], seeds: list[int], out_dir: Path,
                     overrides: dict | None = None, checkpoints_root: Path | None = None,
                     columns: list[tuple] | None = None, run_missing: bool = True, progress: bool = False,
@@ -79,12 +85,14 @@ def failure_section(preset: str, mazes: list[str], task_ids: list[int], seeds: l
     provenance. Classifications are kept in `failures.jsonl`; with `run_missing=False` only those are
     tabulated (nothing re-runs). A re-run that does not fail as the stored episode did is kept with
     `reproduced: false` and counted in no class. `task_prefix`: the tasks are `<task_prefix><maze>`
-    ("visual-pointmaze-": Table 3's, with its columns passed as `columns`)."""
+    ("visual-pointmaze-": Table 3's, with its columns passed as `columns`; "antmaze-": the ant's, its
+    columns as performer-trial columns, `trials.trial_columns`, whose trials pool into one row, and
+    `controller` the performer's failure to follow a feasible plan)."""
     torch.set_num_threads(threads)
     t0, out_dir = time.perf_counter(), Path(out_dir)
     columns = mctd_columns(overrides) if columns is None else columns
     store, kept = EpisodeStore(out_dir / "episodes.jsonl"), EpisodeStore(out_dir / FAILURES)
-    rows, counts = [], {}
+    rows, counts, pooled, loaded = [], {}, {}, {}
     for maze in mazes:
         task_name = f"{task_prefix}{maze}"
         for label, method, params in columns:
@@ -96,22 +104,27 @@ def failure_section(preset: str, mazes: list[str], task_ids: list[int], seeds: l
                 kept.append(dict(failure="no_goal_plan", goal_frame=None, inferred="whole budget searched", key=r["key"],
                                  task=task_name, task_id=r["task_id"], seed=r["seed"], reproduced=True))
             todo = [r for r in todo if r["key"] not in kept]
-            if todo and run_missing:
-                model, task = load_model_and_task(model_preset(method, preset, task_name), task_name, checkpoints_root)
-                planner, horizon, _ = build_planner(method, model, task, params)
+            if todo and run_missing:  # the column's own cell: its planner and task (an ant's performer trial attached)
+                cell = prepare_cell(preset, task_name, label, method, params, checkpoints_root, loaded=loaded)
                 for r in todo:
-                    ep = run_episode(task, planner, r["task_id"], r["seed"], horizon, keep_trajectory=True)
-                    found = classify_episode(task, ep)
+                    ep = run_episode(cell.task, cell.planner, r["task_id"], r["seed"], cell.horizon, keep_trajectory=True)
+                    found = classify_episode(cell.task, ep)
                     kept.append(dict(found, key=r["key"], task=task_name, task_id=r["task_id"], seed=r["seed"],
                                      reproduced=not ep["success"]))
             classified = [kept.records[r["key"]] for r in failed if r["key"] in kept]
             counts[f"{maze} {label}"] = dict(failures=len(failed), episodes=len(records), classified=len(classified),
                                              **failure_counts([c for c in classified if c["reproduced"]]))
-            setting = column_setting(preset, len(task_ids), params) + f"; {len(failed)} failed of {len(records)} episodes"
-            for name in FAILURE_CLASSES:
-                share = [float(c["failure"] == name) for c in classified if c["reproduced"]]
-                if share:
-                    rows.append(row(task_name, label, setting, name, share))
+            column = pooled.setdefault((task_name, column_label(label)), dict(params=params, failed=0, episodes=0, kept=[]))
+            column["failed"] += len(failed)
+            column["episodes"] += len(records)
+            column["kept"] += [c for c in classified if c["reproduced"]]
+    for (task_name, label), column in pooled.items():  # an ant column's performer trials pooled
+        setting = column_setting(preset, len(task_ids), {k: v for k, v in column["params"].items() if k != "performer_trial"})
+        setting += f"; {column['failed']} failed of {column['episodes']} episodes"
+        for name in FAILURE_CLASSES:
+            share = [float(c["failure"] == name) for c in column["kept"]]
+            if share:
+                rows.append(row(task_name, label, setting, name, share))
     write_table(rows, out_dir, table, percent=FAILURE_CLASSES)
     write_provenance(out_dir / f"{table}.provenance.json",
                      dict(preset=preset, mazes=mazes, task_ids=task_ids, seeds=seeds,
