@@ -55,6 +55,11 @@ class PlanMemo:
     def bind(self, planner: Planner, identity: str) -> "MemoPlanner":
         return MemoPlanner(planner, identity, self)
 
+    def for_cell(self, cell):
+        """What a sweep plays `cell`'s episodes with: its planner through this memo where the cell has
+        performer trials (`mctd.eval.cells.Cell`; only they repeat a plan), else the planner itself."""
+        return self.bind(cell.planner, cell.plan_identity) if "performer_trial" in cell.setting else cell.planner
+
     def plan(self, planner: Planner, identity: str, task, observation, goal, generator) -> PlanResult:
         key = _digest(identity, observation, goal, _generator_states(generator))
         if key in self._plans:

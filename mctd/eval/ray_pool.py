@@ -63,7 +63,7 @@ class EpisodeWorker:
         if cell.param_hash != spec["param_hash"]:
             raise RuntimeError(f"{socket.gethostname()} keys {spec['label']} on {spec['task_name']} as "
                                f"{cell.param_hash}, the driver as {spec['param_hash']}: run one checkout everywhere")
-        outcome = run_episode(cell.task, self.memo.bind(cell.planner, cell.plan_identity), task_id, seed, cell.horizon,
+        outcome = run_episode(cell.task, self.memo.for_cell(cell), task_id, seed, cell.horizon,
                               env=self.envs[name])
         return episode_record(cell, task_id, seed, outcome), self.ready()
 

@@ -105,7 +105,7 @@ def run_sweep(store: EpisodeStore, preset: str, tasks: list[str], methods: list[
                 remote += [(spec, job) for job in fresh]
                 continue
             # a bar only for episodes that run: a table built from stored ones prints nothing per sweep
-            planner = memo.bind(cell.planner, cell.plan_identity)
+            planner = memo.for_cell(cell)
             for task_id, seed in tqdm(to_run, desc=f"{task_name} {label}: {len(to_run)} episodes to run",
                                       disable=not progress):
                 if env_here is None:
