@@ -1,5 +1,5 @@
 """Ant episodes of a store, per (task, method, warp threshold, DDIM eta): success per performer trial, the
-best of 3 over the (task, seed)s with all three, and where the failures go (ended fallen over; the last
+best of 3 over the (task, seed)s with all three, success per evaluation task (every trial), and where the failures go (ended fallen over; the last
 plan did not reach the goal). Run from the repository root: python experiments/ant_maze/summary.py STORE"""
 import json
 import sys
@@ -24,3 +24,7 @@ for (task, method, preset, warp, eta), episodes in groups.items():
           f"{len(failed)} failed episodes: {sum(bool(r.get('fallen')) for r in failed)} ended fallen over, "
           f"{sum(r['last_plan_value'] <= 0 for r in failed)} without a goal-reaching last plan; median episode "
           f"{np.median([r['episode_seconds'] for r in played]):.1f} s")
+    by_task = defaultdict(list)
+    for r in played:
+        by_task[r["task_id"]].append(r["success"])
+    print("  per task (every trial): " + ", ".join(f"{t}: {np.mean(v):.0%} of {len(v)}" for t, v in sorted(by_task.items())))
