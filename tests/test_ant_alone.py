@@ -1,6 +1,7 @@
 """Notebook 01's ant data and performer measured alone (issue 38), as the `ant_alone` table."""
 import numpy as np
 import pytest
+from safetensors.torch import load_file, save_file
 
 from mctd.eval.tables import read_table
 from mctd.sections.ant_alone import ALONE_FILES, ant_alone_section, data_rows, performer_rows
@@ -44,7 +45,10 @@ def test_performer_rows_give_binomial_errors_for_subgoals_and_the_oracle_ceiling
     assert all(r["task"] == "antmaze-large" and "step 400" in r["setting"] for r in rows)
 
 
-def test_the_section_measures_the_data_of_a_maze_without_a_performer_and_copies_a_committed_table(tmp_path, data_root):
+def test_the_section_measures_the_data_of_a_maze_without_a_performer_and_copies_a_committed_table(tmp_path, data_root,
+                                                                                                   monkeypatch):
+    import mctd.sections.ant_alone as section
+
     calls = []
 
     def expert():
@@ -67,3 +71,13 @@ def test_the_section_measures_the_data_of_a_maze_without_a_performer_and_copies_
     assert calls == [1, 1]                                               # not measured: the expert is never built
     assert copied == read_table(out / "ant_alone.csv") and all((tmp_path / "shown" / f).exists() for f in ALONE_FILES)
     assert ant_alone_section("small", ["large"], expert, tmp_path / "shown", measure=False, committed=out) == []
+    played, real = [], section.performer_report                          # measuring again re-uses what is unchanged
+    monkeypatch.setattr(section, "performer_report", lambda *a, **k: played.append(1) or real(*a, **k))
+    again = ant_alone_section("small", ["medium"], expert, tmp_path / "again", committed=out,
+                              checkpoints_root=tmp_path / "ckpts", dataset_root=data_root, trials=2, seeds=1)
+    assert played == [] and again == read_table(out / "ant_alone.csv")
+    weights = tmp_path / "ckpts" / "performer_small" / "antmaze-medium" / "model.safetensors"
+    save_file({k: v + 1e-3 for k, v in load_file(str(weights)).items()}, str(weights))   # another performer
+    ant_alone_section("small", ["medium"], expert, tmp_path / "retrained", committed=out,
+                      checkpoints_root=tmp_path / "ckpts", dataset_root=data_root, trials=2, seeds=1)
+    assert played == [1]                                                 # is measured again

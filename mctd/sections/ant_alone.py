@@ -8,10 +8,12 @@ performer measured alone, as one tidy table `ant_alone` (+ the performer reports
 """
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
 
+from mctd.diffusion.checkpoint import weights_id
 from mctd.eval.ant_performer import performer_report
 from mctd.eval.tables import binomial_row, copy_committed, read_table, row, write_table
 from mctd.io import write_json
@@ -73,7 +75,9 @@ def ant_alone_section(preset: str, mazes: list[str], expert, out_dir: Path, fram
     `measure=False` takes the table as measured and committed in the folder `committed` instead
     (copied into `out_dir`; none committed: no rows): measuring loads each maze's navigate data
     (generated if missing, ~15 minutes a maze here) and plays the trials, which a default notebook
-    run does not."""
+    run does not. Measuring re-uses a maze's committed rows when its committed report was measured as
+    this one would be (`measured_as`: the data's recipe, the performer's weights, trials, seeds, stride),
+    so only a maze whose data or performer changed is measured again."""
     out_dir = Path(out_dir)
     wanted = {f"antmaze-{m}" for m in mazes}
     if not measure:
@@ -85,18 +89,36 @@ def ant_alone_section(preset: str, mazes: list[str], expert, out_dir: Path, fram
     recipe = performer_recipe(preset)
     policy, weights = expert()
     episodes = read_recipe(recipe)[3]   # the data the recipe's performer learns from (None: OGBench's size)
+    kept_rows, kept_reports = committed_measurements(committed)
     rows, reports = [], []
     for maze in mazes:
         rec = antmaze_data.recipe(maze, weights, episodes)
-        rows += data_rows(maze, antmaze_data.load(antmaze_data.generate(rec, policy, dataset_root, progress=False), rec),
-                          rec, frame_stride)
         directory = ant_performer_dir(recipe, maze, checkpoints_root)
         if not (directory / "config.json").exists() and train_if_missing:   # trained first, then measured
             get_ant_performer(recipe, maze, lambda: (policy, weights), checkpoints_root, True, dataset_root)
-        if (directory / "config.json").exists():
-            report = performer_report(directory, (policy, weights), dataset_root, trials, seeds, frame_stride, maze=maze)
-            reports.append(dict(report, performer=f"performer_{recipe}/antmaze-{maze}"))
+        has_performer = (directory / "config.json").exists()
+        measured_as = dict(data=rec, performer=weights_id(directory) if has_performer else None, trials=trials,
+                           seeds=seeds, frame_stride=frame_stride)
+        if kept_reports.get(maze, {}).get("measured_as") == measured_as:   # measured so already: re-use it
+            rows += [r for r in kept_rows if r["task"] == f"antmaze-{maze}"]
+            reports.append(kept_reports[maze])
+            continue
+        rows += data_rows(maze, antmaze_data.load(antmaze_data.generate(rec, policy, dataset_root, progress=False), rec),
+                          rec, frame_stride)
+        report = dict(maze=maze, measured_as=measured_as)
+        if has_performer:
+            report.update(performer_report(directory, (policy, weights), dataset_root, trials, seeds, frame_stride, maze=maze),
+                          performer=f"performer_{recipe}/antmaze-{maze}")
             rows += performer_rows(report, recipe)
+        reports.append(report)
     write_table(rows, out_dir, "ant_alone", percent=ALONE_PERCENT)
     write_json(out_dir / "ant_alone.json", reports)
     return rows
+
+
+def committed_measurements(committed: Path | None) -> tuple[list[dict], dict[str, dict]]:
+    """The committed `ant_alone` rows and its reports by maze (none: nothing to re-use)."""
+    if committed is None or not (Path(committed) / "ant_alone.json").exists():
+        return [], {}
+    reports = json.loads((Path(committed) / "ant_alone.json").read_text())
+    return read_table(Path(committed) / "ant_alone.csv"), {r["maze"]: r for r in reports}
