@@ -45,8 +45,8 @@ def test_performer_rows_give_binomial_errors_for_subgoals_and_the_oracle_ceiling
     assert all(r["task"] == "antmaze-large" and "step 400" in r["setting"] for r in rows)
 
 
-def test_the_section_measures_the_data_of_a_maze_without_a_performer_and_copies_a_committed_table(tmp_path, data_root,
-                                                                                                   monkeypatch):
+def test_the_section_measures_a_maze_copies_a_committed_table_and_re_measures_only_what_changed(tmp_path, data_root,
+                                                                                                 monkeypatch):
     import mctd.sections.ant_alone as section
 
     calls = []

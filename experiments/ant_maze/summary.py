@@ -1,6 +1,7 @@
 """Ant episodes of a store, per (task, method, warp threshold, DDIM eta): success per performer trial, the
-best of 3 over the (task, seed)s with all three, success per evaluation task (every trial), and where the failures go (ended fallen over; the last
-plan did not reach the goal). Run from the repository root: python experiments/ant_maze/summary.py STORE"""
+best of 3 over the (task, seed)s with all three, where the failures go (ended fallen over; the last plan did
+not reach the goal) and success per evaluation task (every trial).
+Run from the repository root: python experiments/ant_maze/summary.py STORE"""
 import json
 import sys
 from collections import defaultdict
