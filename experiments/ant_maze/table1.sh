@@ -7,7 +7,7 @@
 #   papermill --cwd notebooks notebooks/01_maze.ipynb figures/01_maze.ipynb -p publish true
 # tabulates them. Needs the ant's performer (checkpoints/performer_cpu/antmaze-MAZE) and planners
 # (checkpoints/cpu/antmaze-MAZE, checkpoints/diffuser_cpu/antmaze-MAZE) committed.
-# Run from the repository root: ANT="antmaze-medium" SEEDS="0 1 2" bash experiments/ant_maze/table1.sh A|A1|B|C
+# Run from the repository root: ANT="antmaze-medium" SEEDS="0 1 2" bash experiments/ant_maze/table1.sh A|A1|B|B1|C
 set -euo pipefail
 store=figures/01_maze/episodes.jsonl
 tasks=${ANT:-antmaze-medium}
@@ -16,7 +16,7 @@ sweep() {  # sweep METHOD [more sweep arguments]: the column's three performer t
   python -m mctd sweep --preset cpu --methods "$1" --tasks $tasks --seeds $seeds --performer-trials 3 "${@:2}" \
     --store "$store"
 }
-case "${1:?usage: table1.sh A|A1|B|C}" in
+case "${1:?usage: table1.sh A|A1|B|B1|C}" in
   A) sweep mctd
      sweep diffusion_forcing
      sweep diffuser
@@ -27,7 +27,10 @@ case "${1:?usage: table1.sh A|A1|B|C}" in
      sweep parallel_mctd --setting fast
      sweep diffusion_forcing --set diffusion_forcing.eta=1.0   # "Diffusion Forcing (tuned)"
      sweep diffuser_random_search ;;
+  B1) sweep mctd --setting tuned     # B's columns that need no Diffuser twin
+      sweep parallel_mctd --setting fast
+      sweep diffusion_forcing --set diffusion_forcing.eta=1.0 ;;
   C) sweep diffuser_inpainting
      sweep diffuser_inpainting_replanning ;;
-  *) echo "QUEUE must be A, A1, B or C, got '$1'" >&2; exit 2 ;;
+  *) echo "QUEUE must be A, A1, B, B1 or C, got '$1'" >&2; exit 2 ;;
 esac
