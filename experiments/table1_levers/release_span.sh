@@ -4,8 +4,11 @@
 # episode is keyed by its span, so these are kept beside the 10-frame cells and counted once the
 # point maze's default span is the release's. Two queues side by side (one core each); each resumes.
 # Giant's Diffusion Forcing columns run seed 0 only, as Table 1's do (~3-8 min an episode here).
+# C: the goal-inpainting table's two inpainting columns (its others are Table 1's episodes) and the stitch
+# table's columns (5 seeds, as committed at the 10-frame span), so that no point-maze table loses its
+# cells when the default span flips.
 # Compare: python experiments/table1_levers/start_span.py
-# Run from the repository root: bash experiments/table1_levers/release_span.sh A|B
+# Run from the repository root: bash experiments/table1_levers/release_span.sh A|B|C
 set -euo pipefail
 store=figures/01_maze/episodes.jsonl
 mazes="pointmaze-medium pointmaze-large pointmaze-giant"
@@ -13,7 +16,7 @@ sweep() {  # sweep METHOD TASKS [more sweep arguments]
   local method=$1 tasks=$2; shift 2
   python -m mctd sweep --preset cpu --methods "$method" --tasks $tasks --set "$method.start_frames=2" "$@" --store "$store"
 }
-case "${1:?usage: release_span.sh A|B}" in
+case "${1:?usage: release_span.sh A|B|C}" in
   A) sweep diffuser "$mazes"
      sweep mctd "$mazes"
      sweep mctd "$mazes" --setting tuned
@@ -24,4 +27,10 @@ case "${1:?usage: release_span.sh A|B}" in
      sweep diffuser_random_search "$mazes"
      sweep diffusion_forcing "pointmaze-medium pointmaze-large" --set diffusion_forcing.eta=1.0
      sweep diffusion_forcing pointmaze-giant --seeds 0 --set diffusion_forcing.eta=1.0 ;;
+  C) sweep diffuser_inpainting "$mazes"
+     sweep diffuser_inpainting_replanning "$mazes"
+     for method in diffuser_replanning diffusion_forcing mctd_replanning; do
+       sweep "$method" "pointmaze-medium-stitch pointmaze-large-stitch" --seeds 0 1 2 3 4
+     done ;;
+  *) echo "QUEUE must be A, B or C, got '$1'" >&2; exit 2 ;;
 esac
