@@ -16,20 +16,23 @@ sweep() {  # sweep METHOD [more sweep arguments]: the column's three performer t
   python -m mctd sweep --preset cpu --methods "$1" --tasks $tasks --seeds $seeds --performer-trials 3 "${@:2}" \
     --store "$store"
 }
+a1() {  # queue A's columns that need no Diffuser twin
+  sweep mctd
+  sweep diffusion_forcing
+}
+b1() {  # queue B's columns that need no Diffuser twin
+  sweep mctd --setting tuned
+  sweep parallel_mctd --setting fast
+  sweep diffusion_forcing --set diffusion_forcing.eta=1.0   # "Diffusion Forcing (tuned)"
+}
 case "${1:?usage: table1.sh A|A1|B|B1|C}" in
-  A) sweep mctd
-     sweep diffusion_forcing
+  A) a1
      sweep diffuser
      sweep diffuser_replanning ;;
-  A1) sweep mctd             # A's columns that need no Diffuser twin
-      sweep diffusion_forcing ;;
-  B) sweep mctd --setting tuned
-     sweep parallel_mctd --setting fast
-     sweep diffusion_forcing --set diffusion_forcing.eta=1.0   # "Diffusion Forcing (tuned)"
+  A1) a1 ;;
+  B) b1
      sweep diffuser_random_search ;;
-  B1) sweep mctd --setting tuned     # B's columns that need no Diffuser twin
-      sweep parallel_mctd --setting fast
-      sweep diffusion_forcing --set diffusion_forcing.eta=1.0 ;;
+  B1) b1 ;;
   C) sweep diffuser_inpainting
      sweep diffuser_inpainting_replanning ;;
   *) echo "QUEUE must be A, A1, B, B1 or C, got '$1'" >&2; exit 2 ;;
