@@ -7,8 +7,10 @@
 # C: the goal-inpainting table's two inpainting columns (its others are Table 1's episodes) and the stitch
 # table's columns (5 seeds, as committed at the 10-frame span), so that no point-maze table loses its
 # cells when the default span flips.
+# F: Table 1's failed episodes at span 2 re-run and classified (`python -m mctd failures`, both MCTD columns and
+# the baselines) into the notebook's failures.jsonl; the tables go to a scratch folder (01 writes them at the flip).
 # Compare: python experiments/table1_levers/start_span.py
-# Run from the repository root: bash experiments/table1_levers/release_span.sh A|B|C
+# Run from the repository root: bash experiments/table1_levers/release_span.sh A|B|C|F
 set -euo pipefail
 store=figures/01_maze/episodes.jsonl
 mazes="pointmaze-medium pointmaze-large pointmaze-giant"
@@ -16,7 +18,7 @@ sweep() {  # sweep METHOD TASKS [more sweep arguments]
   local method=$1 tasks=$2; shift 2
   python -m mctd sweep --preset cpu --methods "$method" --tasks $tasks --set "$method.start_frames=2" "$@" --store "$store"
 }
-case "${1:?usage: release_span.sh A|B|C}" in
+case "${1:?usage: release_span.sh A|B|C|F}" in
   A) sweep diffuser "$mazes"
      sweep mctd "$mazes"
      sweep mctd "$mazes" --setting tuned
@@ -32,5 +34,10 @@ case "${1:?usage: release_span.sh A|B|C}" in
      for method in diffuser_replanning diffusion_forcing mctd_replanning; do
        sweep "$method" "pointmaze-medium-stitch pointmaze-large-stitch" --seeds 0 1 2 3 4
      done ;;
-  *) echo "QUEUE must be A, B or C, got '$1'" >&2; exit 2 ;;
+  F) scratch=$(mktemp -d)
+     ln -s "$PWD/$store" "$PWD/figures/01_maze/failures.jsonl" "$scratch"/
+     python -m mctd failures --preset cpu --out "$scratch" --mazes medium large --baselines \
+       --set diffuser.start_frames=2 --set diffuser_replanning.start_frames=2 --set diffusion_forcing.start_frames=2
+     python -m mctd failures --preset cpu --out "$scratch" --set mctd.start_frames=2 ;;
+  *) echo "QUEUE must be A, B, C or F, got '$1'" >&2; exit 2 ;;
 esac
