@@ -34,8 +34,8 @@ case "${1:?usage: release_span.sh A|B|C|F}" in
      for method in diffuser_replanning diffusion_forcing mctd_replanning; do
        sweep "$method" "pointmaze-medium-stitch pointmaze-large-stitch" --seeds 0 1 2 3 4
      done ;;
-  F) scratch=$(mktemp -d)
-     ln -s "$PWD/$store" "$PWD/figures/01_maze/failures.jsonl" "$scratch"/
+  F) scratch=$(mktemp -d); trap 'rm -rf "$scratch"' EXIT   # links to 01's two stores; the tables land here
+     ln -s "$PWD/$store" "$PWD/$(dirname "$store")/failures.jsonl" "$scratch"/
      python -m mctd failures --preset cpu --out "$scratch" --mazes medium large --baselines \
        --set diffuser.start_frames=2 --set diffuser_replanning.start_frames=2 --set diffusion_forcing.start_frames=2
      python -m mctd failures --preset cpu --out "$scratch" --set mctd.start_frames=2 ;;
