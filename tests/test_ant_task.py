@@ -86,14 +86,14 @@ def test_an_ant_column_without_its_performer_is_skipped_and_named(tmp_path, caps
     assert "performer_cpu/antmaze-large" in missing_models("cpu", ["antmaze-large"], ["mctd"], tmp_path)
 
 
-def test_js_start_span_on_the_ant_is_the_releases_ten_env_steps_unless_set():
+def test_js_start_span_on_both_mazes_is_the_releases_ten_env_steps_unless_set():
     from mctd.tasks.antmaze import AntMaze
     from mctd.tasks.pointmaze import PointMaze
 
     assert get_task("antmaze-medium", frame_stride=5).start_frames == 2     # 10 env steps on sparse plans
     assert AntMaze("large", frame_stride=1).start_frames == 10 and AntMaze("large", frame_stride=3).start_frames == 4
     assert AntMaze("giant", frame_stride=5, start_frames=10).start_frames == 10
-    assert PointMaze("medium", frame_stride=5).start_frames == 10          # the point maze's committed episodes' 10
+    assert PointMaze("medium", frame_stride=5).start_frames == 2 and PointMaze("large").start_frames == 10
     for bad in (0, 2.5, True):
         with pytest.raises(ConfigError, match=f"start_frames must be an int >= 1, got {bad!r}"):
             AntMaze("medium", frame_stride=5, start_frames=bad)

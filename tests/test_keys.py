@@ -75,27 +75,30 @@ def test_a_new_planner_parameter_keeps_the_committed_episodes_found(monkeypatch,
 
 def test_a_point_maze_cell_keys_its_guidance_and_finds_the_episodes_stored_before_it_did():
     """J's constants joined the position tasks' keys after Table 1 ran: a cell hashes them, and the
-    records stored without them answer to the key of a cell at the values they ran with (10, 20, 2)."""
-    cell = prepare_cell("cpu", "pointmaze-medium", "Diffusion Forcing", "diffusion_forcing", {})
-    assert cell.setting["guidance"] == dict(start_frames=10, guidance_start_weight=20.0, guidance_tanh_scale=2.0)
+    records stored without them answer to the key of a cell at the values they ran with (10, 20, 2);
+    the default cell, at the release's span (2 sparse frames), finds the episodes run at that span."""
+    old = prepare_cell("cpu", "pointmaze-medium", "Diffusion Forcing", "diffusion_forcing", {"start_frames": 10})
+    assert old.setting["guidance"] == dict(start_frames=10, guidance_start_weight=20.0, guidance_tanh_scale=2.0)
     store = EpisodeStore(ROOT / "figures/01_maze/episodes.jsonl")
-    found = [r for k, r in store.records.items() if k.startswith(f"pointmaze-medium|diffusion_forcing|{cell.param_hash}|")]
-    assert len(found) >= 50 and all("guidance" not in r["params"] for r in found)
-    other = prepare_cell("cpu", "pointmaze-medium", "Diffusion Forcing", "diffusion_forcing", {})
-    other.task.start_frames = 2
-    assert guidance_setting(other.task)["guidance"]["start_frames"] == 2
-    assert setting_hash("pointmaze-medium", "diffusion_forcing", dict(cell.setting, **guidance_setting(other.task))) \
-        != cell.param_hash
+
+    def stored(cell):
+        return [r for k, r in store.records.items()
+                if k.startswith(f"pointmaze-medium|diffusion_forcing|{cell.param_hash}|")]
+    assert len(stored(old)) >= 50 and all("guidance" not in r["params"] for r in stored(old))
+    default = prepare_cell("cpu", "pointmaze-medium", "Diffusion Forcing", "diffusion_forcing", {})
+    assert guidance_setting(default.task)["guidance"]["start_frames"] == 2 and default.param_hash != old.param_hash
+    found = stored(default)
+    assert len(found) >= 50 and all(r["params"]["guidance"]["start_frames"] == 2 for r in found)
 
 
 def test_a_columns_start_span_sets_up_a_copy_of_the_task_and_keys_its_episodes_apart():
     loaded = {}
     default = prepare_cell("cpu", "pointmaze-medium", "DF", "diffusion_forcing", {}, loaded=loaded)
-    release = prepare_cell("cpu", "pointmaze-medium", "DF, release span", "diffusion_forcing", {"start_frames": 2},
-                           loaded=loaded)
-    assert release.task.start_frames == 2 and default.task.start_frames == 10  # the shared task is untouched
-    assert release.setting["guidance"]["start_frames"] == 2 and release.param_hash != default.param_hash
-    assert "start_frames" not in {k for k in release.setting if k != "guidance"}  # not a planner parameter
+    longer = prepare_cell("cpu", "pointmaze-medium", "DF, 10-frame span", "diffusion_forcing", {"start_frames": 10},
+                          loaded=loaded)
+    assert longer.task.start_frames == 10 and default.task.start_frames == 2  # the shared task is untouched
+    assert longer.setting["guidance"]["start_frames"] == 10 and longer.param_hash != default.param_hash
+    assert "start_frames" not in {k for k in longer.setting if k != "guidance"}  # not a planner parameter
     for bad in (0, "2", True):
         with pytest.raises(ConfigError, match=f"start_frames must be an int >= 1, got {bad!r}"):
             with_start_frames(default.task, bad, "DF")

@@ -1,9 +1,9 @@
 """Table 1's columns at J's two start spans, from the episodes stored (issue 42: the stage that differs).
 
-J holds the first `start_frames` planned frames at the start: 10 (the point maze's default, 50 env
-steps on the sparse models) against the release's 10 env steps (2 frames at stride 5,
-`maze_plans.release_start_frames`). Columns at the release's span run with `sweep --set
-METHOD.start_frames=2` into the same store; this prints, per task and method, each span's success
+J holds the first `start_frames` planned frames at the start: 10 (the point maze's default until
+issue 42's flip, 50 env steps on the sparse models) against the release's 10 env steps (2 frames at
+stride 5, `maze_plans.release_start_frames`, the default since). Columns at the release's span ran
+with `sweep --set METHOD.start_frames=2` into the same store; this prints, per task and method, each span's success
 over the episodes it has (mean ± population std over seeds, 5 tasks a seed) and the seeds, only for
 the settings that differ in nothing but the span.
 

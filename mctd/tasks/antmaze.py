@@ -22,10 +22,8 @@ class AntMaze(PointMaze):
     """Ant navigation in an OGBench maze, planned on (x, y).
 
     Args: maze ("medium", "large", "giant"); frame_stride and the evaluator's and J's constants as
-    `PointMaze`, except start_frames: J's start span defaults to the release's 10 env steps (None:
-    `release_start_frames`, 2 frames on sparse plans; the point maze keeps 10 frames until its
-    committed episodes move, issue 42); performer: what turns the plan into joint torques (None until
-    one is attached).
+    `PointMaze` (J's start span: the release's 10 env steps, `release_start_frames`); performer: what
+    turns the plan into joint torques (None until one is attached).
     """
 
     agent = "ant"

@@ -85,7 +85,8 @@ class PointMaze(PositionPlans, Task):
         dataset: "navigate" (long episodes) or "stitch" (short 4-cell hops).
         frame_stride: env steps between consecutive planned frames (1 dense; Fast-MCTD sparse: 5).
         warp_threshold, goal_radius, guidance_start_weight, guidance_tanh_scale, start_frames: the
-            evaluator's and J's constants (`PositionPlans`).
+            evaluator's and J's constants (`PositionPlans`; J's start span: the release's 10 env steps,
+            2 frames on sparse plans, unless set).
         controller_kp, controller_kd: the heuristic PD controller's gains (Diffuser: 12.5, 1.2).
     """
 
@@ -98,7 +99,7 @@ class PointMaze(PositionPlans, Task):
     def __init__(self, maze: str = "medium", dataset: str = "navigate", frame_stride: int = 1,
                  warp_threshold: float | None = None, goal_radius: float = 2.0,
                  guidance_start_weight: float = 20.0, guidance_tanh_scale: float = 2.0,
-                 start_frames: int = 10, controller_kp: float = 12.5, controller_kd: float = 1.2):
+                 start_frames: int | None = None, controller_kp: float = 12.5, controller_kd: float = 1.2):
         if maze not in MAZES:
             raise choice("maze", maze, MAZES)
         if dataset not in DATASETS:
