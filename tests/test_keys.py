@@ -84,7 +84,8 @@ def test_a_point_maze_cell_keys_its_guidance_and_finds_the_episodes_stored_befor
     def stored(cell):
         return [r for k, r in store.records.items()
                 if k.startswith(f"pointmaze-medium|diffusion_forcing|{cell.param_hash}|")]
-    assert len(stored(old)) >= 50 and all("guidance" not in r["params"] for r in stored(old))
+    before = stored(old)
+    assert len(before) >= 50 and all("guidance" not in r["params"] for r in before)
     default = prepare_cell("cpu", "pointmaze-medium", "Diffusion Forcing", "diffusion_forcing", {})
     assert guidance_setting(default.task)["guidance"]["start_frames"] == 2 and default.param_hash != old.param_hash
     found = stored(default)

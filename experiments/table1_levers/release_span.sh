@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Table 1's columns (mctd.sections.maze.MAZE_TABLES) at the release's start span of J (2 planned
 # frames = 10 env steps; `--set METHOD.start_frames=2`), straight into the notebook's store: each
-# episode is keyed by its span, so these are kept beside the 10-frame cells and counted once the
-# point maze's default span is the release's. Two queues side by side (one core each); each resumes.
-# Giant's Diffusion Forcing columns run seed 0 only, as Table 1's do (~3-8 min an episode here).
+# episode is keyed by its span, so these were kept beside the 10-frame cells; since issue 42's flip the
+# point maze's default span is the release's, and these are the cells its tables count. Two queues
+# side by side (one core each); each resumes. Giant's Diffusion Forcing columns run seed 0 here; their
+# later seeds ran as plain sweeps (docs/results.md, Table 1's 2026-12-24 block; ~1-1.5 min an episode).
 # C: the goal-inpainting table's two inpainting columns (its others are Table 1's episodes) and the stitch
 # table's columns (5 seeds, as committed at the 10-frame span), so that no point-maze table loses its
 # cells when the default span flips.
