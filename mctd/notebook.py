@@ -196,3 +196,17 @@ def closing_summary(notebook: str, out: Path, small: bool = False) -> str:
     else:
         lines.append("no episode is missing")
     return "\n".join(lines)
+
+
+NOT_CLASSIFIED = "no failure classified yet (run_missing=true re-runs the failed episodes)"
+
+
+def metric_table(rows, index: str | list[str], empty: str, digits: int = 2):
+    """Tidy rows (a DataFrame or a list of dicts with `metric` and `mean`) as one line per `index` and
+    one column per metric, rounded to `digits`; the message `empty` when there are no rows yet."""
+    import pandas as pd  # only notebooks tabulate; the library's import stays light
+
+    frame = rows if isinstance(rows, pd.DataFrame) else pd.DataFrame(rows)
+    if frame.empty:
+        return empty
+    return frame.pivot_table(index=index, columns="metric", values="mean").round(digits)

@@ -73,3 +73,15 @@ def test_a_bad_notebook_parameter_stops_the_setup_naming_it(name, parameter, val
 def test_every_notebooks_defaults_pass_its_checks(name, monkeypatch, tmp_path):
     ns = run_setup(name, {"small": "true"}, monkeypatch, tmp_path)
     assert ns["p"]["small"] is True
+
+
+def test_metric_table_pivots_each_metric_mean_and_names_an_empty_table():
+    rows = [dict(task="pointmaze-large", method="mctd", metric="success", mean=0.5612),
+            dict(task="pointmaze-large", method="mctd", metric="searches", mean=41.0),
+            dict(task="pointmaze-giant", method="mctd", metric="success", mean=0.42)]
+    table = notebook.metric_table(rows, ["task", "method"], "nothing yet")
+    assert list(table.columns) == ["searches", "success"]
+    assert table.loc[("pointmaze-large", "mctd"), "success"] == 0.56
+    assert table.loc[("pointmaze-large", "mctd"), "searches"] == 41.0
+    assert table.loc[("pointmaze-giant", "mctd"), "searches"] != table.loc[("pointmaze-giant", "mctd"), "searches"]  # NaN
+    assert notebook.metric_table([], "task", "nothing yet") == "nothing yet"
