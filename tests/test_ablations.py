@@ -119,3 +119,22 @@ def test_an_ablation_frame_shows_a_missing_cell_as_a_dash():
     assert t.loc[("pointmaze-medium", "success"), ("ours", "W=0")] == "50 ± 10"
     assert t.loc[("pointmaze-medium", "success"), ("ours", "W=3")] == "—"
     assert t.loc[("pointmaze-large", "planning_seconds"), ("ours", "W=3")] == "1.23 ± 0.5"
+
+
+def test_a_scaling_budget_that_is_a_table1_cell_reads_table1s_episodes(small_ckpt, tmp_path):
+    from mctd.eval.store import EpisodeStore
+    from mctd.eval.sweep import run_sweep
+    from mctd.sections.scaling import scaling_section
+
+    root = small_ckpt.parent.parent
+    table1 = EpisodeStore(tmp_path / "01_maze" / "episodes.jsonl")
+    played = run_sweep(table1, "small", ["pointmaze-medium"], ["diffusion_forcing"], [1], [0], checkpoints_root=root,
+                       progress=False)
+    args = ("small", ["medium"], {"MCTD": []}, [1], [0])  # no budget: Diffusion Forcing's one pass only
+    alone = scaling_section(*args, tmp_path / "alone", root, progress=False, run_missing=False)
+    read = scaling_section(*args, tmp_path / "04_scaling", root, progress=False, run_missing=False,
+                           base_stores=[table1.path])
+    assert alone == []  # nothing stored and nothing run
+    success = [r for r in read if r["metric"] == "success"]
+    assert [(r["method"], r["n"], r["mean"]) for r in success] == [("Diffusion Forcing", 1, played[0]["success"])]
+    assert len(EpisodeStore(tmp_path / "04_scaling" / "episodes.jsonl")) == 0  # read through, not copied

@@ -47,17 +47,19 @@ def budget_variants(budgets: dict[str, list[int]]) -> list[tuple[str, str, dict]
 
 def scaling_section(preset: str, mazes: list[str], budgets: dict[str, list[int]], task_ids: list[int], seeds: list[int],
                     out_dir: Path, checkpoints_root: Path | None = None, train_if_missing: bool = False,
-                    progress: bool = True, run_missing: bool = True) -> list[dict]:
+                    progress: bool = True, run_missing: bool = True, base_stores: list[Path] = ()) -> list[dict]:
     """Run (resuming) every budget and write `scaling.csv/.md`, `scaling_<maze>.png` and provenance.
 
     `run_missing=False` tabulates only the episodes already stored (a partial sweep).
+    `base_stores`: stores read through (Table 1's): a budget that is a Table 1 cell (MCTD at 500
+    searches, Diffusion Forcing, ...) is those episodes, not run again.
 
     Rows per (task, planner, budget): success (mean/std over seeds of the task-averaged rate), NFE and
     planning seconds (mean/std over episodes); the `setting` column holds the budget.
     """
     t0 = time.perf_counter()
     out_dir = Path(out_dir)
-    store = EpisodeStore(out_dir / "episodes.jsonl")
+    store = EpisodeStore(out_dir / "episodes.jsonl", base_stores)
     tasks, missing = split_available(preset, mazes, checkpoints_root, train_if_missing)
     rows, all_records = [], []
     for task in tasks:
@@ -81,7 +83,9 @@ def scaling_section(preset: str, mazes: list[str], budgets: dict[str, list[int]]
         plot_scaling(rows, task, out_dir / f"scaling_{maze}.png")
     write_table(rows, out_dir, "scaling", percent=("success",))
     write_provenance(out_dir / "provenance.json", dict(preset=preset, mazes=mazes, budgets=budgets, task_ids=task_ids,
-                     seeds=seeds, run_missing=run_missing), time.perf_counter() - t0, missing_checkpoints=missing,
+                     seeds=seeds, run_missing=run_missing,
+                     base_stores=[f"{Path(p).parent.name}/{Path(p).name}" for p in base_stores]),
+                     time.perf_counter() - t0, missing_checkpoints=missing,
                      checkpoint_steps=checkpoint_steps(all_records))
     return rows
 
@@ -102,6 +106,7 @@ def plot_scaling(rows: list[dict], task: str, path) -> None:
         ax.set_xlabel("denoiser evaluations per episode (NFE)")
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=8)
+    if axes[0].get_legend_handles_labels()[0]:  # an empty panel (nothing stored yet) has no legend
+        axes[0].legend(fontsize=8)
     fig.suptitle(task)
     save_figure(fig, path)
