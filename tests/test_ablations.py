@@ -25,7 +25,8 @@ def test_subplan_count_maps_to_rows_per_expansion():
 
 
 def test_ablation_tables_have_the_papers_columns():
-    assert [v[0] for v in ablation_variants("greedy_search", 59)] == ["5 children", "10 children", "15 children", "20 children"]
+    assert [v[0] for v in ablation_variants("greedy_search", 59)] == [
+        "5 children", "10 children", "15 children", "20 children", "5 children, eta=1"]
     assert [v[2]["guidance_scales"] for v in ablation_variants("meta_action_sets", 59)] == list(META_ACTION_SETS.values())
     causal = ablation_variants("causal_denoising", 59)
     assert [(m, o.get("schedule", "pyramid")) for _, m, o in causal] == [
@@ -57,6 +58,21 @@ def test_greedy_search_keeps_the_best_child_at_each_depth(small_ckpt):
     assert res.searches == 6
     # The returned plan is the second child of the last depth (score 0.9), before cutting at the goal.
     np.testing.assert_array_equal(scripted.seen[6], scripted.seen[4])
+    assert res.value == 0.55
+
+
+@pytest.mark.parametrize("eta, searches", [(0.0, 4 + 2), (0.3, 4 + 4)])
+def test_greedy_search_reuses_repeated_candidates_only_when_deterministic(small_ckpt, eta, searches):
+    model = PlanDenoiser.load(small_ckpt)
+    task = get_task("pointmaze-medium", frame_stride=model.frame_stride)
+    start, goal = task.task_start_goal(1)
+    scripted = ScriptedTask(task, [0.1, 0.7, 0.3, 0.2] + [0.4, 0.9, 0.5, 0.6][:searches - 4] + [0.55])
+    g = GreedySearch(model, children=4, guidance_scales=[0.0, 1.0], eta=eta, subplans=2)
+    assert GreedySearch(model).eta == 0.0  # MCTD's (the release's) DDIM
+    res = g.plan(scripted, np.concatenate([start, np.zeros(2)]), goal, torch.Generator().manual_seed(0))
+    # the root's 4 candidates start from their own noise; below it, at eta 0, children 3 and 4 are
+    # children 1 and 2 again (the same scale, parent and deterministic steps) and are not re-simulated
+    assert res.searches == searches and len(scripted.seen) == searches + 1
     assert res.value == 0.55
 
 

@@ -2,10 +2,12 @@
 
 The same partial denoising, jumpy simulation and plan evaluator as MCTD, but no tree statistics
 and no backtracking: at every depth, `children` candidates continue the current plan, each is
-simulated and scored, and only the best is kept. Candidates cycle through the meta-action set; to
-make candidates of one parent differ beyond the set's size, their DDIM steps are stochastic
-(`eta`, default 1, in expansion and simulation alike; the root's candidates also start from
-independent noise). The depth is MCTD's: S subplans (`SubplanRows`).
+simulated and scored, and only the best is kept. Candidates cycle through the meta-action set and
+the root's start from independent noise. DDIM's `eta` (expansion and simulation alike) defaults to
+MCTD's, 0 (the release), so the table varies tree statistics alone; deterministic steps make a
+parent's candidates past the set's size repeat earlier ones, which are reused, not recomputed (the
+paper's near-constant Table 6 across 5-20 children). eta > 0 makes every candidate differ. The
+depth is MCTD's: S subplans (`SubplanRows`).
 """
 from __future__ import annotations
 
@@ -22,7 +24,7 @@ class GreedySearch(Planner):
     revision = 2  # 2: S subplans (MCTD's depth) and eta in simulation too; 1 ran the model's rows, eta 0 there
 
     def __init__(self, model, children: int = 5, guidance_scales=POINTMAZE_GUIDANCE,
-                 partial_denoising_steps: int | None = None, jumpy_interval: int = 10, eta: float = 1.0,
+                 partial_denoising_steps: int | None = None, jumpy_interval: int = 10, eta: float = 0.0,
                  schedule: str = "pyramid", guidance_gradient: str = "network", pyramid_slope: int | None = None,
                  subplans: int | None = None):
         super().__init__(model)
@@ -48,13 +50,17 @@ class GreedySearch(Planner):
 
         for depth in range(1, r.max_depth + 1):
             lo, hi = r.rows_of_depth(depth)
-            scored = []
+            scored, seen = [], {}
             for c in range(self.children):
                 scale = self.guidance_scales[c % len(self.guidance_scales)]
+                if tokens is not None and self.eta == 0 and scale in seen:  # the same deterministic candidate
+                    scored.append((seen[scale][0], c, *seen[scale][1:]))
+                    continue
                 x = step(tokens if tokens is not None else initial_noise(self.model, 1, generator), lo, hi, scale, 1)
                 clean = x if hi >= r.last_row else step(x, hi, r.last_row, scale, self.jumpy_interval)
                 plan = self.model.tokens_to_plan(clean)[0].cpu().numpy()
-                scored.append((task.evaluate_plan(plan, start_np, goal_np), c, x, plan))
+                seen[scale] = (task.evaluate_plan(plan, start_np, goal_np), x, plan)
+                scored.append((seen[scale][0], c, x, plan))
                 searches += 1
             _, _, tokens, best_plan = max(scored, key=lambda s: (s[0], -s[1]))
         return dict(plan=best_plan, searches=searches)

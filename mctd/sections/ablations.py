@@ -37,7 +37,9 @@ def subplan_steps(subplans: int, last_row: int) -> int:
 def ablation_variants(name: str, last_row: int) -> list[tuple[str, str, dict]]:
     """The columns of ablation table `name`; `last_row` is the pyramid matrix's last row."""
     tables = {
-        "greedy_search": [(f"{k} children", "greedy", {"children": k}) for k in (5, 10, 15, 20)],
+        # At MCTD's eta 0; beyond the paper, 5 children at eta 1 (set against ddim_eta's MCTD eta=1).
+        "greedy_search": [(f"{k} children", "greedy", {"children": k}) for k in (5, 10, 15, 20)]
+                         + [("5 children, eta=1", "greedy", {"children": 5, "eta": 1.0})],
         "meta_action_sets": [(label, "mctd", {"guidance_scales": s}) for label, s in META_ACTION_SETS.items()],
         "subplan_count": [(f"S={s}", "mctd", {"partial_denoising_steps": subplan_steps(s, last_row)})
                           for s in (1, 3, 5, 20)],
