@@ -68,7 +68,9 @@ def test_greedy_search_reuses_repeated_candidates_only_when_deterministic(small_
     start, goal = task.task_start_goal(1)
     scripted = ScriptedTask(task, [0.1, 0.7, 0.3, 0.2] + [0.4, 0.9, 0.5, 0.6][:searches - 4] + [0.55])
     g = GreedySearch(model, children=4, guidance_scales=[0.0, 1.0], eta=eta, subplans=2)
-    assert GreedySearch(model).eta == 0.0  # MCTD's (the release's) DDIM
+    from mctd.planners.registry import default_params
+    # MCTD's (the release's) DDIM, in the planner and in the registry that builds 05's cells
+    assert GreedySearch(model).eta == 0.0 == default_params("greedy", task)["eta"] == default_params("mctd", task)["eta"]
     res = g.plan(scripted, np.concatenate([start, np.zeros(2)]), goal, torch.Generator().manual_seed(0))
     # the root's 4 candidates start from their own noise; below it, at eta 0, children 3 and 4 are
     # children 1 and 2 again (the same scale, parent and deterministic steps) and are not re-simulated

@@ -91,7 +91,7 @@ def default_params(method: str, task) -> dict:
     if method == "greedy":
         return dict(children=5, guidance_scales=list(scales), partial_denoising_steps=None, subplans=PAPER_SUBPLANS,
                     jumpy_interval=10,
-                    eta=1.0, schedule="pyramid", pyramid_slope=None, guidance_gradient="network",
+                    eta=0.0, schedule="pyramid", pyramid_slope=None, guidance_gradient="network",
                     open_loop_horizon=task.episode_steps)
     return dict(guidance_scales=list(scales), partial_denoising_steps=None, subplans=PAPER_SUBPLANS, jumpy_interval=10,
                 max_search=500, uct_weight=2 ** 0.5, backup="max", schedule="pyramid", pyramid_slope=None, early_stop=True,
