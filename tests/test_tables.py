@@ -6,7 +6,7 @@ import pytest
 from mctd.errors import ConfigError
 from mctd.eval.paper_numbers import paper_rows
 import mctd.eval.provenance as provenance
-from mctd.eval.provenance import git_revision, write_provenance
+from mctd.eval.provenance import git_revision, store_names, write_provenance
 from mctd.eval.tables import COLUMNS, row, write_table
 from mctd.notebook import output_dir, parameters
 
@@ -30,6 +30,11 @@ def test_provenance_records_revision_parameters_and_machine(tmp_path):
     assert p["parameters"] == {"seeds": [0, 1]} and p["wall_seconds"] == 12.3
     assert p["machine"]["cores"] >= 1 and len(p["git_revision"]) >= 7
     assert p["git_revision"] == provenance.STARTED_AT == git_revision()  # nothing committed since import
+
+
+def test_provenance_names_stores_by_section_not_by_this_machines_path(tmp_path):
+    assert store_names([tmp_path / "figures" / "01_maze" / "episodes.jsonl", "01_maze/extra.jsonl"]) == [
+        "01_maze/episodes.jsonl", "01_maze/extra.jsonl"]
 
 
 def test_revision_is_dirty_when_an_input_changed_or_is_new_but_not_for_outputs(tmp_path):

@@ -57,6 +57,11 @@ def machine() -> dict:
                 python=platform.python_version(), torch=torch.__version__, platform=platform.platform())
 
 
+def store_names(paths) -> list[str]:
+    """Episode stores as a provenance names them: `section/file` (a machine's own paths left out)."""
+    return [f"{Path(p).parent.name}/{Path(p).name}" for p in paths]
+
+
 def write_provenance(path: Path, parameters: dict, wall_seconds: float, **extra) -> None:
     write_json(Path(path), dict(git_revision=STARTED_AT, date=datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
                                 machine=machine(), command=command(), parameters=parameters, wall_seconds=round(wall_seconds, 1), **extra))

@@ -14,7 +14,7 @@ from mctd.diffusion.checkpoint import read_config
 from mctd.diffusion.sampling import scheduling_matrix
 from mctd.errors import choice
 from mctd.eval.paper_numbers import paper_rows
-from mctd.eval.provenance import write_provenance
+from mctd.eval.provenance import store_names, write_provenance
 from mctd.eval.store import EpisodeStore
 from mctd.eval.sweep import checkpoint_steps, cost_rows, run_sweep, success_rows
 from mctd.eval.tables import write_table
@@ -128,7 +128,7 @@ def run_ablation(name: str, preset: str, mazes: list[str], task_ids: list[int], 
     write_provenance(out_dir / f"{name}.provenance.json",
                      dict(ablation=name, preset=preset, mazes=mazes, task_ids=task_ids, seeds=seeds,
                           max_search=max_search, run_missing=run_missing,
-                          base_stores=[f"{Path(p).parent.name}/{Path(p).name}" for p in base_stores]), time.perf_counter() - t0,
+                          base_stores=store_names(base_stores)), time.perf_counter() - t0,
                      episodes=len(records), checkpoint_steps=checkpoint_steps(records),
                      missing_checkpoints=missing)
     return rows

@@ -17,7 +17,7 @@ from matplotlib.ticker import NullFormatter
 from mctd.checkpoints import split_available
 from mctd.errors import choice
 from mctd.eval.plots import save_figure
-from mctd.eval.provenance import write_provenance
+from mctd.eval.provenance import store_names, write_provenance
 from mctd.eval.store import EpisodeStore
 from mctd.eval.sweep import checkpoint_steps, run_sweep, seed_success
 from mctd.eval.tables import row, write_table
@@ -84,7 +84,7 @@ def scaling_section(preset: str, mazes: list[str], budgets: dict[str, list[int]]
     write_table(rows, out_dir, "scaling", percent=("success",))
     write_provenance(out_dir / "provenance.json", dict(preset=preset, mazes=mazes, budgets=budgets, task_ids=task_ids,
                      seeds=seeds, run_missing=run_missing,
-                     base_stores=[f"{Path(p).parent.name}/{Path(p).name}" for p in base_stores]),
+                     base_stores=store_names(base_stores)),
                      time.perf_counter() - t0, missing_checkpoints=missing,
                      checkpoint_steps=checkpoint_steps(all_records))
     return rows
