@@ -6,6 +6,7 @@ from mctd.diffusion.model import PlanDenoiser
 from mctd.errors import ConfigError
 from mctd.sections.ablations import META_ACTION_SETS, ONE_SHOT, ablation_variants, check_ablations, subplan_steps
 from mctd.planners.greedy import GreedySearch
+from mctd.planners.registry import default_params
 from mctd.tasks import get_task
 from tests.helpers import ScriptedTask
 
@@ -68,7 +69,6 @@ def test_greedy_search_reuses_repeated_candidates_only_when_deterministic(small_
     start, goal = task.task_start_goal(1)
     scripted = ScriptedTask(task, [0.1, 0.7, 0.3, 0.2] + [0.4, 0.9, 0.5, 0.6][:searches - 4] + [0.55])
     g = GreedySearch(model, children=4, guidance_scales=[0.0, 1.0], eta=eta, subplans=2)
-    from mctd.planners.registry import default_params
     # MCTD's (the release's) DDIM, in the planner and in the registry that builds 05's cells
     assert GreedySearch(model).eta == 0.0 == default_params("greedy", task)["eta"] == default_params("mctd", task)["eta"]
     res = g.plan(scripted, np.concatenate([start, np.zeros(2)]), goal, torch.Generator().manual_seed(0))

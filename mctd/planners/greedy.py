@@ -50,17 +50,18 @@ class GreedySearch(Planner):
 
         for depth in range(1, r.max_depth + 1):
             lo, hi = r.rows_of_depth(depth)
-            scored, seen = [], {}
+            scored, seen = [], {}  # seen: scale -> (value, tokens, plan) of this parent's deterministic candidates
             for c in range(self.children):
                 scale = self.guidance_scales[c % len(self.guidance_scales)]
-                if tokens is not None and self.eta == 0 and scale in seen:  # the same deterministic candidate
-                    scored.append((seen[scale][0], c, *seen[scale][1:]))
-                    continue
-                x = step(tokens if tokens is not None else initial_noise(self.model, 1, generator), lo, hi, scale, 1)
-                clean = x if hi >= r.last_row else step(x, hi, r.last_row, scale, self.jumpy_interval)
-                plan = self.model.tokens_to_plan(clean)[0].cpu().numpy()
-                seen[scale] = (task.evaluate_plan(plan, start_np, goal_np), x, plan)
-                scored.append((seen[scale][0], c, x, plan))
-                searches += 1
+                if tokens is not None and self.eta == 0 and scale in seen:  # the same candidate again
+                    value, x, plan = seen[scale]
+                else:
+                    x = step(tokens if tokens is not None else initial_noise(self.model, 1, generator), lo, hi, scale, 1)
+                    clean = x if hi >= r.last_row else step(x, hi, r.last_row, scale, self.jumpy_interval)
+                    plan = self.model.tokens_to_plan(clean)[0].cpu().numpy()
+                    value = task.evaluate_plan(plan, start_np, goal_np)
+                    seen[scale] = (value, x, plan)
+                    searches += 1
+                scored.append((value, c, x, plan))
             _, _, tokens, best_plan = max(scored, key=lambda s: (s[0], -s[1]))
         return dict(plan=best_plan, searches=searches)
