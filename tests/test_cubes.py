@@ -379,7 +379,7 @@ def test_mctd_holding_others_plans_each_node_with_its_own_cube_moving():
     planner = MCTD(model, guidance_scales=(1.0, 2.0), object_wise=True, hold_others=True, max_search=12,
                    partial_denoising_steps=4, early_stop=False)
     out = planner._plan(task, torch.tensor(START.reshape(1, -1), dtype=torch.float32),
-                        torch.tensor(GOAL.reshape(1, -1), dtype=torch.float32), torch.Generator().manual_seed(0))
+                        torch.tensor(GOAL.reshape(1, -1), dtype=torch.float32), torch.Generator().manual_seed(0), 0)
     nodes = [n for n in out["tree"].nodes() if n.simulated is not None]
     assert len(nodes) == 12
     for n in nodes:
@@ -438,7 +438,7 @@ def test_mctd_plans_a_swap_through_a_temporary_place():
     planner = MCTD(model, guidance_scales=(1.0, 2.0), object_wise=True, hold_others=True, legal_moves=True,
                    max_search=40, partial_denoising_steps=4, early_stop=False)
     start, goal = (torch.tensor(x.reshape(1, -1), dtype=torch.float32) for x in (SWAP, SWAP[::-1]))
-    out = planner._plan(task, start, goal, torch.Generator().manual_seed(0))
+    out = planner._plan(task, start, goal, torch.Generator().manual_seed(0), 0)
     # neither target is free: every child takes a cube to its temporary place, scored against it
     assert [(obj, k) for obj, _, k in planner.actions] == [(0, 1), (0, 1), (1, 2), (1, 2)]
     places = task.legal_moves(SWAP.ravel(), SWAP[::-1].ravel(), torch.Generator().manual_seed(0))

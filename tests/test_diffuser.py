@@ -10,7 +10,8 @@ from mctd.diffusion.model import PlanDenoiser
 from mctd.diffusion.training import prepare
 from mctd.errors import ConfigError
 from mctd.diffusion.unet import TemporalUNet, UNetConfig
-from mctd.planners.diffuser import Diffuser
+from mctd.diffusion.sampling import sample_plans
+from mctd.planners.diffuser import GOAL_FRAMES, Diffuser
 from mctd.planners.registry import build_planner, model_preset
 from mctd.tasks import get_task
 from tests.helpers import ScriptedTask
@@ -111,6 +112,25 @@ def test_goal_inpainting_keeps_the_goal_exactly(setup):
     goal = np.array([20.0, 20.0])
     res = Diffuser(model, goal_inpainting=True).plan(task, np.zeros(4), goal, torch.Generator().manual_seed(0))
     np.testing.assert_allclose(res.plan[-1], goal, atol=1e-5)
+
+
+def test_kept_goal_frame_holds_the_first_plans_arrival_and_at_the_start_is_diffusers(setup):
+    model, task = setup
+    start, goal = torch.zeros(1, 2), torch.tensor([[20.0, 20.0]])
+    last, kept = (Diffuser(model, goal_inpainting=True, goal_frame=g) for g in GOAL_FRAMES)
+    assert kept.goal_hold_from(0) == model.plan_frames - 1 and last.goal_hold_from(500) == -1
+    first = [kept.plan(task, np.zeros(4), goal[0].numpy(), torch.Generator().manual_seed(0)).plan,
+             last.plan(task, np.zeros(4), goal[0].numpy(), torch.Generator().manual_seed(0)).plan]
+    np.testing.assert_array_equal(*first)  # the first plan is Diffuser's own
+    k = kept.goal_hold_from(10 * model.frame_stride)  # 10 frames' worth of steps later
+    assert k == model.plan_frames - 11
+    plan = sample_plans(model, start, None, 0.0, "full_sequence", eta=1.0, generator=torch.Generator().manual_seed(0),
+                        inpaint_goal=goal, inpaint_from=k)[0]
+    np.testing.assert_allclose(plan[k:], goal.expand(11, 2), atol=1e-5)  # arrives 10 frames sooner, then stays
+    assert float((plan[:k] - goal).norm(dim=1).max()) > 1.0
+    assert kept.goal_hold_from(10 ** 6) == 0
+    with pytest.raises(ConfigError, match="goal_frame 'first'.*last, kept"):
+        Diffuser(model, goal_inpainting=True, goal_frame="first")
 
 
 def test_random_search_returns_the_highest_scoring_sample(setup):

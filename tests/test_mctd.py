@@ -310,9 +310,9 @@ def test_planner_warp_threshold_rescores_plans_without_changing_the_task(setup):
     seen = []
 
     class Spy(MCTD):
-        def _plan(self, task, start, goal, generator):
+        def _plan(self, task, start, goal, generator, elapsed):
             seen.append(task.warp_threshold)
-            return super()._plan(task, start, goal, generator)
+            return super()._plan(task, start, goal, generator, elapsed)
 
     obs, g = obs_goal(task)
     result = Spy(model, warp_threshold=1e-9, max_search=3).plan(task, obs, g, torch.Generator().manual_seed(0))

@@ -21,7 +21,7 @@ class NoisyLine(Planner):
         super().__init__(SimpleNamespace(nfe=0))
         self.calls = 0
 
-    def _plan(self, task, start, goal, generator):
+    def _plan(self, task, start, goal, generator, elapsed):
         self.calls += 1
         line = torch.linspace(0, 1, 12)[:, None] * (goal - start) + start
         noise = torch.randn(line.shape, generator=generator) * 0.1 + torch.rand(1).item() * 0.01 + np.random.rand() * 0.01

@@ -58,11 +58,12 @@ def denoise(model: PlanDenoiser, tokens: torch.Tensor, context: torch.Tensor, ma
             row_from, row_to, guidance: Guidance | None = None,
             guidance_scale: torch.Tensor | float = 0.0, row_stride: int = 1, eta: float = 0.0,
             generator: torch.Generator | None = None, inpaint_last: torch.Tensor | None = None,
-            guidance_gradient: str = "network", gradient_every: int = 1) -> torch.Tensor:
+            guidance_gradient: str = "network", gradient_every: int = 1, inpaint_from: int = -1) -> torch.Tensor:
     """Move normalised plan tokens (B, T, K) from `matrix[row_from]` to `matrix[row_to]`.
 
     `inpaint_last` (B or 1, D): the plan's final state is held at this value before every network
-    call and after every update (Diffuser's goal inpainting).
+    call and after every update (Diffuser's goal inpainting); so is every frame from plan frame
+    `inpaint_from` on (-1: the last frame only).
 
     `row_from` / `row_to` are ints or per-sample (B,) tensors (parallel MCTD batches nodes of
     different depths); each DDIM step advances every unfinished sample by `row_stride` rows and
@@ -86,7 +87,8 @@ def denoise(model: PlanDenoiser, tokens: torch.Tensor, context: torch.Tensor, ma
 
     def inpaint(t):
         if inpaint_last is not None:
-            t[:, -1, -inpaint_last.shape[-1]:] = inpaint_last
+            frames = t.view(t.shape[0], -1, model.state_dim)  # (B, plan frames, state): a view of the tokens
+            frames[:, inpaint_from:, -inpaint_last.shape[-1]:] = inpaint_last[:, None]
         return t
 
     x = inpaint(x)
@@ -140,10 +142,11 @@ def sample_plans(model: PlanDenoiser, start: torch.Tensor, guidance: Guidance | 
                  guidance_scale: torch.Tensor | float = 0.0, schedule: str = "pyramid", row_stride: int = 1,
                  eta: float = 0.0, generator: torch.Generator | None = None,
                  inpaint_goal: torch.Tensor | None = None, guidance_gradient: str = "network",
-                 pyramid_slope: int | None = None) -> torch.Tensor:
+                 pyramid_slope: int | None = None, inpaint_from: int = -1) -> torch.Tensor:
     """Denoise fresh noise all the way: real-unit plans (B, plan_frames, D) from starts (B, D).
 
-    `inpaint_goal` (B or 1, D, real units): hold the final state at the goal (goal inpainting).
+    `inpaint_goal` (B or 1, D, real units): hold the final state at the goal (goal inpainting), and
+    every frame from plan frame `inpaint_from` on (-1: the last only).
     `pyramid_slope` None: the model's own (`PlanDenoiser.pyramid_slope`).
     """
     pyramid_slope = model.pyramid_slope if pyramid_slope is None else pyramid_slope
@@ -151,5 +154,6 @@ def sample_plans(model: PlanDenoiser, start: torch.Tensor, guidance: Guidance | 
     x = initial_noise(model, start.shape[0], generator)
     goal = model.normalise(inpaint_goal.float().to(model.device)) if inpaint_goal is not None else None
     x = denoise(model, x, model.start_token(start), matrix, 0, matrix.shape[0] - 1, guidance,
-                guidance_scale, row_stride, eta, generator, inpaint_last=goal, guidance_gradient=guidance_gradient)
+                guidance_scale, row_stride, eta, generator, inpaint_last=goal, guidance_gradient=guidance_gradient,
+                inpaint_from=inpaint_from)
     return model.tokens_to_plan(x)

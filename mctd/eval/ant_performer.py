@@ -79,7 +79,7 @@ class OraclePlanner:
     def __init__(self, task: AntMaze, spacing: float):
         self.geometry, self.spacing = task.geometry, float(spacing)
 
-    def plan(self, task, observation, goal, generator) -> PlanResult:
+    def plan(self, task, observation, goal, generator, elapsed: int = 0) -> PlanResult:
         t0 = time.perf_counter()
         path = self.geometry.shortest_path(np.asarray(observation)[:2], np.asarray(goal)[:2], self.spacing)
         return PlanResult(plan=path[1:] if len(path) > 1 else path, nfe=0, seconds=time.perf_counter() - t0)

@@ -27,7 +27,7 @@ def run_episode(task: Task, planner: Planner, task_id: int, seed: int, open_loop
     success, steps, seconds, nfe, searches, replans, value = False, 0, 0.0, 0, 0, 0, 0.0
     t_episode = time.perf_counter()
     while steps < task.episode_steps and not success:
-        result = planner.plan(task, obs, goal, gen)
+        result = planner.plan(task, obs, goal, gen, elapsed=steps)
         replans += 1
         seconds += result.seconds
         nfe += result.nfe

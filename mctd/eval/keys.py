@@ -25,7 +25,10 @@ import json
 
 SCHEMA = 2
 # method -> {planner parameter added after schema 2: the value every earlier record ran with}.
-INTRODUCED: dict[str, dict[str, object]] = {"greedy": {"subplans": None}}
+INTRODUCED: dict[str, dict[str, object]] = {
+    "greedy": {"subplans": None},
+    **{m: {"goal_frame": "last"} for m in ("diffuser", "diffuser_replanning", "diffuser_random_search",
+                                           "diffuser_inpainting", "diffuser_inpainting_replanning")}}
 # task-name prefix -> {task setting added after schema 2: the value every earlier record ran with}.
 EARLIER_GUIDANCE = {"guidance": {"start_frames": 10, "guidance_start_weight": 20.0, "guidance_tanh_scale": 2.0}}
 TASK_INTRODUCED: dict[str, dict[str, object]] = {

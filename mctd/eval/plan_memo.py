@@ -4,7 +4,8 @@ The ant's three performer trials of one (task, seed) (paper Appendix; `mctd.eval
 only in the performer's noise: the env resets to the same state and the planner's generator is
 seeded from (seed, task id) alone, so each trial's first plan is the same computation. `PlanMemo`
 keys a plan by everything it is a function of: the column's planning identity (its episode setting
-without the performer trial, `Cell.plan_identity`), the observation, the goal and the state of every
+without the performer trial, `Cell.plan_identity`), the observation, the goal, the episode's elapsed
+steps and the state of every
 random generator planning may draw from (the episode's generator, torch's and numpy's global ones).
 A hit hands back the stored result and leaves those generators as planning them left them, so an
 episode plays exactly as without the memo (tests/test_plan_memo.py); its `planning_seconds` are the
@@ -35,8 +36,8 @@ def _restore(generator: torch.Generator, states: tuple) -> None:
     np.random.set_state(states[2])
 
 
-def _digest(identity: str, observation, goal, states: tuple) -> str:
-    h = hashlib.sha256(identity.encode())
+def _digest(identity: str, observation, goal, elapsed: int, states: tuple) -> str:
+    h = hashlib.sha256(f"{identity}|{elapsed}".encode())
     for array in (np.asarray(observation), np.asarray(goal), states[0].numpy(), states[1].numpy()):
         h.update(np.ascontiguousarray(array).tobytes())
     name, keys, pos, has_gauss, cached = states[2]
@@ -60,8 +61,8 @@ class PlanMemo:
         performer trials (`mctd.eval.cells.Cell`; only they repeat a plan), else the planner itself."""
         return self.bind(cell.planner, cell.plan_identity) if "performer_trial" in cell.setting else cell.planner
 
-    def plan(self, planner: Planner, identity: str, task, observation, goal, generator) -> PlanResult:
-        key = _digest(identity, observation, goal, _generator_states(generator))
+    def plan(self, planner: Planner, identity: str, task, observation, goal, generator, elapsed: int = 0) -> PlanResult:
+        key = _digest(identity, observation, goal, elapsed, _generator_states(generator))
         if key in self._plans:
             self._plans.move_to_end(key)
             self.hits += 1
@@ -69,7 +70,7 @@ class PlanMemo:
             _restore(generator, after)
             return dataclasses.replace(result, info=dict(result.info))
         self.misses += 1
-        result = planner.plan(task, observation, goal, generator)
+        result = planner.plan(task, observation, goal, generator, elapsed)
         self._plans[key] = dataclasses.replace(result, tree=None), _generator_states(generator)
         if len(self._plans) > self.size:
             self._plans.popitem(last=False)
@@ -83,5 +84,5 @@ class MemoPlanner:
     identity: str
     memo: PlanMemo
 
-    def plan(self, task, observation, goal, generator) -> PlanResult:
-        return self.memo.plan(self.planner, self.identity, task, observation, goal, generator)
+    def plan(self, task, observation, goal, generator, elapsed: int = 0) -> PlanResult:
+        return self.memo.plan(self.planner, self.identity, task, observation, goal, generator, elapsed)

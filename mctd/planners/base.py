@@ -42,16 +42,18 @@ class Planner(ABC):
         self.evaluator = dict(evaluator or {})
 
     @abstractmethod
-    def _plan(self, task: Task, start: torch.Tensor, goal: torch.Tensor, generator: torch.Generator) -> dict:
+    def _plan(self, task: Task, start: torch.Tensor, goal: torch.Tensor, generator: torch.Generator,
+              elapsed: int) -> dict:
         """Return dict(plan=(frames, D) ndarray, searches=..., tree=..., info=...)."""
 
-    def plan(self, task: Task, observation, goal, generator: torch.Generator) -> PlanResult:
+    def plan(self, task: Task, observation, goal, generator: torch.Generator, elapsed: int = 0) -> PlanResult:
+        """`elapsed`: the env steps the episode ran before this plan (0 for its first; a replan's time)."""
         if self.evaluator:
             task = task.with_evaluator(**self.evaluator)
         start = torch.tensor(task.planned_state(observation), dtype=torch.float32)[None]
         goal_t = torch.tensor(np.asarray(goal)[:task.state_dim], dtype=torch.float32)[None]
         nfe0, t0 = self.model.nfe, time.perf_counter()
-        out = self._plan(task, start, goal_t, generator)
+        out = self._plan(task, start, goal_t, generator, int(elapsed))
         seconds = time.perf_counter() - t0
         start_np, goal_np = start[0].numpy(), goal_t[0].numpy()
         value = task.evaluate_plan(out["plan"], start_np, goal_np)

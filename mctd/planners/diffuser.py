@@ -6,18 +6,23 @@
   with a guidance scale drawn uniformly from {0.01, 0.05, 0.1, 0.2, 0.3} (paper), ranked by MCTD's
   plan evaluator; ties keep the lowest sample index.
 - Goal-inpainting Diffuser: no guidance; the plan's final state is held at the goal.
-Replanning variants are the episode runner's open-loop horizon (50).
+Replanning variants are the episode runner's open-loop horizon (50). A goal-inpainting replan either
+holds the goal at its own last frame, so each replan asks for a full horizon of motion however near
+the goal is ("last", Diffuser's inpainting as is), or keeps the arrival time of the episode's first
+plan ("kept": from that frame on every frame is held at the goal, so the horizon shrinks as the
+episode runs; the paper does not say which).
 """
 from __future__ import annotations
 
 import torch
 
-from mctd.errors import ConfigError
+from mctd.errors import ConfigError, choice
 from mctd.diffusion.sampling import check_guidance_gradient, sample_plans
 from mctd.planners.base import Planner
 from mctd.planners.guidance import goal_guidance
 
 RANDOM_SEARCH_SCALES = (0.01, 0.05, 0.1, 0.2, 0.3)
+GOAL_FRAMES = ("last", "kept")  # where goal inpainting holds the goal (module docstring)
 
 
 class Diffuser(Planner):
@@ -25,13 +30,15 @@ class Diffuser(Planner):
     (random search: per-sample scales drawn from it); goal_inpainting; eta (1 = DDPM-like
     ancestral sampling, Diffuser's sampler; 0 = deterministic DDIM); batch (samples per call);
     sampling_steps (None = the checkpoint's K; more steps = the "more denoising" budget of Sec. 5.5);
-    guidance_gradient ("network" or "x0", `sampling.GUIDANCE_GRADIENTS`)."""
+    guidance_gradient ("network" or "x0", `sampling.GUIDANCE_GRADIENTS`); goal_frame (GOAL_FRAMES:
+    with goal inpainting, "last" holds the goal at every plan's last frame, "kept" from the frame at
+    which the episode's first plan arrives)."""
 
     name = "diffuser"
 
     def __init__(self, model, guidance_scale: float = 0.1, samples: int = 1, scale_set=None,
                  goal_inpainting: bool = False, eta: float = 1.0, batch: int = 50, sampling_steps: int | None = None,
-                 guidance_gradient: str = "network"):
+                 guidance_gradient: str = "network", goal_frame: str = "last"):
         super().__init__(model if sampling_steps is None else model.with_sampling_steps(sampling_steps))
         if int(samples) < 1 or int(batch) < 1:
             raise ConfigError(f"samples and batch must be >= 1, got {samples!r}, {batch!r}")
@@ -39,8 +46,19 @@ class Diffuser(Planner):
         self.scale_set = [float(s) for s in scale_set] if scale_set else None
         self.goal_inpainting, self.eta = bool(goal_inpainting), float(eta)
         self.guidance_gradient = check_guidance_gradient(guidance_gradient)
+        if goal_frame not in GOAL_FRAMES:
+            raise choice("goal_frame", goal_frame, GOAL_FRAMES)
+        self.goal_frame = goal_frame
 
-    def _plan(self, task, start, goal, generator):
+    def goal_hold_from(self, elapsed: int) -> int:
+        """The first plan frame held at the goal after `elapsed` env steps (-1: the last frame only).
+        Plan frame i is frame_stride * (i + 1) steps after the plan's start, so the first plan's
+        arrival, frame F - 1, lies elapsed / frame_stride frames earlier in a later plan."""
+        if self.goal_frame == "last":
+            return -1
+        return max(0, self.model.plan_frames - 1 - round(elapsed / self.model.frame_stride))
+
+    def _plan(self, task, start, goal, generator, elapsed):
         if self.scale_set:
             pick = torch.randint(len(self.scale_set), (self.samples,), generator=generator)
             scales = torch.tensor(self.scale_set)[pick]
@@ -54,7 +72,8 @@ class Diffuser(Planner):
             plans.append(sample_plans(self.model, start.expand(n, -1), guide if bool((sc != 0).any()) else None,
                                       sc, "full_sequence", eta=self.eta, generator=generator,
                                       inpaint_goal=goal if self.goal_inpainting else None,
-                                      guidance_gradient=self.guidance_gradient))
+                                      guidance_gradient=self.guidance_gradient,
+                                      inpaint_from=self.goal_hold_from(elapsed)))
         plans = torch.cat(plans).cpu().numpy()
         s, g = start[0].numpy(), goal[0].numpy()
         values = [task.evaluate_plan(p, s, g) for p in plans]

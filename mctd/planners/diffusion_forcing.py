@@ -27,7 +27,7 @@ class DiffusionForcing(Planner):
         self.guidance_gradient = check_guidance_gradient(guidance_gradient)
         self.eta = float(eta)
 
-    def _plan(self, task, start, goal, generator):
+    def _plan(self, task, start, goal, generator, elapsed):
         guide = goal_guidance(task, self.model, start, goal) if self.guidance_scale else None
         plan = sample_plans(self.model, start, guide, self.guidance_scale, self.schedule, eta=self.eta,
                             generator=generator, guidance_gradient=self.guidance_gradient, pyramid_slope=self.pyramid_slope)

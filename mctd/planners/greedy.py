@@ -38,7 +38,7 @@ class GreedySearch(Planner):
         self.children, self.eta, self.jumpy_interval = int(children), float(eta), int(jumpy_interval)
         self.guidance_gradient = check_guidance_gradient(guidance_gradient)
 
-    def _plan(self, task, start, goal, generator):
+    def _plan(self, task, start, goal, generator, elapsed):
         r = self.rows
         ctx, guide = self.model.start_token(start), goal_guidance(task, self.model, start, goal)
         start_np, goal_np = start[0].numpy(), goal[0].numpy()

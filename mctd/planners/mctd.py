@@ -264,7 +264,7 @@ class MCTD(Planner):
         "simulation" any simulated plan, that reaches the goal."""
         return (child.terminal or self.stop_on == "simulation") and search.reaches(child.simulated, child.action, reward)
 
-    def _plan(self, task, start, goal, generator):
+    def _plan(self, task, start, goal, generator, elapsed):
         """Algorithm 1: rounds of 1. selection, 2. expansion, 3. simulation, 4. backpropagation."""
         search = SearchTargets(self, task, start, goal, generator)
         self.actions = search.actions

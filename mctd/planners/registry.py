@@ -81,6 +81,7 @@ def default_params(method: str, task) -> dict:
         return dict(guidance_scale=0.1, samples=RANDOM_SEARCH_SAMPLES if method == "diffuser_random_search" else 1,
                     scale_set=list(RANDOM_SEARCH_SCALES) if method == "diffuser_random_search" else None,
                     goal_inpainting="inpainting" in method, eta=1.0, sampling_steps=None, guidance_gradient="network",
+                    goal_frame="kept" if method == "diffuser_inpainting_replanning" else "last",
                     open_loop_horizon=REPLAN_HORIZON if replan else task.episode_steps)
     maze = getattr(task, "maze", None)     # point mazes; cubes have objects to guide one at a time
     if method == "diffusion_forcing":
