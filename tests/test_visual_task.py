@@ -131,7 +131,7 @@ class SpyPlanner:
     def __init__(self):
         self.handed = []
 
-    def plan(self, task, observation, goal, generator):
+    def plan(self, task, observation, goal, generator, elapsed=0):
         self.handed.append((task, observation, goal))
         return PlanResult(plan=np.repeat(np.asarray(goal)[None], 10, axis=0), nfe=0, seconds=0.0)
 
