@@ -124,13 +124,15 @@ def test_kept_goal_frame_holds_the_first_plans_arrival_and_at_the_start_is_diffu
     np.testing.assert_array_equal(*first)  # the first plan is Diffuser's own
     k = kept.goal_hold_from(10 * model.frame_stride)  # 10 frames' worth of steps later
     assert k == model.plan_frames - 11
-    plan = sample_plans(model, start, None, 0.0, "full_sequence", eta=1.0, generator=torch.Generator().manual_seed(0),
-                        inpaint_goal=goal, inpaint_from=k)[0]
+    plan, own_end = (sample_plans(model, start, None, 0.0, "full_sequence", eta=1.0, inpaint_goal=goal,
+                                  generator=torch.Generator().manual_seed(0), inpaint_from=at)[0] for at in (k, -1))
     np.testing.assert_allclose(plan[k:], goal.expand(11, 2), atol=1e-5)  # arrives 10 frames sooner, then stays
-    assert float((plan[:k] - goal).norm(dim=1).max()) > 1.0
+    assert float((own_end[k:-1] - goal).norm(dim=1).min()) > 0.1           # held only by inpaint_from
     assert kept.goal_hold_from(10 ** 6) == 0
     with pytest.raises(ConfigError, match="goal_frame 'first'.*last, kept"):
         Diffuser(model, goal_inpainting=True, goal_frame="first")
+    with pytest.raises(ConfigError, match="goal_frame 'kept' needs goal_inpainting"):
+        Diffuser(model, goal_frame="kept")
 
 
 def test_random_search_returns_the_highest_scoring_sample(setup):

@@ -19,10 +19,11 @@ class NoisyLine(Planner):
 
     def __init__(self):
         super().__init__(SimpleNamespace(nfe=0))
-        self.calls = 0
+        self.calls, self.elapsed = 0, []
 
     def _plan(self, task, start, goal, generator, elapsed):
         self.calls += 1
+        self.elapsed.append(elapsed)
         line = torch.linspace(0, 1, 12)[:, None] * (goal - start) + start
         noise = torch.randn(line.shape, generator=generator) * 0.1 + torch.rand(1).item() * 0.01 + np.random.rand() * 0.01
         return dict(plan=(line + noise).numpy())
@@ -55,6 +56,7 @@ def test_performer_trials_replay_their_first_plan_and_play_as_without_the_memo()
         memo_played = [play(task, memo.bind(planner, "column"), trial, env) for trial in (0, 1)]
         assert (memo.misses, memo.hits) == (3, 1)    # trial 1's start is trial 0's; its second plan is its own
         assert planner.calls == 3 and memo_played[0][0]["replans"] == memo_played[1][0]["replans"] == 2
+        assert planner.elapsed == [0, 15, 15]         # each plan is handed the steps its episode has run
         assert memo_played[0] != memo_played[1]       # the trials' performers differ
         plain_planner = NoisyLine()
         assert play(task, plain_planner, 1, env) == memo_played[1] and plain_planner.calls == 2
@@ -84,3 +86,7 @@ def test_the_memo_holds_at_most_its_size_and_forgets_the_oldest():
     assert (memo.misses, memo.hits) == (4, 1)
     plan(starts[0])
     assert (memo.misses, memo.hits) == (4, 2)
+    torch.manual_seed(0)
+    np.random.seed(0)
+    bound.plan(task, starts[0], goal, torch.Generator().manual_seed(0), elapsed=50)  # the same inputs later on
+    assert (memo.misses, memo.hits) == (5, 2) and planner.elapsed[-1] == 50

@@ -8,11 +8,13 @@ from collections import defaultdict
 
 import numpy as np
 
+from mctd.eval.keys import completed
+
 records = [json.loads(line) for line in open(sys.argv[1]) if '"antmaze-' in line]
 groups = defaultdict(lambda: defaultdict(dict))
 for r in records:
     name = (r["task"], r["method"], r["params"]["preset"], r["params"].get("warp_threshold"), r["params"].get("eta"),
-            r["params"].get("goal_frame", "last" if "diffuser" in r["method"] else None))
+            completed(r["task"], r["method"], r["params"]).get("goal_frame"))
     groups[name][(r["task_id"], r["seed"])][r["params"].get("performer_trial")] = r
 for (task, method, preset, warp, eta, goal_frame), episodes in groups.items():
     played = [r for by_trial in episodes.values() for r in by_trial.values()]

@@ -53,7 +53,8 @@ def completed(task: str, method: str, params: dict) -> dict:
 
 
 def record_setting_hash(record: dict) -> str:
-    """The setting hash a record's own fields give (equal to its stored one for every committed record)."""
+    """The setting hash a record's own fields give, completed with the settings added since it ran
+    (`completed`); the store indexes records by it (`live_key`)."""
     return setting_hash(record["task"], record["method"], completed(record["task"], record["method"], record["params"]))
 
 

@@ -48,12 +48,16 @@ class Diffuser(Planner):
         self.guidance_gradient = check_guidance_gradient(guidance_gradient)
         if goal_frame not in GOAL_FRAMES:
             raise choice("goal_frame", goal_frame, GOAL_FRAMES)
+        if goal_frame == "kept" and not self.goal_inpainting:
+            raise ConfigError("goal_frame 'kept' needs goal_inpainting (it says where the inpainted goal is held)")
         self.goal_frame = goal_frame
 
     def goal_hold_from(self, elapsed: int) -> int:
         """The first plan frame held at the goal after `elapsed` env steps (-1: the last frame only).
         Plan frame i is frame_stride * (i + 1) steps after the plan's start, so the first plan's
-        arrival, frame F - 1, lies elapsed / frame_stride frames earlier in a later plan."""
+        arrival, frame F - 1, lies elapsed / frame_stride frames earlier in a later plan. Once that
+        arrival has passed (episodes run longer than a horizon), every frame is the goal: the
+        controller then heads straight for it."""
         if self.goal_frame == "last":
             return -1
         return max(0, self.model.plan_frames - 1 - round(elapsed / self.model.frame_stride))
