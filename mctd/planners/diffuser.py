@@ -69,15 +69,15 @@ class Diffuser(Planner):
         else:
             scales = torch.full((self.samples,), 0.0 if self.goal_inpainting else self.guidance_scale)
         guide = goal_guidance(task, self.model, start, goal)
+        inpaint_goal, hold_from = (goal, self.goal_hold_from(elapsed)) if self.goal_inpainting else (None, -1)
         plans = []
         for i in range(0, self.samples, self.batch):
             sc = scales[i:i + self.batch]
             n = len(sc)
             plans.append(sample_plans(self.model, start.expand(n, -1), guide if bool((sc != 0).any()) else None,
                                       sc, "full_sequence", eta=self.eta, generator=generator,
-                                      inpaint_goal=goal if self.goal_inpainting else None,
-                                      guidance_gradient=self.guidance_gradient,
-                                      inpaint_from=self.goal_hold_from(elapsed)))
+                                      inpaint_goal=inpaint_goal, guidance_gradient=self.guidance_gradient,
+                                      inpaint_from=hold_from))
         plans = torch.cat(plans).cpu().numpy()
         s, g = start[0].numpy(), goal[0].numpy()
         values = [task.evaluate_plan(p, s, g) for p in plans]
