@@ -67,7 +67,7 @@ _non_negative = _numbers(0, kind="a number")
 DOMAINS = {
     "preset": _presets, "presets": _presets, "other_presets": _presets, "bench_presets": _presets,
     "diffuser_preset": _names(preset_names(), "preset", allow=("",)),
-    "mazes": _point_mazes, "visual_mazes": _names(VISUAL_MAZES, "visual maze"), "bench_mazes": _point_mazes, "subplan_mazes": _point_mazes,
+    "mazes": _point_mazes, "paper_diffuser_mazes": _point_mazes, "visual_mazes": _names(VISUAL_MAZES, "visual maze"), "bench_mazes": _point_mazes, "subplan_mazes": _point_mazes,
     "stitch_mazes": _names(tuple(f"{m}-stitch" for m in ("medium", "large")), "stitch maze"),
     "ant_mazes": _names(tuple(ANT_MAZES), "ant maze"),
     "cubes": _names(tuple(CUBES), "cube count"), "tables": _names(tuple(MAZE_TABLES), "maze table"),

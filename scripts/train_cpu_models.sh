@@ -65,6 +65,11 @@ done
 for task in pointmaze-medium pointmaze-large pointmaze-giant pointmaze-medium-stitch pointmaze-large-stitch; do
   stage diffuser_cpu "$task"
 done
+# The paper's own Diffuser (`diffuser_paper`: dense plans, the appendix's budget) on medium and large,
+# the check of the point-maze pipeline (01_maze "The paper's own Diffuser").
+for task in pointmaze-medium pointmaze-large; do
+  stage diffuser_paper "$task"
+done
 # The Diffusion-Forcing U-Net: stage 1 (12k steps) on every maze; stage 2 resumes it to 24k steps
 # (medium's gate checkpoint); large goes on to 36k (large's gate checkpoint).
 for task in pointmaze-medium pointmaze-large pointmaze-giant; do

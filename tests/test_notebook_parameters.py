@@ -43,6 +43,7 @@ BAD = [  # (notebook, parameter, value as papermill passes it, message)
     ("01_maze", "task_ids", "[0, 1]", "task_ids must be a whole number in 1..5, got 0"),
     ("01_maze", "seeds", "[1.5]", "seeds[0] = 1.5 is not an integer"),
     ("01_maze", "max_search", "0", "max_search must be a count at least 1, got 0"),
+    ("01_maze", "paper_diffuser_mazes", "['huge']", "unknown point maze in paper_diffuser_mazes: 'huge'"),
     ("01_maze", "stitch_mazes", "['giant-stitch']", "unknown stitch maze in stitch_mazes: 'giant-stitch'"),
     ("01_maze", "preset", "gpu", "unknown preset in preset: 'gpu'"),
     ("02_cubes", "cubes", "['quintuple']", "unknown cube count in cubes: 'quintuple'; valid choices: single, double"),

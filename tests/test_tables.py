@@ -210,6 +210,22 @@ def test_paper_layout_puts_ours_beside_the_papers_per_maze():
     assert len(lines) == 4  # the nfe row is not a success cell
 
 
+def test_model_comparison_puts_each_cell_beside_the_other_models_and_the_papers():
+    from mctd.sections.maze import model_comparison
+
+    paper = dict(task="pointmaze-medium", method="Diffuser", setting="paper", metric="success", mean=0.58, std=0.06,
+                 n=10, source="paper")
+    dense = [row("pointmaze-medium", "Diffuser", "s", "success", [0.6, 0.4]),
+             row("pointmaze-large", "Diffuser", "s", "success", [0.2]), paper]
+    twin = [row("pointmaze-medium", "Diffuser", "s", "success", [0.2]),
+            row("pointmaze-medium", "Diffuser-Replanning", "s", "success", [0.8])]
+    lines = model_comparison(dense, twin, ("dense", "sparse")).splitlines()
+    assert lines[0] == "| method | maze | dense | sparse | paper |"
+    assert lines[2] == "| Diffuser | medium | 50 ± 10 (2) | 20 ± 0 (1) | 58 ± 6 (10) |"
+    assert lines[3] == "| Diffuser | large | 20 ± 0 (1) | — | — |"
+    assert len(lines) == 4  # a column only the other model has is not a row
+
+
 def test_cost_rows_give_medians_beside_means_with_the_episode_count():
     from mctd.eval.sweep import cost_rows
 

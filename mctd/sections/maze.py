@@ -80,7 +80,8 @@ def maze_table(table: str, preset: str, mazes: list[str], task_ids: list[int], s
 class MazeTables:
     """Notebook 01's tables from its parsed parameters `p`: each run (resuming) into `out_dir` and
     returned as Markdown in the paper's layout (`paper_layout`: "mean ± std (n seeds)", "—" for no
-    cell); `shown` keeps each table's rows for the claims."""
+    cell); `shown` keeps each table's rows for the claims (one run in another directory as
+    "<table> (<directory's name>)")."""
 
     def __init__(self, p: dict, out_dir: Path, checkpoints_root: Path | None = None):
         self.p, self.out, self.checkpoints_root, self.shown = p, Path(out_dir), checkpoints_root, {}
@@ -88,17 +89,33 @@ class MazeTables:
             if p.get("max_search") else {}
 
     def table(self, name: str, preset: str | None = None, methods: list[str] | None = None,
-              directory: Path | None = None) -> str:
-        """Run (resuming) and lay out one table, ours beside the paper's."""
+              directory: Path | None = None, mazes: list[str] | None = None) -> str:
+        """Run (resuming) and lay out one table, ours beside the paper's; `mazes` (default: the
+        notebook's for that table) narrow it."""
         p = self.p
         if name not in p["tables"]:
             return "skipped (not in `tables`)"
-        mazes = p["stitch_mazes"] if name == "stitch" else p.get("ant_mazes", []) if name in ANT_TABLES else p["mazes"]
+        if mazes is None:
+            mazes = p["stitch_mazes"] if name == "stitch" else p.get("ant_mazes", []) if name in ANT_TABLES else p["mazes"]
         rows = maze_table(name, preset or p["preset"], mazes, p["task_ids"], p["seeds"], directory or self.out,
                           methods, overrides=self.overrides, checkpoints_root=self.checkpoints_root,
                           train_if_missing=p["small"], run_missing=p["run_missing"] or p["small"])
-        self.shown.setdefault(name, rows)
+        self.shown.setdefault(name if directory is None else f"{name} ({Path(directory).name})", rows)
         return paper_layout(rows) if rows else "no rows (no maze selected)"
+
+    def paper_diffuser(self, mazes: list[str]) -> str:
+        """Table 1's Diffuser columns planned by the paper's own Diffuser (`paper` preset's
+        diffuser_paper: dense plans, 256 DDPM steps; small mode: its small twin) on `mazes`, in
+        `<out>/paper_diffuser/`, laid out beside our sparse twin's cells and the paper's."""
+        if "table1_pointmaze" not in self.p["tables"] or not mazes:
+            return "skipped (table1_pointmaze not in `tables`, or no maze)"
+        preset, directory = "small" if self.p["small"] else "paper", self.out / "paper_diffuser"
+        methods = [m for _, m, _ in MAZE_TABLES["table1_pointmaze"] if m.startswith("diffuser")]
+        self.table("table1_pointmaze", preset, methods, directory, mazes)
+        text = model_comparison(self.shown[f"table1_pointmaze ({directory.name})"],
+                                self.shown.get("table1_pointmaze", []), ("paper's model", "sparse twin"))
+        write_text(directory / "diffuser_models.md", text)
+        return text
 
     def failure_split(self, name: str) -> str:
         """An ant table's failed episodes, split: did the last plan reach the goal (the performer
@@ -113,6 +130,19 @@ class MazeTables:
             return "skipped"
         return pd.read_csv(self.out / f"{name}_cost.csv").pivot_table(index=["task", "method"], columns="metric",
                                                                        values="mean")
+
+
+def model_comparison(rows: list[dict], other: list[dict], names: tuple[str, str]) -> str:
+    """Markdown: a row per (column, maze) of `rows`, its success cell beside `other`'s cell of the same
+    column and maze and the paper's (`names` head the two "ours" columns); "—" where one has none."""
+    def cells(table, source):
+        return {(r["task"], r["method"]): r for r in table if r["metric"] == "success" and r["source"] == source}
+
+    mine, theirs, paper = cells(rows, "ours"), cells(other, "ours"), cells(rows, "paper")
+    lines = [f"| method | maze | {names[0]} | {names[1]} | paper |", "|---|---|---|---|---|"]
+    lines += [f"| {m} | {t.partition('-')[2]} | {cell_text(r)} | {cell_text(theirs.get((t, m)))} | "
+              f"{cell_text(paper.get((t, m)))} |" for (t, m), r in mine.items()]
+    return "\n".join(lines) + "\n"
 
 
 # Table 1's qualitative claims (Sec. 5.2), checked on our rows: (claim, mazes, kind, columns). "order":
