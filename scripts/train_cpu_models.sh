@@ -8,7 +8,7 @@
 # optimiser). To use a retrained model, copy its directory over checkpoints/<preset>/<task>/.
 #
 # Cost on our 2-core CPU (one core per stage): cpu ~1.5 h per task, diffuser_cpu ~1 h per task,
-# the U-Net chain ~1 h per 12k steps; the giant U-Net recipe (6 stages, 80k steps) ~14 h; cubes: see below.
+# diffuser_paper ~5 h per task (0.87 s a step, dense 500-frame plans), the U-Net chain ~1 h per 12k steps; the giant U-Net recipe (6 stages, 80k steps) ~14 h; cubes: see below.
 # Usage: bash scripts/train_cpu_models.sh [STAGE_FILTER]   (e.g. "giant" runs only giant stages)
 set -euo pipefail
 cd "$(dirname "$0")/.."

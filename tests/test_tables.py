@@ -224,6 +224,34 @@ def test_model_comparison_puts_each_cell_beside_the_other_models_and_the_papers(
     assert lines[2] == "| Diffuser | medium | 50 ± 10 (2) | 20 ± 0 (1) | 58 ± 6 (10) |"
     assert lines[3] == "| Diffuser | large | 20 ± 0 (1) | — | — |"
     assert len(lines) == 4  # a column only the other model has is not a row
+    empty = model_comparison([paper], twin, ("dense", "sparse")).splitlines()  # nothing of ours stored yet
+    assert empty[2:] == ["| Diffuser | medium | — | 20 ± 0 (1) | 58 ± 6 (10) |"]
+
+
+@pytest.mark.parametrize("small, preset, model", [(False, "paper", "diffuser_paper"), (True, "small", "diffuser_small")])
+def test_paper_diffuser_runs_the_diffuser_columns_in_their_own_folder_beside_the_main_tables(small, preset, model,
+                                                                                              tmp_path, monkeypatch):
+    from mctd.sections import maze
+
+    calls = []
+
+    def fake_table(name, preset, mazes, task_ids, seeds, out_dir, methods, **kw):
+        calls.append(dict(preset=preset, mazes=mazes, out_dir=out_dir, methods=methods))
+        value = 0.6 if preset in ("paper", "small") and out_dir.name == "paper_diffuser" else 0.2
+        return [row(f"pointmaze-{m}", "Diffuser", "s", "success", [value]) for m in mazes]
+
+    monkeypatch.setattr(maze, "maze_table", fake_table)
+    p = dict(small=small, preset="small" if small else "cpu", mazes=["medium", "giant"], tables=["table1_pointmaze"],
+             task_ids=[1], seeds=[0], run_missing=False, max_search=None)
+    tables = maze.MazeTables(p, tmp_path)
+    tables.table("table1_pointmaze")
+    lines = tables.paper_diffuser(["medium"]).splitlines()
+    assert calls[1] == dict(preset=preset, mazes=["medium"], out_dir=tmp_path / "paper_diffuser",
+                            methods=["diffuser", "diffuser_replanning", "diffuser_random_search"])
+    assert lines[0].startswith(f"| method | maze | {model} | ")
+    assert lines[2:] == ["| Diffuser | medium | 60 ± 0 (1) | 20 ± 0 (1) | — |"]
+    assert tables.shown["table1_pointmaze"][0]["mean"] == 0.2  # the main table's rows stay the claims' rows
+    assert (tmp_path / "paper_diffuser" / "diffuser_models.md").read_text().splitlines() == lines
 
 
 def test_cost_rows_give_medians_beside_means_with_the_episode_count():

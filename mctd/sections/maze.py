@@ -100,20 +100,22 @@ class MazeTables:
         rows = maze_table(name, preset or p["preset"], mazes, p["task_ids"], p["seeds"], directory or self.out,
                           methods, overrides=self.overrides, checkpoints_root=self.checkpoints_root,
                           train_if_missing=p["small"], run_missing=p["run_missing"] or p["small"])
-        self.shown.setdefault(name if directory is None else f"{name} ({Path(directory).name})", rows)
+        self.shown[name if directory is None else f"{name} ({Path(directory).name})"] = rows
         return paper_layout(rows) if rows else "no rows (no maze selected)"
 
     def paper_diffuser(self, mazes: list[str]) -> str:
-        """Table 1's Diffuser columns planned by the paper's own Diffuser (`paper` preset's
-        diffuser_paper: dense plans, 256 DDPM steps; small mode: its small twin) on `mazes`, in
-        `<out>/paper_diffuser/`, laid out beside our sparse twin's cells and the paper's."""
+        """Table 1's Diffuser columns planned by the `paper` preset's Diffuser (diffuser_paper: dense
+        plans, 256 DDPM steps) on `mazes`, in `<out>/paper_diffuser/`, laid out beside the main table's
+        Diffuser cells (our sparse twin) and the paper's. Small mode runs this code path with the
+        `small` preset's twin (the dense model trains for hours)."""
         if "table1_pointmaze" not in self.p["tables"] or not mazes:
             return "skipped (table1_pointmaze not in `tables`, or no maze)"
         preset, directory = "small" if self.p["small"] else "paper", self.out / "paper_diffuser"
         methods = [m for _, m, _ in MAZE_TABLES["table1_pointmaze"] if m.startswith("diffuser")]
         self.table("table1_pointmaze", preset, methods, directory, mazes)
         text = model_comparison(self.shown[f"table1_pointmaze ({directory.name})"],
-                                self.shown.get("table1_pointmaze", []), ("paper's model", "sparse twin"))
+                                self.shown.get("table1_pointmaze", []),
+                                (model_preset("diffuser", preset), model_preset("diffuser", self.p["preset"])))
         write_text(directory / "diffuser_models.md", text)
         return text
 
@@ -132,16 +134,19 @@ class MazeTables:
                                                                        values="mean")
 
 
-def model_comparison(rows: list[dict], other: list[dict], names: tuple[str, str]) -> str:
-    """Markdown: a row per (column, maze) of `rows`, its success cell beside `other`'s cell of the same
-    column and maze and the paper's (`names` head the two "ours" columns); "—" where one has none."""
-    def cells(table, source):
-        return {(r["task"], r["method"]): r for r in table if r["metric"] == "success" and r["source"] == source}
+def success_cells(rows: list[dict], source: str = "ours") -> dict[tuple[str, str], dict]:
+    """(task, column) -> the success row of `source` ("ours" or "paper")."""
+    return {(r["task"], r["method"]): r for r in rows if r["metric"] == "success" and r["source"] == source}
 
-    mine, theirs, paper = cells(rows, "ours"), cells(other, "ours"), cells(rows, "paper")
+
+def model_comparison(rows: list[dict], other: list[dict], names: tuple[str, str]) -> str:
+    """Markdown: a row per (column, maze) of `rows` (ours or the paper's), our success cell beside
+    `other`'s of the same column and maze and the paper's (`names` head the two "ours" columns); "—"
+    where one has none."""
+    mine, theirs, paper = success_cells(rows), success_cells(other), success_cells(rows, "paper")
     lines = [f"| method | maze | {names[0]} | {names[1]} | paper |", "|---|---|---|---|---|"]
-    lines += [f"| {m} | {t.partition('-')[2]} | {cell_text(r)} | {cell_text(theirs.get((t, m)))} | "
-              f"{cell_text(paper.get((t, m)))} |" for (t, m), r in mine.items()]
+    lines += [f"| {m} | {t.partition('-')[2]} | {cell_text(mine.get((t, m)))} | {cell_text(theirs.get((t, m)))} | "
+              f"{cell_text(paper.get((t, m)))} |" for t, m in dict.fromkeys([*mine, *paper])]
     return "\n".join(lines) + "\n"
 
 
@@ -160,7 +165,7 @@ TABLE1_CLAIMS = [
 def check_claims(rows: list[dict], claims=TABLE1_CLAIMS) -> list[dict]:
     """One verdict per (claim, maze) from our success rows: confirmed / not confirmed, with the
     columns' "mean ± std (n)" in %; a maze lacking one of the columns is "no cell"."""
-    cells = {(r["task"], r["method"]): r for r in rows if r["source"] == "ours" and r["metric"] == "success"}
+    cells = success_cells(rows)
     out = []
     for claim, mazes, kind, cols in claims:
         for maze in mazes:
