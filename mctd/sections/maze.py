@@ -53,6 +53,7 @@ MAZE_TABLES = {
 ANT_TABLES = {"table1_antmaze": "table1_pointmaze", "goal_inpainting_antmaze": "goal_inpainting"}
 MAZE_TABLES.update({ant: MAZE_TABLES[point] for ant, point in ANT_TABLES.items()})
 ANT_TRIALS = 3
+PAPER_DIFFUSER_DIR = "paper_diffuser"  # <out>/ folder of Table 1's Diffuser columns with the paper's own model
 
 
 def table_columns(table: str, methods: list[str] | None = None, overrides: dict | None = None) -> list[tuple]:
@@ -103,6 +104,11 @@ class MazeTables:
         self.shown[name if directory is None else f"{name} ({Path(directory).name})"] = rows
         return paper_layout(rows) if rows else "no rows (no maze selected)"
 
+    @property
+    def paper_diffuser_preset(self) -> str:
+        """The preset whose Diffuser twin is the paper's own model (`paper_diffuser`; small mode: `small`)."""
+        return "small" if self.p["small"] else "paper"
+
     def paper_diffuser(self, mazes: list[str]) -> str:
         """Table 1's Diffuser columns planned by the `paper` preset's Diffuser (diffuser_paper: dense
         plans, 256 DDPM steps) on `mazes`, in `<out>/paper_diffuser/`, laid out beside the main table's
@@ -110,7 +116,7 @@ class MazeTables:
         `small` preset's twin (the dense model trains for hours)."""
         if "table1_pointmaze" not in self.p["tables"] or not mazes:
             return "skipped (table1_pointmaze not in `tables`, or no maze)"
-        preset, directory = "small" if self.p["small"] else "paper", self.out / "paper_diffuser"
+        preset, directory = self.paper_diffuser_preset, self.out / PAPER_DIFFUSER_DIR
         methods = [m for _, m, _ in MAZE_TABLES["table1_pointmaze"] if m.startswith("diffuser")]
         self.table("table1_pointmaze", preset, methods, directory, mazes)
         text = model_comparison(self.shown[f"table1_pointmaze ({directory.name})"],
