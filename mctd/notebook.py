@@ -66,7 +66,7 @@ _non_negative = _numbers(0, kind="a number")
 # Every notebook parameter's domain beyond its type, by name (one place for all notebooks).
 DOMAINS = {
     "preset": _presets, "presets": _presets, "other_presets": _presets, "bench_presets": _presets,
-    "diffuser_preset": _names(preset_names(), "preset", allow=("",)),
+    "diffuser_presets": _presets,
     "mazes": _point_mazes, "paper_diffuser_mazes": _point_mazes, "visual_mazes": _names(VISUAL_MAZES, "visual maze"), "bench_mazes": _point_mazes, "subplan_mazes": _point_mazes,
     "stitch_mazes": _names(tuple(f"{m}-stitch" for m in ("medium", "large")), "stitch maze"),
     "ant_mazes": _names(tuple(ANT_MAZES), "ant maze"),
