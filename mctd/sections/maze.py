@@ -106,7 +106,8 @@ class MazeTables:
 
     @property
     def paper_diffuser_preset(self) -> str:
-        """The preset whose Diffuser twin is the paper's own model (`paper_diffuser`; small mode: `small`)."""
+        """The preset whose Diffuser twin is the paper's own model: `paper` (its twin is diffuser_paper);
+        small mode: `small`."""
         return "small" if self.p["small"] else "paper"
 
     def paper_diffuser(self, mazes: list[str]) -> str:
