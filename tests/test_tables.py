@@ -237,7 +237,7 @@ def test_paper_diffuser_runs_the_diffuser_columns_in_their_own_folder_beside_the
 
     def fake_table(name, preset, mazes, task_ids, seeds, out_dir, methods, **kw):
         calls.append(dict(preset=preset, mazes=mazes, out_dir=out_dir, methods=methods))
-        value = 0.6 if preset in ("paper", "small") and out_dir.name == "paper_diffuser" else 0.2
+        value = 0.6 if out_dir.name == "paper_diffuser" else 0.2
         return [row(f"pointmaze-{m}", "Diffuser", "s", "success", [value]) for m in mazes]
 
     monkeypatch.setattr(maze, "maze_table", fake_table)

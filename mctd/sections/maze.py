@@ -81,8 +81,7 @@ def maze_table(table: str, preset: str, mazes: list[str], task_ids: list[int], s
 class MazeTables:
     """Notebook 01's tables from its parsed parameters `p`: each run (resuming) into `out_dir` and
     returned as Markdown in the paper's layout (`paper_layout`: "mean ± std (n seeds)", "—" for no
-    cell); `shown` keeps each table's rows for the claims (one run in another directory as
-    "<table> (<directory's name>)")."""
+    cell); `shown` keeps each of its own tables' rows for the claims."""
 
     def __init__(self, p: dict, out_dir: Path, checkpoints_root: Path | None = None):
         self.p, self.out, self.checkpoints_root, self.shown = p, Path(out_dir), checkpoints_root, {}
@@ -91,18 +90,25 @@ class MazeTables:
 
     def table(self, name: str, preset: str | None = None, methods: list[str] | None = None,
               directory: Path | None = None, mazes: list[str] | None = None) -> str:
-        """Run (resuming) and lay out one table, ours beside the paper's; `mazes` (default: the
-        notebook's for that table) narrow it."""
-        p = self.p
-        if name not in p["tables"]:
+        """Run (resuming) and lay out one table, ours beside the paper's (`rows`)."""
+        if name not in self.p["tables"]:
             return "skipped (not in `tables`)"
+        rows = self.rows(name, preset, methods, directory, mazes)
+        return paper_layout(rows) if rows else "no rows (no maze selected)"
+
+    def rows(self, name: str, preset: str | None = None, methods: list[str] | None = None,
+             directory: Path | None = None, mazes: list[str] | None = None) -> list[dict]:
+        """Run (resuming) one table and return its rows, kept in `shown` unless run into another
+        `directory`; `mazes` (default: the notebook's for that table) narrow it."""
+        p = self.p
         if mazes is None:
             mazes = p["stitch_mazes"] if name == "stitch" else p.get("ant_mazes", []) if name in ANT_TABLES else p["mazes"]
         rows = maze_table(name, preset or p["preset"], mazes, p["task_ids"], p["seeds"], directory or self.out,
                           methods, overrides=self.overrides, checkpoints_root=self.checkpoints_root,
                           train_if_missing=p["small"], run_missing=p["run_missing"] or p["small"])
-        self.shown[name if directory is None else f"{name} ({Path(directory).name})"] = rows
-        return paper_layout(rows) if rows else "no rows (no maze selected)"
+        if directory is None:  # the notebook's own tables (another folder's run is not the claims')
+            self.shown[name] = rows
+        return rows
 
     @property
     def paper_diffuser_preset(self) -> str:
@@ -119,8 +125,7 @@ class MazeTables:
             return "skipped (table1_pointmaze not in `tables`, or no maze)"
         preset, directory = self.paper_diffuser_preset, self.out / PAPER_DIFFUSER_DIR
         methods = [m for _, m, _ in MAZE_TABLES["table1_pointmaze"] if m.startswith("diffuser")]
-        self.table("table1_pointmaze", preset, methods, directory, mazes)
-        text = model_comparison(self.shown[f"table1_pointmaze ({directory.name})"],
+        text = model_comparison(self.rows("table1_pointmaze", preset, methods, directory, mazes),
                                 self.shown.get("table1_pointmaze", []),
                                 (model_preset("diffuser", preset), model_preset("diffuser", self.p["preset"])))
         write_text(directory / "diffuser_models.md", text)
