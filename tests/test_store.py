@@ -20,6 +20,17 @@ def test_store_ignores_a_torn_line_and_never_duplicates(tmp_path):
     assert [json.loads(x)["key"] for x in path.read_text().splitlines()] == ["a", "b"]
 
 
+def test_a_superseding_record_replaces_its_key_now_and_when_read_again(tmp_path):
+    path = tmp_path / "failures.jsonl"
+    s = EpisodeStore(path)
+    s.append(dict(key="a", failure="no_goal_plan"))
+    s.append(dict(key="a", failure="wall_crossing"))                  # ignored
+    s.append(dict(key="a", failure="no_goal_plan", goal_past_warp=True), supersede=True)
+    assert s.get("a")["goal_past_warp"] and len(s) == 1
+    again = EpisodeStore(path)
+    assert len(path.read_text().splitlines()) == 2 and again.get("a") == s.get("a") and len(again) == 1
+
+
 def test_a_store_reads_through_another_without_copying(tmp_path):
     base = EpisodeStore(tmp_path / "01" / "episodes.jsonl")
     base.append(dict(key="t|mctd|h|1|0", success=1.0))

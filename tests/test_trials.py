@@ -4,6 +4,7 @@ import json
 import pytest
 
 from mctd.errors import ConfigError
+from mctd.eval.failures import FAILURE_CLASSES
 from mctd.eval.trials import best_label, column_label, failure_split, merge_trials, trial_columns
 
 
@@ -75,6 +76,7 @@ def test_an_ant_table_plays_each_trial_as_its_own_episode_and_reports_mean_and_b
                               trial_columns([("Diffusion Forcing", "diffusion_forcing", {})], 3), table="ant_failures",
                               task_prefix="antmaze-")
     assert {r["method"] for r in classes} == ({"Diffusion Forcing"} if sum(successes) < 3 else set())
+    classes = [r for r in classes if r["metric"] in FAILURE_CLASSES]   # (then the no_goal_plan split's shares)
     assert all(r["n"] == 3 - sum(successes) and "performer_trial" not in r["setting"] for r in classes)
     assert sum(r["mean"] for r in classes) == pytest.approx(1.0 if classes else 0.0)
     from mctd.__main__ import main                                    # the CLI's trials are the notebook's episodes

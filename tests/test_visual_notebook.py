@@ -26,8 +26,10 @@ def test_notebook_03_runs_in_small_mode(tmp_path):
     import csv
     classes = list(csv.DictReader((tmp_path / "figures" / "table3_visual_failure_classes.csv").open()))
     shares = {}
+    from mctd.eval.failures import FAILURE_CLASSES
     for r in classes:  # section 01's four classes per column with a reproduced failure, their shares summing to 1
-        shares.setdefault(r["method"], []).append(float(r["mean"]))
+        if r["metric"] in FAILURE_CLASSES:
+            shares.setdefault(r["method"], []).append(float(r["mean"]))
     assert shares and len(shares) <= failed and all(len(v) == 4 and abs(sum(v) - 1) < 1e-9 for v in shares.values())
     planners = list(csv.DictReader((tmp_path / "figures" / "visual_planners_medium.csv").open()))
     # the held-out data's steps, then both planning models' one-pass plans, 5 measures each

@@ -4,7 +4,10 @@ The planner never sees the maze map (Sec. 5.2: it knows the start, the goal and 
 the walls are used here only to measure. One class per failed episode, checked in this order:
 
 - `no_goal_plan`: the search returned no plan that reaches the goal without warping (the plan
-  evaluator's value is 0: the search was exhausted or stopped without a solution).
+  evaluator's value is 0: the search was exhausted or stopped without a solution). Two shares
+  split it (NO_GOAL_SPLIT): `goal_past_warp`, the plan does come within the goal radius, but only
+  after its first warp (a single-shot planner executes such a plan anyway), and `warp_at_start`,
+  its first warp is the step from the start to frame 0 (the plan does not begin at the start).
 - `wall_crossing`: the plan reaches the goal but its path, from the start to the goal frame, runs
   through a wall.
 - `too_fast`: the plan reaches the goal through free space but some step between planned frames is
@@ -22,6 +25,7 @@ import numpy as np
 from mctd.tasks.pointmaze import ENV_STEP_SCALE
 
 FAILURE_CLASSES = ("no_goal_plan", "wall_crossing", "too_fast", "controller")
+NO_GOAL_SPLIT = ("goal_past_warp", "warp_at_start")  # shares of the no_goal_plan failures (their fields)
 
 
 def top_frame_step(frame_stride: int) -> float:
@@ -47,7 +51,10 @@ def classify_failure(task, plan: np.ndarray, start: np.ndarray, goal: np.ndarray
     t = task.goal_step(plan, start, goal)
     out = dict(goal_frame=t, end_distance=float(np.linalg.norm(rollout[-1] - goal)))
     if t is None:
-        return dict(out, failure="no_goal_plan")
+        warp = task.first_warp(plan, start)
+        near = np.linalg.norm(plan - goal, axis=-1) < task.goal_radius
+        return dict(out, failure="no_goal_plan", warp_frame=warp,
+                    goal_past_warp=bool(warp is not None and near[warp:].any()), warp_at_start=warp == 0)
     path = np.concatenate([start[None], plan[: t + 1]], axis=0)
     touch = task.geometry.wall_touch(path)
     if touch is not None:

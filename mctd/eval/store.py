@@ -59,8 +59,10 @@ class EpisodeStore:
     def __len__(self) -> int:
         return len(self.records)
 
-    def append(self, record: dict) -> None:
-        if live_key(record) in self:
+    def append(self, record: dict, supersede: bool = False) -> None:
+        """Add `record` (fsynced), unless one with its key is stored; `supersede`: add it anyway, in
+        place of that one (the store's last line with a key is the one read)."""
+        if live_key(record) in self and not supersede:
             return
         with open(self.path, "a") as f:
             f.write(json.dumps(record, sort_keys=True) + "\n")

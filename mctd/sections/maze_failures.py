@@ -13,7 +13,7 @@ from pathlib import Path
 import torch
 
 from mctd.eval.episodes import run_episode
-from mctd.eval.failures import FAILURE_CLASSES, classify_failure, failure_counts
+from mctd.eval.failures import FAILURE_CLASSES, NO_GOAL_SPLIT, classify_failure, failure_counts
 from mctd.eval.provenance import write_provenance
 from mctd.eval.store import EpisodeStore
 from mctd.eval.cells import prepare_cell
@@ -60,6 +60,13 @@ def classify_episode(task, episode: dict) -> dict:
     return classify_failure(walls, plan, start, task.estimate(episode["goal"]), task.estimate(episode["rollout"]))
 
 
+def unsplit(classified: dict | None) -> bool:
+    """A re-run no_goal_plan classification kept before its NO_GOAL_SPLIT was measured (classify again;
+    an inferred one, a search that spent its budget, has no plan to split)."""
+    return (classified is not None and classified["failure"] == "no_goal_plan" and "goal_past_warp" not in classified
+            and not classified.get("inferred"))
+
+
 def mctd_columns(overrides: dict | None = None) -> list[tuple]:
     """Table 1's MCTD columns (the release's configuration and ours), `overrides` applied."""
     return [c for c in table_columns("table1_pointmaze", overrides=overrides) if c[1] == "mctd"]
@@ -84,7 +91,9 @@ def failure_section(preset: str, mazes: list[str], task_ids: list[int], seeds: l
     column: the fraction of failures in each class, n = reproduced failures classified) and
     provenance. Classifications are kept in `failures.jsonl`; with `run_missing=False` only those are
     tabulated (nothing re-runs). A re-run that does not fail as the stored episode did is kept with
-    `reproduced: false` and counted in no class. `task_prefix`: the tasks are `<task_prefix><maze>`
+    `reproduced: false` and counted in no class. After the class shares come NO_GOAL_SPLIT's, each
+    over the no_goal_plan failures that measured it (its own n); a no_goal_plan kept before the
+    split was measured (`unsplit`) is classified again when `run_missing`. `task_prefix`: the tasks are `<task_prefix><maze>`
     ("visual-pointmaze-": Table 3's, with its columns passed as `columns`; "antmaze-": the ant's, its
     columns as performer-trial columns, `trials.trial_columns`, whose trials pool into one row, and
     `controller` the performer's failure to follow a feasible plan)."""
@@ -103,14 +112,14 @@ def failure_section(preset: str, mazes: list[str], task_ids: list[int], seeds: l
             for r in [r for r in todo if exhausted_without_plan(r)] if run_missing else []:
                 kept.append(dict(failure="no_goal_plan", goal_frame=None, inferred="whole budget searched", key=r["key"],
                                  task=task_name, task_id=r["task_id"], seed=r["seed"], reproduced=True))
-            todo = [r for r in todo if r["key"] not in kept]
+            todo = [r for r in failed if r["key"] not in kept or unsplit(kept.get(r["key"]))]
             if todo and run_missing:  # the column's own cell: its planner and task (an ant's performer trial attached)
                 cell = prepare_cell(preset, task_name, label, method, params, checkpoints_root, loaded=loaded)
                 for r in todo:
                     ep = run_episode(cell.task, cell.planner, r["task_id"], r["seed"], cell.horizon, keep_trajectory=True)
                     found = classify_episode(cell.task, ep)
                     kept.append(dict(found, key=r["key"], task=task_name, task_id=r["task_id"], seed=r["seed"],
-                                     reproduced=not ep["success"]))
+                                     reproduced=not ep["success"]), supersede=True)
             classified = [kept.records[r["key"]] for r in failed if r["key"] in kept]
             counts[f"{maze} {label}"] = dict(failures=len(failed), episodes=len(records), classified=len(classified),
                                              **failure_counts([c for c in classified if c["reproduced"]]))
@@ -125,7 +134,10 @@ def failure_section(preset: str, mazes: list[str], task_ids: list[int], seeds: l
             share = [float(c["failure"] == name) for c in column["kept"]]
             if share:
                 rows.append(row(task_name, label, setting, name, share))
-    write_table(rows, out_dir, table, percent=FAILURE_CLASSES)
+        split = [c for c in column["kept"] if c["failure"] == "no_goal_plan" and "goal_past_warp" in c]
+        for name in NO_GOAL_SPLIT if split else ():  # shares of the no_goal_plan failures measured so
+            rows.append(row(task_name, label, setting, name, [float(c[name]) for c in split]))
+    write_table(rows, out_dir, table, percent=FAILURE_CLASSES + NO_GOAL_SPLIT)
     write_provenance(out_dir / f"{table}.provenance.json",
                      dict(preset=preset, mazes=mazes, task_ids=task_ids, seeds=seeds,
                           columns=[list(c) for c in columns], run_missing=run_missing),

@@ -64,12 +64,17 @@ class PositionPlans:
         dist = torch.linalg.vector_norm(x0 - target, dim=-1)
         return (weight * torch.tanh(dist / self.guidance_tanh_scale)).mean(dim=-1) * (1000.0 / 16.0)
 
+    def first_warp(self, plan: np.ndarray, start: np.ndarray) -> int | None:
+        """Index of the first plan frame reached by a step longer than the warp threshold (0: the step
+        from the start to frame 0), or None if the plan never warps."""
+        points = np.concatenate([np.asarray(start)[None, :2], np.asarray(plan)[:, :2]], axis=0)
+        warped = np.nonzero(np.linalg.norm(np.diff(points, axis=0), axis=-1) > self.warp_threshold)[0]
+        return int(warped[0]) if len(warped) else None
+
     def goal_step(self, plan: np.ndarray, start: np.ndarray, goal: np.ndarray) -> int | None:
         """First frame index reaching the goal before any warp, or None (plan evaluator, Sec. 3.5)."""
-        points = np.concatenate([np.asarray(start)[None, :2], np.asarray(plan)[:, :2]], axis=0)
-        steps = np.linalg.norm(np.diff(points, axis=0), axis=-1)
-        warped = np.nonzero(steps > self.warp_threshold)[0]
-        limit = warped[0] if len(warped) else len(plan)
+        warp = self.first_warp(plan, start)
+        limit = len(plan) if warp is None else warp
         near = np.nonzero(np.linalg.norm(plan[:limit, :2] - goal[:2], axis=-1) < self.goal_radius)[0]
         return int(near[0]) if len(near) else None
 
