@@ -344,13 +344,15 @@ def main(argv=None) -> int:
                 print(f"error: skipped for want of a checkpoint: {', '.join(missing)}", file=sys.stderr)
                 return 1
         elif args.command == "failures":
+            from mctd.eval.failures import NO_GOAL_SPLIT
             from mctd.sections.maze_failures import baseline_columns, failure_section
 
             overrides = _method_overrides(args.set)
             baselines = dict(columns=baseline_columns(overrides), table="baseline_failures") if args.baselines else {}
             for r in failure_section(args.preset, args.mazes, args.task_ids, args.seeds, Path(args.out), overrides,
                                      **baselines):
-                print(f"{r['task']} {r['method']}: {r['metric']} {r['mean']:.0%} of {r['n']} failures")
+                of = "no_goal_plan failures" if r["metric"] in NO_GOAL_SPLIT else "failures"
+                print(f"{r['task']} {r['method']}: {r['metric']} {r['mean']:.0%} of {r['n']} {of}")
         elif args.command == "convert":
             from mctd.diffusion.checkpoint import convert_weights
 

@@ -156,4 +156,6 @@ def test_a_no_goal_plan_kept_before_the_split_is_classified_again_in_its_place(s
     lines = path.read_text().splitlines()
     assert len(lines) == len(kept) + len(old) and len(EpisodeStore(path).records) == len(kept)
     assert all("goal_past_warp" in EpisodeStore(path).records[k["key"]] for k in old)
+    assert failure_section(*args, table="baseline_failures") == first     # split now: nothing re-runs
+    assert len(path.read_text().splitlines()) == len(lines)
     assert len([r for r in records if not r["success"]]) == len(kept)

@@ -25,12 +25,18 @@ PY
 fi
 [[ $maze == medium || $maze == large ]] || { echo "maze must be medium or large, got '$maze'" >&2; exit 2; }
 task=pointmaze-$maze run=runs/models/diffuser_paper/$task ship=checkpoints/diffuser_paper/$task
+if pgrep -f -- "--out $run( |$)" > /dev/null; then  # one trainer per run folder
+  echo "a training of $run is already running: stop it first (it resumes here)" >&2; exit 1
+fi
 python -m mctd train --preset diffuser_paper --task "$task" --out "$run" --init-root runs/models \
   --set train.checkpoint_every=250
 if [[ ! -f $ship/model.safetensors ]]; then
-  tmp=$ship.tmp && rm -rf "$tmp" && mkdir -p "$tmp"
+  tmp=$ship.tmp
+  rm -rf "$tmp"
+  mkdir -p "$tmp"
   cp "$run"/{config.json,model.safetensors,train_log.jsonl} "$tmp"/
   python -m mctd convert "$tmp" --dtype float16
+  rm -rf "$ship"  # a partial copy without weights
   mv "$tmp" "$ship"
 fi
 for method in diffuser diffuser_replanning diffuser_random_search; do

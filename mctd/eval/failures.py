@@ -51,10 +51,10 @@ def classify_failure(task, plan: np.ndarray, start: np.ndarray, goal: np.ndarray
     t = task.goal_step(plan, start, goal)
     out = dict(goal_frame=t, end_distance=float(np.linalg.norm(rollout[-1] - goal)))
     if t is None:
-        warp = task.first_warp(plan, start)
+        warp = task.first_warp(plan, start)  # no frame before it is near the goal (t is None)
         near = np.linalg.norm(plan - goal, axis=-1) < task.goal_radius
-        return dict(out, failure="no_goal_plan", warp_frame=warp,
-                    goal_past_warp=bool(warp is not None and near[warp:].any()), warp_at_start=warp == 0)
+        return dict(out, failure="no_goal_plan", warp_frame=warp, goal_past_warp=bool(near.any()),
+                    warp_at_start=warp == 0)
     path = np.concatenate([start[None], plan[: t + 1]], axis=0)
     touch = task.geometry.wall_touch(path)
     if touch is not None:

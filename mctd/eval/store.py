@@ -3,7 +3,8 @@
 Each record has a `key` (task, method, parameter hash, task id, seed; `mctd.eval.keys`) and is
 indexed by the key it answers to now (`keys.live_key`). Appends are flushed and
 fsynced line by line; a line cut off by a kill is ignored on load, so a rerun resumes where the
-sweep stopped and never duplicates a finished episode.
+sweep stopped and never duplicates a finished episode. A record appended with `supersede` replaces
+the one stored under its key (a re-made classification): the last line with a key is the one read.
 
 A store can read through other stores (`read_also`): an episode one of them holds under the same
 key is that episode, not run again and not copied (05's base cells are Table 1's episodes).

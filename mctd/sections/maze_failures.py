@@ -134,9 +134,9 @@ def failure_section(preset: str, mazes: list[str], task_ids: list[int], seeds: l
             share = [float(c["failure"] == name) for c in column["kept"]]
             if share:
                 rows.append(row(task_name, label, setting, name, share))
+        # NO_GOAL_SPLIT: shares of the no_goal_plan failures that measured it (n = those)
         split = [c for c in column["kept"] if c["failure"] == "no_goal_plan" and "goal_past_warp" in c]
-        for name in NO_GOAL_SPLIT if split else ():  # shares of the no_goal_plan failures measured so
-            rows.append(row(task_name, label, setting, name, [float(c[name]) for c in split]))
+        rows += [row(task_name, label, setting, name, [float(c[name]) for c in split]) for name in NO_GOAL_SPLIT if split]
     write_table(rows, out_dir, table, percent=FAILURE_CLASSES + NO_GOAL_SPLIT)
     write_provenance(out_dir / f"{table}.provenance.json",
                      dict(preset=preset, mazes=mazes, task_ids=task_ids, seeds=seeds,

@@ -85,5 +85,4 @@ class PositionPlans:
 
     def warps(self, plan, start) -> bool:
         """Some step between planned frames (start included) exceeds warp_threshold."""
-        points = np.concatenate([np.asarray(start)[None, :2], np.asarray(plan)[:, :2]], axis=0)
-        return bool((np.linalg.norm(np.diff(points, axis=0), axis=-1) > self.warp_threshold).any())
+        return self.first_warp(plan, start) is not None
